@@ -1,0 +1,53 @@
+# One place for the project's compiler settings (house style: a single setup macro).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(DIVNAV_WERROR "Treat warnings as errors (ON in CI and the test script)" OFF)
+option(DIVNAV_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+set(DIVNAV_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
+
+add_library(divnav_options INTERFACE)
+target_compile_options(divnav_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wnull-dereference
+  # Bitwise-reproducible floating point: no FMA contraction behind our back, so the
+  # optimised kernels can be compared exactly against their references.
+  -ffp-contract=off)
+if(DIVNAV_WERROR)
+  target_compile_options(divnav_options INTERFACE -Werror)
+endif()
+if(DIVNAV_NATIVE)
+  target_compile_options(divnav_options INTERFACE -march=native)
+endif()
+if(DIVNAV_SANITIZE)
+  target_compile_options(divnav_options INTERFACE -fsanitize=${DIVNAV_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  target_link_options(divnav_options INTERFACE -fsanitize=${DIVNAV_SANITIZE})
+endif()
+
+# divnav_module(NAME SOURCES... DEPS...) : a library of pipeline/ or stages/ with the project's flags.
+function(divnav_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_link_libraries(${name} PUBLIC divnav_options ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+endfunction()
+
+# divnav_test(NAME SOURCES... DEPS...) : one gtest binary, tests discovered into ctest.
+function(divnav_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE divnav_options ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    DIVNAV_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    DIVNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+endfunction()

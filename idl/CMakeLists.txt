@@ -1,0 +1,1 @@
+# Topic types. Filled in by the DDS dataflow work (issue 3).
