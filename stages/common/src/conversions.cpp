@@ -25,9 +25,9 @@ std::int64_t monotonicNowNs() noexcept {
 
 Expected<ObservationView> viewObservation(const divnav_msg_Observation& msg) {
   if (msg.width_px == 0 || msg.height_px == 0 || msg.width_px > 65535 || msg.height_px > 65535) {
-    return Status(ErrorCode::kInvalidArgument,
-                  "observation size " + std::to_string(msg.width_px) + "x" +
-                      std::to_string(msg.height_px) + " px: both must be in 1..65535");
+    return Status(ErrorCode::kInvalidArgument, "observation size " + std::to_string(msg.width_px) +
+                                                   "x" + std::to_string(msg.height_px) +
+                                                   " px: both must be in 1..65535");
   }
   const std::size_t pixels = static_cast<std::size_t>(msg.width_px) * msg.height_px;
   if (msg.rgb._length != pixels * 3) {
@@ -65,18 +65,17 @@ Expected<ObservationView> viewObservation(const divnav_msg_Observation& msg) {
 Expected<PatchGridView> viewPatchEmbeddings(const divnav_msg_PatchEmbeddings& msg) {
   if (msg.grid_rows == 0 || msg.grid_cols == 0 || msg.dim == 0 ||
       msg.dim > divnav_msg_kMaxFeatureDim || msg.grid_rows > 4096 || msg.grid_cols > 4096) {
-    return Status(ErrorCode::kInvalidArgument,
-                  "patch grid " + std::to_string(msg.grid_rows) + "x" +
-                      std::to_string(msg.grid_cols) + "x" + std::to_string(msg.dim) +
-                      ": rows and cols must be positive, dim in 1.." +
-                      std::to_string(divnav_msg_kMaxFeatureDim));
+    return Status(ErrorCode::kInvalidArgument, "patch grid " + std::to_string(msg.grid_rows) + "x" +
+                                                   std::to_string(msg.grid_cols) + "x" +
+                                                   std::to_string(msg.dim) +
+                                                   ": rows and cols must be positive, dim in 1.." +
+                                                   std::to_string(divnav_msg_kMaxFeatureDim));
   }
   const std::size_t expected = static_cast<std::size_t>(msg.grid_rows) * msg.grid_cols * msg.dim;
   if (msg.data._length != expected) {
-    return Status(ErrorCode::kSizeMismatch, "patch embeddings hold " +
-                                                std::to_string(msg.data._length) +
-                                                " floats, rows*cols*dim = " +
-                                                std::to_string(expected));
+    return Status(ErrorCode::kSizeMismatch,
+                  "patch embeddings hold " + std::to_string(msg.data._length) +
+                      " floats, rows*cols*dim = " + std::to_string(expected));
   }
   PatchGridView out;
   out.data = msg.data._buffer;

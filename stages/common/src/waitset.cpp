@@ -24,8 +24,8 @@ Status GuardCondition::set(bool triggered) const {
 
 Expected<bool> GuardCondition::take() const {
   bool triggered = false;
-  if (Status s = statusFromDds(dds_take_guardcondition(handle_, &triggered),
-                               "dds_take_guardcondition");
+  if (Status s =
+          statusFromDds(dds_take_guardcondition(handle_, &triggered), "dds_take_guardcondition");
       !s)
     return s;
   return triggered;

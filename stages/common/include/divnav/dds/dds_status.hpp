@@ -13,9 +13,10 @@ namespace divnav::dds {
 
 /// The project's error code for a Cyclone return code (< 0), kOk for >= 0:
 ///   BAD_PARAMETER, PRECONDITION_NOT_MET, INCONSISTENT_POLICY, IMMUTABLE_POLICY,
-///   ILLEGAL_OPERATION, UNSUPPORTED, NOT_ENABLED -> kInvalidArgument (the caller asked for something
-///   that cannot be done); TIMEOUT -> kTimeout; NO_DATA, ALREADY_DELETED, OUT_OF_RESOURCES,
-///   NOT_ALLOWED_BY_SECURITY -> kUnavailable; ERROR and anything else -> kInternal.
+///   ILLEGAL_OPERATION, UNSUPPORTED, NOT_ENABLED -> kInvalidArgument (the caller asked for
+///   something that cannot be done); TIMEOUT -> kTimeout; NO_DATA, ALREADY_DELETED,
+///   OUT_OF_RESOURCES, NOT_ALLOWED_BY_SECURITY -> kUnavailable; ERROR and anything else ->
+///   kInternal.
 /// Thread safe (pure).
 ErrorCode errorCodeFromDds(dds_return_t rc) noexcept;
 

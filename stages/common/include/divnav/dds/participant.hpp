@@ -11,8 +11,8 @@
 
 namespace divnav::dds {
 
-/// A Cyclone domain created explicitly from XML (dds_create_domain). Tests use it to get an isolated
-/// domain per run without touching CYCLONEDDS_URI. Deleting it deletes its participants.
+/// A Cyclone domain created explicitly from XML (dds_create_domain). Tests use it to get an
+/// isolated domain per run without touching CYCLONEDDS_URI. Deleting it deletes its participants.
 class Domain : public Entity {
  public:
   Domain() = default;

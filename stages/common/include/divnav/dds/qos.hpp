@@ -56,7 +56,8 @@ QosBuilder durableStateQos();
 /// Input of a fixed-rate stage: streamQos() + deadline and AUTOMATIC liveliness (lease = 3 periods,
 /// reader deadline = 2 periods as reliability-notes.md sec. 2 suggests on loaded 2-core machines).
 QosBuilder monitoredInputQos(std::int64_t period_ms);
-/// StageHealth: reliable, KEEP_LAST 1, TRANSIENT_LOCAL (a monitor that starts late sees every stage).
+/// StageHealth: reliable, KEEP_LAST 1, TRANSIENT_LOCAL (a monitor that starts late sees every
+/// stage).
 QosBuilder healthQos();
 
 }  // namespace divnav::dds

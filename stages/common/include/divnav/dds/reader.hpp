@@ -16,9 +16,9 @@
 
 namespace divnav::dds {
 
-/// A reader of T. Takes are thread safe in Cyclone, but one Reader object is meant to be used by one
-/// thread (its worker). Pass the listener at creation: one set later with dds_set_listener misses
-/// events already pending in 0.10.2 (dds-notes.md sec. 1).
+/// A reader of T. Takes are thread safe in Cyclone, but one Reader object is meant to be used by
+/// one thread (its worker). Pass the listener at creation: one set later with dds_set_listener
+/// misses events already pending in 0.10.2 (dds-notes.md sec. 1).
 template <typename T>
 class Reader : public Entity {
  public:
@@ -129,9 +129,9 @@ class Reader : public Entity {
 
   Expected<LoanedSamples<T>> loanedOp(std::size_t max_samples, bool keep) const {
     if (max_samples == 0 || max_samples > kMaxLoanedSamples) {
-      return Status(ErrorCode::kInvalidArgument,
-                    "loaned take of " + std::to_string(max_samples) + " samples: must be 1.." +
-                        std::to_string(kMaxLoanedSamples));
+      return Status(ErrorCode::kInvalidArgument, "loaned take of " + std::to_string(max_samples) +
+                                                     " samples: must be 1.." +
+                                                     std::to_string(kMaxLoanedSamples));
     }
     LoanedSamples<T> loan;
     const auto max = static_cast<std::uint32_t>(max_samples);

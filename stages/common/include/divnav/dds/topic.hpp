@@ -33,8 +33,8 @@ class Topic : public Entity {
   static Expected<Topic> create(const Participant& participant, const std::string& name,
                                 const dds_qos_t* qos = nullptr) {
     if (Status s = requireValid(participant, "participant"); !s) return s;
-    const dds_entity_t handle = dds_create_topic(
-        participant.handle(), TopicTraits<T>::descriptor(), name.c_str(), qos, nullptr);
+    const dds_entity_t handle = dds_create_topic(participant.handle(), TopicTraits<T>::descriptor(),
+                                                 name.c_str(), qos, nullptr);
     if (handle < 0) return statusFromDds(handle, "dds_create_topic('" + name + "')");
     return Topic(handle, name);
   }
@@ -48,8 +48,8 @@ class Topic : public Entity {
 }  // namespace divnav::dds
 
 /// Ties the idlc type `CType` to its descriptor `CType_desc`. Use at global scope.
-#define DIVNAV_DDS_TOPIC_TYPE(CType)                                                   \
-  template <>                                                                          \
-  struct divnav::dds::TopicTraits<CType> {                                             \
+#define DIVNAV_DDS_TOPIC_TYPE(CType)                                                     \
+  template <>                                                                            \
+  struct divnav::dds::TopicTraits<CType> {                                               \
     static const dds_topic_descriptor_t* descriptor() noexcept { return &CType##_desc; } \
   }

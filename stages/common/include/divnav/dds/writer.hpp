@@ -66,7 +66,9 @@ class Writer : public Entity {
 
   /// Serialises and sends. A sequence or string longer than its IDL bound is refused here
   /// (kInvalidArgument) and nothing is sent.
-  Status write(const T& sample) const { return statusFromDds(dds_write(handle_, &sample), "dds_write"); }
+  Status write(const T& sample) const {
+    return statusFromDds(dds_write(handle_, &sample), "dds_write");
+  }
   /// Same with an explicit source timestamp (replay on a virtual clock), nanoseconds.
   Status writeTimestamped(const T& sample, dds_time_t source_time_ns) const {
     return statusFromDds(dds_write_ts(handle_, &sample, source_time_ns), "dds_write_ts");
