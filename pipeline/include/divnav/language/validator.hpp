@@ -12,9 +12,9 @@
 namespace divnav {
 
 struct ValidationRequest {
-  EncoderInput image;          ///< The camera frame at the candidate (labels only in simulation).
-  PixelBox box;                ///< The detection box that triggered validation.
-  std::string instruction;     ///< The original instruction L.
+  EncoderInput image;       ///< The camera frame at the candidate (labels only in simulation).
+  PixelBox box;             ///< The detection box that triggered validation.
+  std::string instruction;  ///< The original instruction L.
   Decomposition decomposition;
 };
 

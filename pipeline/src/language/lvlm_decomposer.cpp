@@ -1,0 +1,257 @@
+#include "divnav/language/lvlm_decomposer.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <array>
+#include <set>
+#include <utility>
+
+namespace divnav {
+namespace {
+
+using nlohmann::json;
+
+Status reject(const std::string& why) {
+  return Status(ErrorCode::kParse, "LVLM reply rejected: " + why);
+}
+
+Status checkExactKeys(const json& obj, const std::string& where,
+                      std::initializer_list<const char*> keys) {
+  if (!obj.is_object()) return reject(where + " is not an object");
+  for (const char* k : keys) {
+    if (!obj.contains(k)) return reject(where + " has no '" + k + "'");
+  }
+  for (const auto& item : obj.items()) {
+    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return item.key() == k; })) {
+      return reject(where + " has an unknown key '" + item.key().substr(0, 40) + "'");
+    }
+  }
+  return Status::ok();
+}
+
+/// A bounded text without control characters, normalised to lower-case words.
+Expected<std::string> checkedText(const json& v, const std::string& where, std::size_t max_bytes) {
+  if (!v.is_string()) return reject(where + " is not a string");
+  const std::string raw = v.get<std::string>();
+  if (raw.empty()) return reject(where + " is empty");
+  if (raw.size() > max_bytes) {
+    return reject(where + " is longer than " + std::to_string(max_bytes) + " bytes");
+  }
+  for (char c : raw) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7F) return reject(where + " contains control characters");
+  }
+  auto sanitised = sanitizeInstruction(raw);
+  if (!sanitised) return reject(where + ": " + sanitised.status().message());
+  const std::vector<std::string> words = tokenizeWords(*sanitised);
+  if (words.empty()) return reject(where + " has no words");
+  return joinWords(words, 0, words.size());
+}
+
+/// Every word of `text` (determiners aside) occurs in the instruction (plurals tolerated).
+bool wordsInInstruction(const std::string& text, const std::set<std::string>& instruction_words,
+                        const Lexicon& lex, std::string& missing) {
+  for (const std::string& w : tokenizeWords(text)) {
+    if (lex.isDeterminer(w)) continue;
+    if (instruction_words.count(w) == 0 && instruction_words.count(singularGuess(w)) == 0) {
+      missing = w;
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+Expected<Decomposition> parseDecompositionReply(std::string_view content,
+                                                const std::string& sanitised_instruction,
+                                                const RuleDecomposer& rules_decomposer,
+                                                const Decomposition* rules,
+                                                const ReplyLimits& limits,
+                                                const std::string& model) {
+  const Lexicon& lex = rules_decomposer.lexicon();
+  const json reply = json::parse(content.begin(), content.end(), nullptr, false);
+  if (reply.is_discarded()) return reject("content is not valid JSON");
+  if (Status s = checkExactKeys(reply, "the reply", {"primary", "targets"}); !s) return s;
+  auto primary = checkedText(reply.at("primary"), "primary", limits.max_text_bytes);
+  if (!primary) return primary.status();
+  const json& targets = reply.at("targets");
+  if (!targets.is_array()) return reject("targets is not an array");
+  if (targets.empty()) return reject("targets is empty");
+  if (targets.size() > limits.max_targets) {
+    return reject("more than " + std::to_string(limits.max_targets) + " targets");
+  }
+
+  std::set<std::string> instruction_words;
+  for (const std::string& w : tokenizeWords(sanitised_instruction)) {
+    instruction_words.insert(w);
+    instruction_words.insert(singularGuess(w));
+  }
+
+  Decomposition d;
+  d.instruction = sanitised_instruction;
+  d.source = "lvlm:" + (model.empty() ? std::string("default") : model);
+  int primaries = 0;
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    const std::string where = "targets[" + std::to_string(i) + "]";
+    const json& t = targets[i];
+    if (Status s = checkExactKeys(t, where, {"text", "kind", "relation", "primary"}); !s) return s;
+    DecomposedTarget target;
+    auto text = checkedText(t.at("text"), where + ".text", limits.max_text_bytes);
+    if (!text) return text.status();
+    target.text = std::move(*text);
+    const json& kind = t.at("kind");
+    if (!kind.is_string()) return reject(where + ".kind is not a string");
+    if (kind == "explicit") {
+      target.kind = TargetKind::kExplicit;
+    } else if (kind == "inferred") {
+      target.kind = TargetKind::kInferred;
+    } else if (kind == "implied") {
+      target.kind = TargetKind::kImplied;
+    } else {
+      return reject(where + ".kind is not explicit, inferred or implied");
+    }
+    const json& is_primary = t.at("primary");
+    if (!is_primary.is_boolean()) return reject(where + ".primary is not a boolean");
+    target.is_primary = is_primary.get<bool>();
+    const json& relation = t.at("relation");
+    if (!relation.is_string()) return reject(where + ".relation is not a string");
+    target.relation = relation.get<std::string>();
+    if (target.is_primary) {
+      ++primaries;
+      if (!target.relation.empty()) return reject(where + " is primary but has a relation");
+      if (target.text != *primary) {
+        return reject(where + " is primary but its text differs from 'primary'");
+      }
+      target.proximity = true;
+    } else {
+      if (target.relation.empty()) return reject(where + " has no relation to the primary");
+      if (target.relation.size() > limits.max_text_bytes)
+        return reject(where + ".relation is too long");
+      const auto prox = lex.relationProximity(target.relation);
+      if (!prox)
+        return reject(where + ".relation '" + target.relation + "' is not a known relation");
+      target.proximity = *prox;
+    }
+    std::string missing;
+    if (target.kind == TargetKind::kExplicit &&
+        !wordsInInstruction(target.text, instruction_words, lex, missing)) {
+      return reject(where + " is explicit but '" + missing + "' is not in the instruction");
+    }
+    d.targets.push_back(std::move(target));
+  }
+  if (primaries != 1) {
+    return reject("exactly one target must be primary, found " + std::to_string(primaries));
+  }
+  // The primary first, as everywhere else.
+  std::stable_partition(d.targets.begin(), d.targets.end(),
+                        [](const DecomposedTarget& t) { return t.is_primary; });
+  d.primary = *primary;
+  const DecomposedTarget& p = d.targets.front();
+  std::string missing;
+  if (!wordsInInstruction(p.text, instruction_words, lex, missing)) {
+    const bool demand_ok =
+        p.kind == TargetKind::kImplied && rules_decomposer.looksLikeDemand(sanitised_instruction);
+    if (!demand_ok) {
+      return reject("primary target '" + p.text + "': '" + missing +
+                    "' is not in the instruction and the instruction is not a demand");
+    }
+  }
+  // A target that the instruction keeps away ("not in the bathroom") must not come back as a
+  // proximity target.
+  if (rules != nullptr) {
+    for (const DecomposedTarget& r : rules->targets) {
+      if (r.proximity) continue;
+      for (const DecomposedTarget& t : d.targets) {
+        if (t.text == r.text && t.proximity) {
+          return reject("'" + t.text + "' is related by '" +
+                        (t.is_primary ? std::string("primary") : t.relation) +
+                        "' but the instruction says '" + r.relation + "'");
+        }
+      }
+    }
+  }
+  buildQuerySet(d, limits.max_targets);
+  return d;
+}
+
+LvlmDecomposer::LvlmDecomposer(std::unique_ptr<LvlmClient> client, RuleDecomposer fallback,
+                               PromptSet prompts, ReplyLimits limits)
+    : client_(std::move(client)),
+      fallback_(std::move(fallback)),
+      prompts_(std::move(prompts)),
+      limits_(limits),
+      schema_(prompts_.schema) {
+  // Fill the relation enum and the bounds from the lexicon and the limits, so that a server that
+  // enforces the schema (llama-server's grammar) can only produce what the parser accepts.
+  json relations = json::array({""});
+  for (const std::string& r : fallback_.lexicon().relationNames()) relations.push_back(r);
+  auto& items = schema_["properties"]["targets"];
+  items["maxItems"] = limits_.max_targets;
+  items["items"]["properties"]["relation"] = {{"type", "string"}, {"enum", relations}};
+  items["items"]["properties"]["text"]["maxLength"] = limits_.max_text_bytes;
+  schema_["properties"]["primary"]["maxLength"] = limits_.max_text_bytes;
+}
+
+Expected<json> LvlmDecomposer::buildMessages(const std::string& sanitised_instruction) const {
+  // The instruction is data: a JSON string literal (quotes, backslashes and non-ASCII escaped),
+  // substituted in one pass so that its text can never be read as template or prompt syntax.
+  const std::string instruction_json =
+      json(sanitised_instruction).dump(-1, ' ', true, json::error_handler_t::replace);
+  std::string relations;
+  for (const std::string& r : fallback_.lexicon().relationNames()) {
+    if (!relations.empty()) relations += ", ";
+    relations += r;
+  }
+  const std::map<std::string, std::string> values = {
+      {"instruction_json", instruction_json},
+      {"relations", relations},
+      {"max_targets", std::to_string(limits_.max_targets)}};
+  auto system = prompts_.system.render(values);
+  if (!system) return system.status();
+  auto user = prompts_.user.render(values);
+  if (!user) return user.status();
+  return json::array(
+      {{{"role", "system"}, {"content", *system}}, {{"role", "user"}, {"content", *user}}});
+}
+
+Expected<DecomposeReport> LvlmDecomposer::decomposeWithReport(std::string_view instruction) {
+  auto sanitised = sanitizeInstruction(instruction, fallback_.config().sanitize);
+  if (!sanitised) return sanitised.status();
+  auto rules = fallback_.decomposeConst(*sanitised);
+
+  std::string reason;
+  auto messages = buildMessages(*sanitised);
+  if (!messages) {
+    reason = messages.status().toString();
+  } else {
+    LvlmCallStats stats;
+    auto content = client_->complete(*messages, prompts_.schema_name, schema_, &stats);
+    if (!content) {
+      reason = content.status().toString();
+    } else {
+      auto parsed =
+          parseDecompositionReply(*content, *sanitised, fallback_, rules ? &rules.value() : nullptr,
+                                  limits_, client_->config().model);
+      if (parsed) return DecomposeReport{std::move(*parsed), true, ""};
+      reason = parsed.status().toString();
+    }
+  }
+  if (!rules) {
+    spdlog::warn("decompose: LVLM failed ({}) and the rule-based decomposer too ({})", reason,
+                 rules.status().toString());
+    return Status(rules.status().code(),
+                  "LVLM failed (" + reason + ") and " + rules.status().message());
+  }
+  spdlog::warn("decompose: using the rule-based result; LVLM result not used: {}", reason);
+  return DecomposeReport{std::move(*rules), false, reason};
+}
+
+Expected<Decomposition> LvlmDecomposer::decompose(std::string_view instruction) {
+  auto report = decomposeWithReport(instruction);
+  if (!report) return report.status();
+  return std::move(report->decomposition);
+}
+
+}  // namespace divnav
