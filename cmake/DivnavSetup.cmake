@@ -8,6 +8,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# Optimised builds use -O3 (the map kernels rely on auto-vectorisation).
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+
 option(DIVNAV_WERROR "Treat warnings as errors (ON in CI and the test script)" OFF)
 option(DIVNAV_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 set(DIVNAV_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")

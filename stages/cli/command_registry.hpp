@@ -2,7 +2,8 @@
 /// @file command_registry.hpp
 /// Subcommands of the `divnav` program register themselves from their own .cpp file:
 ///   static void setupFoo(CLI::App& app) { auto* cmd = app.add_subcommand("foo", "...");
-///                                         cmd->callback([] { divnav::cli::setExitCode(runFoo()); }); }
+///                                         cmd->callback([] { divnav::cli::setExitCode(runFoo());
+///                                         }); }
 ///   DIVNAV_CLI_COMMAND(setupFoo);
 
 #include <CLI/CLI.hpp>

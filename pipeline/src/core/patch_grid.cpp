@@ -8,8 +8,8 @@ namespace divnav {
 Status PatchGridView::validate() const {
   if (data == nullptr || grid_rows <= 0 || grid_cols <= 0 || dim <= 0) {
     return {ErrorCode::kInvalidArgument, "patch grid is empty (" + std::to_string(grid_rows) + "x" +
-                                             std::to_string(grid_cols) + "x" +
-                                             std::to_string(dim) + ")"};
+                                             std::to_string(grid_cols) + "x" + std::to_string(dim) +
+                                             ")"};
   }
   const std::size_t n = patchCount();
   for (std::size_t p = 0; p < n; ++p) {

@@ -15,9 +15,9 @@ Status validateRigidTransform(const Eigen::Matrix4d& T) {
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
   if (err > kRotationOrthonormalTolerance) {
-    return {ErrorCode::kBadPose, "pose rotation is not orthonormal (||R^T R - I|| = " +
-                                     std::to_string(err) + ", tolerance " +
-                                     std::to_string(kRotationOrthonormalTolerance) + ")"};
+    return {ErrorCode::kBadPose,
+            "pose rotation is not orthonormal (||R^T R - I|| = " + std::to_string(err) +
+                ", tolerance " + std::to_string(kRotationOrthonormalTolerance) + ")"};
   }
   if (R.determinant() <= 0.0) {
     return {ErrorCode::kBadPose, "pose rotation is a reflection (det(R) <= 0)"};

@@ -10,8 +10,8 @@ namespace divnav {
 
 /// grid_rows x grid_cols patches covering the whole image, each a feature vector of `dim` floats.
 /// Layout: row-major over patches, features contiguous: data[(r * grid_cols + c) * dim + k].
-/// Patch (r, c) is centred at pixel ((c + 0.5) * W / grid_cols - 0.5, (r + 0.5) * H / grid_rows - 0.5),
-/// the convention of bilinear upsampling with align_corners=false.
+/// Patch (r, c) is centred at pixel ((c + 0.5) * W / grid_cols - 0.5, (r + 0.5) * H / grid_rows -
+/// 0.5), the convention of bilinear upsampling with align_corners=false.
 struct PatchGridView {
   const float* data = nullptr;
   int grid_rows = 0;

@@ -49,7 +49,7 @@ class [[nodiscard]] Status {
 template <typename T>
 class [[nodiscard]] Expected {
  public:
-  Expected(T value) : storage_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Expected(T value) : storage_(std::move(value)) {}       // NOLINT(google-explicit-constructor)
   Expected(Status error) : storage_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
 
   bool hasValue() const noexcept { return std::holds_alternative<T>(storage_); }
@@ -61,6 +61,7 @@ class [[nodiscard]] Expected {
   const T* operator->() const { return &value(); }
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
+  T&& operator*() && { return std::move(*this).value(); }
   /// The error; Status::ok() when a value is held.
   Status status() const { return hasValue() ? Status::ok() : std::get<Status>(storage_); }
 

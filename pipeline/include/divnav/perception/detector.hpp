@@ -20,10 +20,11 @@ struct PixelBox {
 };
 
 struct Detection {
-  std::string label;          ///< The class text the detector was asked for.
-  float score = 0.0f;         ///< Confidence in [0, 1].
+  std::string label;   ///< The class text the detector was asked for.
+  float score = 0.0f;  ///< Confidence in [0, 1].
   PixelBox box;
-  std::uint32_t instance_id = 0;  ///< Simulation only (ground truth the detector fired on); 0 if unknown.
+  std::uint32_t instance_id =
+      0;  ///< Simulation only (ground truth the detector fired on); 0 if unknown.
 };
 
 class Detector {

@@ -1,0 +1,25 @@
+#pragma once
+/// @file map_tile.hpp
+/// A square block of map cells, allocated the first time any of its cells is touched. Data only
+/// (house style: layers are plain contiguous buffers; the algorithms are elsewhere).
+
+#include <cstdint>
+#include <vector>
+
+namespace divnav {
+
+struct MapTile {
+  int tile_x = 0;  ///< Tile column: cells ix in [tile_x * T, (tile_x + 1) * T).
+  int tile_y = 0;  ///< Tile row.
+  /// Per cell (T*T, row-major within the tile: (iy % T) * T + ix % T):
+  std::vector<float> precision;             ///< c: precision of the mean feature (variance = 1/c).
+  std::vector<float> checked_precision;     ///< c_chk: like c, reset to 0 at every new query.
+  std::vector<float> obstacle;              ///< O: fused obstacle value in [0, 1].
+  std::vector<std::uint64_t> cell_version;  ///< Map generation of the cell's last F or c change.
+  /// T*T*f features, cell-major (f contiguous per cell); exactly one of the two is non-empty.
+  std::vector<float> features_f32;
+  std::vector<std::uint16_t> features_f16;
+  std::uint64_t version = 0;  ///< Generation of the tile's last change of any layer.
+};
+
+}  // namespace divnav

@@ -1,0 +1,62 @@
+#pragma once
+/// @file similarity_engine.hpp
+/// Similarity maps S_i(x, y) = dot(F(x, y), q_i) for a set of unit text embeddings, and their blend
+/// S_comb (shared/docs/method.md sections 5 and 7). Incremental: only cells whose feature or
+/// precision changed since the last update() are recomputed; a new query set triggers one full
+/// pass. Unobserved cells (c = 0) score 0. F is not renormalised (OneMap).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "divnav/core/status.hpp"
+#include "divnav/map/belief_map.hpp"
+#include "divnav/query/blend.hpp"
+
+namespace divnav {
+
+struct SimilarityUpdateStats {
+  std::int64_t tiles_visited = 0;
+  std::int64_t cells_recomputed = 0;
+  bool full_pass = false;
+};
+
+/// NOT thread safe. Dense output maps over the whole grid (linear cell index), sized once.
+class SimilarityEngine {
+ public:
+  SimilarityEngine(const BeliefMapConfig& map_config, float alpha = kDefaultBlendAlpha);
+
+  /// Sets the query set: `count` embeddings of featureDim() floats each, row-major (primary first).
+  /// Each must be finite with norm within 1e-3 of 1 (renormalised) -- otherwise kInvalidArgument /
+  /// kNonFinite and the previous query set stays. 1 <= count <= 64.
+  Status setQueries(std::span<const float> embeddings, int count);
+  int queryCount() const noexcept { return query_count_; }
+
+  /// Brings S_i and S_comb up to date with `map` (same config as the constructor's).
+  SimilarityUpdateStats update(const BeliefMap& map);
+
+  const std::vector<float>& similarity(int query) const { return maps_[query]; }
+  const std::vector<float>& combined() const noexcept { return combined_; }
+  /// Linear indices of the cells the last update() recomputed (empty after a full pass).
+  const std::vector<int>& lastChangedCells() const noexcept { return changed_cells_; }
+  float alpha() const noexcept { return alpha_; }
+
+ private:
+  void computeCell(const float* feature, float precision, int linear);
+
+  BeliefMapConfig config_;
+  float alpha_;
+  int query_count_ = 0;
+  std::vector<float> queries_;            ///< query_count_ x f.
+  std::vector<std::vector<float>> maps_;  ///< S_i, dense.
+  std::vector<float> combined_;           ///< S_comb, dense.
+  std::uint64_t seen_generation_ = 0;
+  bool needs_full_pass_ = true;
+  std::vector<float> scratch_;  ///< One feature (float16 storage).
+  std::vector<int> changed_cells_;
+};
+
+/// Reference for tests: S_i of one cell with double accumulation.
+float similarityReference(const float* feature, const float* query, int dim);
+
+}  // namespace divnav

@@ -1,0 +1,134 @@
+#include "divnav/integrators/pixel_weights.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+namespace divnav {
+namespace {
+
+/// Max valid depth of the frame (0 if none), used to replace +inf before pooling.
+float maxValidDepth(const DepthImageView& depth, double max_depth_m) {
+  float best = 0.0f;
+  const std::size_t n = depth.pixelCount();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = depth.depth_m[i];
+    if (isValidDepth(d, max_depth_m) && d > best) best = d;
+  }
+  return best;
+}
+
+inline float cleanDepth(float d, float inf_value) {
+  if (d == std::numeric_limits<float>::infinity()) return inf_value;
+  if (!(d > 0.0f)) return 0.0f;  // NaN, 0, negative
+  return d;
+}
+
+/// torch.gradient along one axis: central inside, one-sided at the ends.
+inline float gradientAt(const float* row_or_col, int i, int n, int stride) {
+  if (n < 2) return 0.0f;
+  if (i == 0) return row_or_col[stride] - row_or_col[0];
+  if (i == n - 1)
+    return row_or_col[static_cast<std::ptrdiff_t>(i) * stride] -
+           row_or_col[static_cast<std::ptrdiff_t>(i - 1) * stride];
+  return (row_or_col[static_cast<std::ptrdiff_t>(i + 1) * stride] -
+          row_or_col[static_cast<std::ptrdiff_t>(i - 1) * stride]) /
+         2.0f;
+}
+
+inline float pixelWeight(float d, float g, const IntegrationConfig& c) {
+  const float gf = static_cast<float>(c.gradient_factor);
+  const float d_opt = static_cast<float>(c.optimal_distance_m);
+  const float f_opt = static_cast<float>(c.optimal_factor_m);
+  const float r = (d_opt - d) / f_opt;
+  return (1.0f - std::tanh(g * gf)) * std::exp(-(r * r) / 3.0f);
+}
+
+void gradientMagnitude(const float* pooled, int width, int height, float scale_x, float scale_y,
+                       float* out) {
+  for (int v = 0; v < height; ++v) {
+    const float* row = pooled + static_cast<std::size_t>(v) * width;
+    for (int u = 0; u < width; ++u) {
+      const float dx = gradientAt(row, u, width, 1) / scale_x;
+      const float dy = gradientAt(pooled + u, v, height, width) / scale_y;
+      out[static_cast<std::size_t>(v) * width + u] = std::sqrt(dx * dx + dy * dy);
+    }
+  }
+}
+
+}  // namespace
+
+void computePixelWeights(const DepthImageView& depth, const CameraIntrinsics& intrinsics,
+                         const IntegrationConfig& config, PixelWeightScratch& scratch,
+                         std::vector<float>& weights) {
+  const int w = depth.width_px;
+  const int h = depth.height_px;
+  scratch.cleaned.create(h, w, CV_32F);
+  const float inf_value = maxValidDepth(depth, config.max_depth_m);
+  for (int v = 0; v < h; ++v) {
+    float* dst = scratch.cleaned.ptr<float>(v);
+    const float* src = depth.depth_m + static_cast<std::size_t>(v) * w;
+    for (int u = 0; u < w; ++u) dst[u] = cleanDepth(src[u], inf_value);
+  }
+  const int k = config.pool_window_px;
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+  // Default border value: ignored by erode/dilate (equivalent to padding with +/-inf).
+  cv::erode(scratch.cleaned, scratch.pooled, kernel);
+  scratch.gradient.create(h, w, CV_32F);
+  const float scale_x = static_cast<float>(intrinsics.fx_px / w);
+  const float scale_y = static_cast<float>(intrinsics.fy_px / h);
+  gradientMagnitude(scratch.pooled.ptr<float>(0), w, h, scale_x, scale_y,
+                    scratch.gradient.ptr<float>(0));
+  cv::dilate(scratch.gradient, scratch.gradient_pooled, kernel);
+
+  weights.resize(depth.pixelCount());
+  for (int v = 0; v < h; ++v) {
+    const float* g = scratch.gradient_pooled.ptr<float>(v);
+    const float* src = depth.depth_m + static_cast<std::size_t>(v) * w;
+    float* out = weights.data() + static_cast<std::size_t>(v) * w;
+    for (int u = 0; u < w; ++u) {
+      out[u] = isValidDepth(src[u], config.max_depth_m) ? pixelWeight(src[u], g[u], config) : 0.0f;
+    }
+  }
+}
+
+void computePixelWeightsReference(const DepthImageView& depth, const CameraIntrinsics& intrinsics,
+                                  const IntegrationConfig& config, std::vector<float>& weights) {
+  const int w = depth.width_px;
+  const int h = depth.height_px;
+  const std::size_t n = depth.pixelCount();
+  const float inf_value = maxValidDepth(depth, config.max_depth_m);
+  std::vector<float> cleaned(n), pooled(n), grad(n), grad_pooled(n);
+  for (std::size_t i = 0; i < n; ++i) cleaned[i] = cleanDepth(depth.depth_m[i], inf_value);
+  const int half = config.pool_window_px / 2;
+  auto pool = [&](const std::vector<float>& in, std::vector<float>& out, bool take_min) {
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        float best = in[static_cast<std::size_t>(v) * w + u];
+        for (int dv = -half; dv <= half; ++dv) {
+          for (int du = -half; du <= half; ++du) {
+            const int uu = u + du;
+            const int vv = v + dv;
+            if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+            const float x = in[static_cast<std::size_t>(vv) * w + uu];
+            best = take_min ? std::min(best, x) : std::max(best, x);
+          }
+        }
+        out[static_cast<std::size_t>(v) * w + u] = best;
+      }
+    }
+  };
+  pool(cleaned, pooled, true);
+  gradientMagnitude(pooled.data(), w, h, static_cast<float>(intrinsics.fx_px / w),
+                    static_cast<float>(intrinsics.fy_px / h), grad.data());
+  pool(grad, grad_pooled, false);
+  weights.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = depth.depth_m[i];
+    weights[i] =
+        isValidDepth(d, config.max_depth_m) ? pixelWeight(d, grad_pooled[i], config) : 0.0f;
+  }
+}
+
+}  // namespace divnav

@@ -1,0 +1,120 @@
+#include "divnav/query/similarity_engine.hpp"
+
+#include <Eigen/Core>
+#include <cmath>
+#include <string>
+
+#include "divnav/map/half_float.hpp"
+
+namespace divnav {
+
+SimilarityEngine::SimilarityEngine(const BeliefMapConfig& map_config, float alpha)
+    : config_(map_config), alpha_(alpha) {
+  combined_.assign(static_cast<std::size_t>(config_.grid.cellCount()), 0.0f);
+  scratch_.resize(config_.feature_dim);
+}
+
+Status SimilarityEngine::setQueries(std::span<const float> embeddings, int count) {
+  const int f = config_.feature_dim;
+  if (count < 1 || count > 64) {
+    return {ErrorCode::kInvalidArgument,
+            "query count must be in [1, 64], got " + std::to_string(count)};
+  }
+  if (embeddings.size() != static_cast<std::size_t>(count) * f) {
+    return {ErrorCode::kSizeMismatch, "query embeddings have " + std::to_string(embeddings.size()) +
+                                          " floats, expected " + std::to_string(count) + " x " +
+                                          std::to_string(f)};
+  }
+  std::vector<float> normalised(embeddings.begin(), embeddings.end());
+  for (int q = 0; q < count; ++q) {
+    double n2 = 0.0;
+    for (int k = 0; k < f; ++k) {
+      const float v = normalised[static_cast<std::size_t>(q) * f + k];
+      if (!std::isfinite(v)) {
+        return {ErrorCode::kNonFinite, "query embedding " + std::to_string(q) + " is not finite"};
+      }
+      n2 += static_cast<double>(v) * v;
+    }
+    const double norm = std::sqrt(n2);
+    if (std::abs(norm - 1.0) > 1e-3) {
+      return {ErrorCode::kInvalidArgument, "query embedding " + std::to_string(q) +
+                                               " is not unit norm (|q| = " + std::to_string(norm) +
+                                               ")"};
+    }
+    for (int k = 0; k < f; ++k) {
+      auto& v = normalised[static_cast<std::size_t>(q) * f + k];
+      v = static_cast<float>(v / norm);
+    }
+  }
+  queries_ = std::move(normalised);
+  query_count_ = count;
+  maps_.assign(count, std::vector<float>(static_cast<std::size_t>(config_.grid.cellCount()), 0.0f));
+  needs_full_pass_ = true;
+  return Status::ok();
+}
+
+void SimilarityEngine::computeCell(const float* feature, float precision, int linear) {
+  const int f = config_.feature_dim;
+  float values[64] = {};
+  if (precision > 0.0f) {
+    const Eigen::Map<const Eigen::VectorXf> F(feature, f);
+    for (int q = 0; q < query_count_; ++q) {
+      values[q] = F.dot(
+          Eigen::Map<const Eigen::VectorXf>(queries_.data() + static_cast<std::size_t>(q) * f, f));
+    }
+  } else {
+    for (int q = 0; q < query_count_; ++q) values[q] = 0.0f;
+  }
+  for (int q = 0; q < query_count_; ++q) maps_[q][linear] = values[q];
+  combined_[linear] = blendCell(values, query_count_, alpha_);
+}
+
+SimilarityUpdateStats SimilarityEngine::update(const BeliefMap& map) {
+  SimilarityUpdateStats stats;
+  changed_cells_.clear();
+  if (query_count_ == 0) return stats;
+  const bool full = needs_full_pass_;
+  stats.full_pass = full;
+  const int t = config_.tile_size_cells;
+  const int f = config_.feature_dim;
+  const auto& g = config_.grid;
+  for (int index : map.allocatedTiles()) {
+    const MapTile& tile = *map.tileByIndex(index);
+    if (!full && tile.version <= seen_generation_) continue;
+    ++stats.tiles_visited;
+    const bool half = !tile.features_f16.empty();
+    for (int ly = 0; ly < t; ++ly) {
+      const int iy = tile.tile_y * t + ly;
+      if (iy >= g.size_y) break;
+      for (int lx = 0; lx < t; ++lx) {
+        const int ix = tile.tile_x * t + lx;
+        if (ix >= g.size_x) break;
+        const int local = ly * t + lx;
+        if (!full && tile.cell_version[local] <= seen_generation_) continue;
+        const std::size_t offset = static_cast<std::size_t>(local) * f;
+        const float* feature;
+        if (half) {
+          halfToFloat(tile.features_f16.data() + offset, scratch_.data(), f);
+          feature = scratch_.data();
+        } else {
+          feature = tile.features_f32.data() + offset;
+        }
+        const int linear = iy * g.size_x + ix;
+        computeCell(feature, tile.precision[local], linear);
+        ++stats.cells_recomputed;
+        if (!full) changed_cells_.push_back(linear);
+      }
+    }
+  }
+  seen_generation_ = map.generation();
+  needs_full_pass_ = false;
+  return stats;
+}
+
+float similarityReference(const float* feature, const float* query, int dim) {
+  double acc = 0.0;
+  for (int k = 0; k < dim; ++k) acc += static_cast<double>(feature[k]) * query[k];
+  return static_cast<float>(acc);
+}
+
+}  // namespace divnav

@@ -1,0 +1,5 @@
+divnav_test(test_map
+  SOURCES grid_geometry_test.cpp half_float_test.cpp belief_map_test.cpp exploration_layers_test.cpp
+          pixel_weights_test.cpp sparse_patch_operator_test.cpp feature_integrator_test.cpp
+          similarity_engine_test.cpp blend_test.cpp
+  DEPS divnav_map divnav_test_support)
