@@ -81,11 +81,11 @@ class LoanedSamples {
   /// Whether sample i carries data (false for instance-state-only notifications).
   bool validData(std::size_t i) const noexcept { return infos_[i].valid_data; }
 
-  /// For Reader only: the raw arrays that dds_take fills.
+  /// For Reader only: the raw arrays that dds_take fills, then adopt() with the count it returned.
+  /// Only on an empty object (a fresh one): the arrays must not hold another loan.
   void** rawSamples() noexcept { return samples_.data(); }
   dds_sample_info_t* rawInfos() noexcept { return infos_.data(); }
   void adopt(dds_entity_t reader, std::size_t count) noexcept {
-    returnLoan();
     reader_ = reader;
     count_ = count;
   }

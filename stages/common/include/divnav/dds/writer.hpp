@@ -5,6 +5,7 @@
 #include <dds/dds.h>
 #include <dds/ddsc/dds_loan_api.h>
 
+#include <cstdint>
 #include <utility>
 
 #include "divnav/core/status.hpp"
@@ -76,6 +77,12 @@ class Writer : public Entity {
   /// Disposes the instance whose key fields `sample` holds.
   Status dispose(const T& sample) const {
     return statusFromDds(dds_dispose(handle_, &sample), "dds_dispose");
+  }
+
+  /// Blocks until every matched reliable reader acknowledged all samples written so far, or
+  /// timeout_ms passes (kTimeout). Use before a process exits so its last samples are delivered.
+  Status waitForAcks(std::int64_t timeout_ms) const {
+    return statusFromDds(dds_wait_for_acks(handle_, DDS_MSECS(timeout_ms)), "dds_wait_for_acks");
   }
 
   /// Whether writer loans work here (Cyclone needs shared memory for them in 0.10.2).

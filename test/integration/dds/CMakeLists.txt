@@ -1,0 +1,21 @@
+# DDS integration tests: in-process and two-process (the test binary re-runs itself as the peer)
+# on loopback, each run isolated by its own domain id and Discovery/Tag (deploy/cyclone/loopback.xml).
+if(NOT TARGET divnav_dds)
+  return()
+endif()
+idlc_generate(TARGET divnav_bound_test_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/BoundTest.idl
+  NO_TYPE_INFO WARNINGS no-implicit-extensibility)
+add_library(divnav_bound_test_msgs STATIC ${CMAKE_CURRENT_SOURCE_DIR}/bound_test_msgs.c)
+target_link_libraries(divnav_bound_test_msgs PRIVATE divnav_bound_test_idl PUBLIC CycloneDDS::ddsc)
+target_include_directories(divnav_bound_test_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+
+# No DDS domain needed: status mapping, conversions, QoS objects, handle moves.
+divnav_test(test_dds_common
+  SOURCES dds_status_test.cpp conversions_test.cpp
+  DEPS divnav_dds)
+
+divnav_test(test_dds_integration
+  SOURCES dds_test_support.cpp round_trip_test.cpp durability_test.cpp bounds_test.cpp
+          status_test.cpp two_process_test.cpp
+  DEPS divnav_dds divnav_runtime divnav_bound_test_msgs
+  LABELS integration dds)
