@@ -116,6 +116,7 @@ CellMeasurements integrateReference(const FrameInput& frame, const GridGeometry&
         auto it = cells.find(grid.linear(s));
         if (it == cells.end()) continue;
         const double a = std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma)) / ksum;
+        if (!(a >= config.blur_min_weight)) continue;
         c += a * it->second.weight / it->second.count;
         for (int k = 0; k < feature_dim; ++k) f[k] += a * it->second.feature[k];
       }

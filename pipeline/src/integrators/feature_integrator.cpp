@@ -76,6 +76,8 @@ Status FeatureIntegrator::integrate(const FrameInput& frame, CellMeasurements& o
 
   const Eigen::Matrix3d R_W_C = frame.T_W_C.topLeftCorner<3, 3>();
   const Eigen::Vector3d t_W_C = frame.T_W_C.block<3, 1>(0, 3);
+  ray_columns_.resize(w);
+  for (int u = 0; u < w; ++u) ray_columns_[u] = rayColumnPart(u, k, R_W_C);
   slot_cell_.clear();
   slot_weight_sum_.clear();
   slot_pixel_count_.clear();
@@ -84,6 +86,10 @@ Status FeatureIntegrator::integrate(const FrameInput& frame, CellMeasurements& o
   const auto min_weight = static_cast<float>(config_.min_pixel_weight);
   for (int v = 0; v < h; ++v) {
     const BilinearTap ty = taps_y_[v];
+    const Eigen::Vector3d ray_row = rayRowPart(v, k, R_W_C);
+    std::int32_t run_slot = -1;
+    int run_tap = -1;
+    std::size_t run_begin = 0;
     for (int u = 0; u < w; ++u) {
       const std::size_t pixel = static_cast<std::size_t>(v) * w + u;
       const float d = depth.depth_m[pixel];
@@ -92,7 +98,7 @@ Status FeatureIntegrator::integrate(const FrameInput& frame, CellMeasurements& o
       const float s = weights_[pixel];
       if (!(s > min_weight)) continue;
       ++stats_.weighted_pixels;
-      const ProjectedPixel pp = projectPixel(u, v, d, k, R_W_C, t_W_C, config_);
+      const ProjectedPixel pp = projectPixel(ray_columns_[u], ray_row, d, t_W_C, config_);
       const auto cell = grid_.cellAt(pp.p_W.x(), pp.p_W.y());
       if (!cell) {
         ++stats_.out_of_map_pixels;
@@ -113,15 +119,29 @@ Status FeatureIntegrator::integrate(const FrameInput& frame, CellMeasurements& o
       slot_weight_sum_[slot] += s;
       slot_pixel_count_[slot] += 1;
       slot_obstacle_[slot] |= static_cast<std::uint8_t>(pp.obstacle);
+      // Four bilinear taps per pixel, always pushed in the same order so that consecutive pixels
+      // of a row with the same cell and the same taps (the common case: ~17 pixels per 0.1 m cell
+      // at 3 m) are merged into the previous four triplets instead of appending new ones.
       const BilinearTap tx = taps_x_[u];
       const float wx0 = 1.0f - tx.w1;
       const float wy0 = 1.0f - ty.w1;
-      const int c = patches.grid_cols;
-      triplets_.push_back({slot, ty.i0 * c + tx.i0, s * wx0 * wy0});
-      if (tx.w1 > 0.0f) triplets_.push_back({slot, ty.i0 * c + tx.i1, s * tx.w1 * wy0});
-      if (ty.w1 > 0.0f) {
-        triplets_.push_back({slot, ty.i1 * c + tx.i0, s * wx0 * ty.w1});
-        if (tx.w1 > 0.0f) triplets_.push_back({slot, ty.i1 * c + tx.i1, s * tx.w1 * ty.w1});
+      const float w00 = s * wx0 * wy0, w01 = s * tx.w1 * wy0, w10 = s * wx0 * ty.w1,
+                  w11 = s * tx.w1 * ty.w1;
+      if (slot == run_slot && tx.i0 == run_tap) {
+        Triplet* t = triplets_.data() + run_begin;
+        t[0].weight += w00;
+        t[1].weight += w01;
+        t[2].weight += w10;
+        t[3].weight += w11;
+      } else {
+        const int c = patches.grid_cols;
+        run_slot = slot;
+        run_tap = tx.i0;
+        run_begin = triplets_.size();
+        triplets_.push_back({slot, ty.i0 * c + tx.i0, w00});
+        triplets_.push_back({slot, ty.i0 * c + tx.i1, w01});
+        triplets_.push_back({slot, ty.i1 * c + tx.i0, w10});
+        triplets_.push_back({slot, ty.i1 * c + tx.i1, w11});
       }
     }
   }
@@ -278,7 +298,7 @@ void FeatureIntegrator::blurRows(double cam_x_m, double cam_y_m, int patch_count
         const std::int32_t slot = slot_of_cell_[grid_.linear(s)];
         if (slot < 0) continue;
         const double a = std::exp(-kernel_d2_[tap] * inv_two_sigma2) / kernel_sum;
-        if (a == 0.0) continue;
+        if (!(a >= config_.blur_min_weight)) continue;
         const std::int32_t src_row = row_of_slot_[slot];
         precision += a * source_precision_[src_row];
         for (std::int32_t i = source_.row_ptr[src_row]; i < source_.row_ptr[src_row + 1]; ++i) {

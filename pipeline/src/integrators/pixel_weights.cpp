@@ -42,7 +42,8 @@ inline float pixelWeight(float d, float g, const IntegrationConfig& c) {
   const float d_opt = static_cast<float>(c.optimal_distance_m);
   const float f_opt = static_cast<float>(c.optimal_factor_m);
   const float r = (d_opt - d) / f_opt;
-  return (1.0f - std::tanh(g * gf)) * std::exp(-(r * r) / 3.0f);
+  // 1 - tanh(x) = 2 / (exp(2x) + 1): two expf calls instead of tanhf + expf.
+  return 2.0f / (std::exp(2.0f * gf * g) + 1.0f) * std::exp(-(r * r) / 3.0f);
 }
 
 void gradientMagnitude(const float* pooled, int width, int height, float scale_x, float scale_y,

@@ -82,6 +82,7 @@ class FeatureIntegrator {
   PixelWeightScratch weight_scratch_;
   std::vector<float> weights_;
   std::vector<BilinearTap> taps_x_, taps_y_;  ///< Per pixel column / row.
+  std::vector<Eigen::Vector3d> ray_columns_;  ///< rayColumnPart per pixel column.
   std::vector<std::int32_t> slot_of_cell_;    ///< Grid-sized, -1 between frames.
   std::vector<std::int32_t> slot_cell_;
   std::vector<double> slot_weight_sum_;

@@ -29,6 +29,9 @@ struct IntegrationConfig {
   /// OneMap's released 0.05 m at 0.1 m cells rounds to 0 (blur off).
   double blur_radius_m = 0.2;
   double depth_factor = 0.01;
+  /// Kernel taps whose normalised weight is below this are skipped (at 3 m and 0.1 m cells sigma is
+  /// 0.3 cells, so taps 2 cells out weigh ~1e-10: pruning them keeps the operator 3x sparser).
+  double blur_min_weight = 1e-6;
 
   // Obstacles: a point between these heights above the floor marks its cell.
   double floor_z_m = 0.0;  ///< Floor height in the world frame (z up).

@@ -18,14 +18,26 @@ struct ProjectedPixel {
   bool hole = false;
 };
 
-/// Back-projects pixel (u, v) with depth d (along the optical axis) and classifies it.
-/// p_C = ((u - cx) d / fx, (v - cy) d / fy, d); p_W = R_W_C p_C + t_W_C.
-inline ProjectedPixel projectPixel(int u, int v, float d, const CameraIntrinsics& k,
-                                   const Eigen::Matrix3d& R_W_C, const Eigen::Vector3d& t_W_C,
-                                   const IntegrationConfig& c) {
-  const Eigen::Vector3d p_C((u - k.cx_px) * d / k.fx_px, (v - k.cy_px) * d / k.fy_px, d);
+/// The world-frame direction of pixel (u, v) per unit depth is R_W_C ((u - cx)/fx, (v - cy)/fy, 1)
+/// = column_part(u) + row_part(v), with column_part(u) = ((u - cx)/fx) R.col(0) and
+/// row_part(v) = ((v - cy)/fy) R.col(1) + R.col(2). The integrator precomputes both parts once per
+/// frame; the reference computes them per pixel with the same arithmetic, so both agree bitwise.
+inline Eigen::Vector3d rayColumnPart(int u, const CameraIntrinsics& k,
+                                     const Eigen::Matrix3d& R_W_C) {
+  return ((u - k.cx_px) / k.fx_px) * R_W_C.col(0);
+}
+inline Eigen::Vector3d rayRowPart(int v, const CameraIntrinsics& k, const Eigen::Matrix3d& R_W_C) {
+  return ((v - k.cy_px) / k.fy_px) * R_W_C.col(1) + R_W_C.col(2);
+}
+
+/// Back-projects a pixel with depth d (along the optical axis) given its ray parts, and classifies
+/// it: p_W = t_W_C + d * (column_part + row_part), i.e. p_W = R_W_C p_C + t_W_C with
+/// p_C = ((u - cx) d / fx, (v - cy) d / fy, d).
+inline ProjectedPixel projectPixel(const Eigen::Vector3d& column_part,
+                                   const Eigen::Vector3d& row_part, float d,
+                                   const Eigen::Vector3d& t_W_C, const IntegrationConfig& c) {
   ProjectedPixel out;
-  out.p_W = R_W_C * p_C + t_W_C;
+  out.p_W = t_W_C + static_cast<double>(d) * (column_part + row_part);
   const double height_m = out.p_W.z() - c.floor_z_m;
   const double camera_height_m = t_W_C.z() - c.floor_z_m;
   if (c.hole_depth_m > 0.0 && height_m < -c.hole_depth_m && camera_height_m > 0.0) {
@@ -38,6 +50,13 @@ inline ProjectedPixel projectPixel(int u, int v, float d, const CameraIntrinsics
     out.obstacle = height_m > c.obstacle_min_height_m && height_m < c.obstacle_max_height_m;
   }
   return out;
+}
+
+/// Convenience form for one pixel (tests, the reference).
+inline ProjectedPixel projectPixel(int u, int v, float d, const CameraIntrinsics& k,
+                                   const Eigen::Matrix3d& R_W_C, const Eigen::Vector3d& t_W_C,
+                                   const IntegrationConfig& c) {
+  return projectPixel(rayColumnPart(u, k, R_W_C), rayRowPart(v, k, R_W_C), d, t_W_C, c);
 }
 
 /// Bilinear sampling of an n_patches-wide grid at output pixel index i of an n_pixels-wide image,
