@@ -18,4 +18,4 @@ divnav_test(test_dds_integration
   SOURCES dds_test_support.cpp round_trip_test.cpp durability_test.cpp bounds_test.cpp
           status_test.cpp two_process_test.cpp
   DEPS divnav_dds divnav_runtime divnav_bound_test_msgs
-  LABELS integration dds)
+  LABELS integration)
