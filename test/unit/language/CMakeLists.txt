@@ -1,4 +1,13 @@
+# Rule-based decomposer, lexicon, sanitiser: pure functions, also run under TSan.
 divnav_test(test_language
   SOURCES rule_decomposer_test.cpp lexicon_test.cpp
   DEPS divnav_language
   LABELS unit tsan)
+# LVLM client, decomposer and validator against a scripted cpp-httplib server on 127.0.0.1.
+# Debian's cpp-httplib is a compiled library whose ABI depends on the defines in its .pc file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+divnav_test(test_language_lvlm
+  SOURCES lvlm_client_test.cpp
+  DEPS divnav_language PkgConfig::CPP_HTTPLIB ${OpenCV_LIBS}
+  LABELS unit)
