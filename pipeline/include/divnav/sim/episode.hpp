@@ -1,0 +1,73 @@
+#pragma once
+/// @file episode.hpp
+/// SIMULATION ONLY. MultiON-2024-style episodes in a simulated house: a start pose and a sequence
+/// of targets, each a natural-language instruction with its ground-truth instance. Generation
+/// picks targets that are unambiguous given the instruction (exactly one instance matches) and
+/// reachable from the start (a free cell within success_radius_m of the target's footprint).
+/// JSON format "divnav-sim-episodes" v1, documented in docs/simulator.md.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "divnav/core/status.hpp"
+#include "divnav/sim/agent.hpp"
+#include "divnav/sim/scene.hpp"
+
+namespace divnav::sim {
+
+enum class InstructionKind {
+  kSimple,        ///< "find the towel"
+  kAttribute,     ///< "find the blue rug"
+  kRelation,      ///< proximity/containment: "the remote on the coffee table", "the towel in the
+                  ///< bathroom"
+  kDemand,        ///< "I need to dry my hands"
+  kNonProximity,  ///< "the chair not in the kitchen"
+  kFineGrained,   ///< "find the mantel clock"
+};
+const char* instructionKindName(InstructionKind kind) noexcept;
+std::optional<InstructionKind> instructionKindFromName(std::string_view name);
+
+struct EpisodeTarget {
+  std::string instruction;
+  InstructionKind kind = InstructionKind::kSimple;
+  std::uint32_t instance_id = 0;    ///< Ground truth (evaluation only).
+  std::string category;             ///< The target's category.
+  std::string relation;             ///< "on", "in", "not in", ... ("" if none).
+  std::string reference;            ///< The related object or room ("" if none).
+  bool ambiguous_category = false;  ///< Other instances of the category exist in the scene.
+};
+
+struct Episode {
+  int id = 0;
+  std::uint64_t scene_seed = 0;
+  AgentPose start;
+  std::vector<EpisodeTarget> targets;
+};
+
+struct EpisodeConfig {
+  int count = 10;
+  std::uint64_t seed = 1;
+  int targets_per_episode = 3;
+  double success_radius_m = 0.5;  ///< FOUND counts within this distance of the target footprint.
+  double grid_m = 0.05;           ///< Reachability grid resolution.
+  AgentConfig agent;
+
+  Status validate() const;
+};
+
+/// Every unambiguous target the scene offers (all kinds), in a deterministic order.
+std::vector<EpisodeTarget> enumerateTargets(const Scene& scene);
+
+/// Generates episodes; deterministic in (scene, config). kUnavailable if the scene has too few
+/// reachable targets for a start pose.
+Expected<std::vector<Episode>> generateEpisodes(const Scene& scene, const EpisodeConfig& config);
+
+std::string episodesToJson(const std::vector<Episode>& episodes, int indent = 1);
+Expected<std::vector<Episode>> episodesFromJson(std::string_view text);
+Status saveEpisodes(const std::vector<Episode>& episodes, const std::string& path);
+Expected<std::vector<Episode>> loadEpisodes(const std::string& path);
+
+}  // namespace divnav::sim

@@ -1,0 +1,392 @@
+// SIMULATION ONLY: MultiON-style episodes in simulated houses.
+#include "divnav/sim/episode.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "divnav/sim/scene_relations.hpp"
+#include "divnav/sim/sim_random.hpp"
+#include "divnav/sim/vocabulary.hpp"
+
+namespace divnav::sim {
+namespace {
+
+constexpr InstructionKind kAllKinds[] = {
+    InstructionKind::kSimple, InstructionKind::kAttribute,    InstructionKind::kRelation,
+    InstructionKind::kDemand, InstructionKind::kNonProximity, InstructionKind::kFineGrained};
+
+const char* const kVerbs[] = {"find the", "go to the", "look for the", "navigate to the"};
+
+std::string phraseFor(std::uint64_t h, const std::string& what) {
+  return std::string(kVerbs[h % 4]) + " " + what;
+}
+
+/// Free cells (agent disc fits) over the scene's floor plan.
+class ReachGrid {
+ public:
+  ReachGrid(const Scene& scene, const AgentConfig& agent, double cell_m) : cell_m_(cell_m) {
+    const ObstacleMap obstacles(scene, agent);
+    const Box b = scene.bounds();
+    x0_ = b.min_m.x();
+    y0_ = b.min_m.y();
+    nx_ = std::max(1, static_cast<int>(std::ceil(b.size().x() / cell_m)));
+    ny_ = std::max(1, static_cast<int>(std::ceil(b.size().y() / cell_m)));
+    free_.assign(static_cast<std::size_t>(nx_) * ny_, 0);
+    for (int iy = 0; iy < ny_; ++iy) {
+      for (int ix = 0; ix < nx_; ++ix) {
+        free_[index(ix, iy)] = obstacles.discFree(cx(ix), cy(iy), agent.radius_m) ? 1 : 0;
+      }
+    }
+  }
+  std::size_t index(int ix, int iy) const { return static_cast<std::size_t>(iy) * nx_ + ix; }
+  double cx(int ix) const { return x0_ + (ix + 0.5) * cell_m_; }
+  double cy(int iy) const { return y0_ + (iy + 0.5) * cell_m_; }
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  bool isFree(std::size_t i) const { return free_[i] != 0; }
+  std::size_t cellCount() const { return free_.size(); }
+
+  /// 8-connected flood fill from cell `start`.
+  std::vector<std::uint8_t> reachable(std::size_t start) const {
+    std::vector<std::uint8_t> seen(free_.size(), 0);
+    std::deque<std::size_t> queue{start};
+    seen[start] = 1;
+    while (!queue.empty()) {
+      const std::size_t i = queue.front();
+      queue.pop_front();
+      const int ix = static_cast<int>(i % nx_), iy = static_cast<int>(i / nx_);
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int jx = ix + dx, jy = iy + dy;
+          if ((dx == 0 && dy == 0) || jx < 0 || jy < 0 || jx >= nx_ || jy >= ny_) continue;
+          const std::size_t j = index(jx, jy);
+          // Diagonal moves need both side cells free (no corner cutting).
+          if (dx != 0 && dy != 0 && (!free_[index(jx, iy)] || !free_[index(ix, jy)])) continue;
+          if (free_[j] && !seen[j]) {
+            seen[j] = 1;
+            queue.push_back(j);
+          }
+        }
+      }
+    }
+    return seen;
+  }
+
+  /// True if a reachable cell centre lies within radius of the box footprint.
+  bool reaches(const std::vector<std::uint8_t>& seen, const Box& target, double radius) const {
+    const int ix0 = std::max(0, static_cast<int>((target.min_m.x() - radius - x0_) / cell_m_));
+    const int ix1 =
+        std::min(nx_ - 1, static_cast<int>((target.max_m.x() + radius - x0_) / cell_m_));
+    const int iy0 = std::max(0, static_cast<int>((target.min_m.y() - radius - y0_) / cell_m_));
+    const int iy1 =
+        std::min(ny_ - 1, static_cast<int>((target.max_m.y() + radius - y0_) / cell_m_));
+    for (int iy = iy0; iy <= iy1; ++iy) {
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        if (!seen[index(ix, iy)]) continue;
+        const double dx = std::max({target.min_m.x() - cx(ix), 0.0, cx(ix) - target.max_m.x()});
+        const double dy = std::max({target.min_m.y() - cy(iy), 0.0, cy(iy) - target.max_m.y()});
+        if (std::hypot(dx, dy) <= radius) return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  double cell_m_, x0_ = 0, y0_ = 0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::uint8_t> free_;
+};
+
+}  // namespace
+
+const char* instructionKindName(InstructionKind kind) noexcept {
+  switch (kind) {
+    case InstructionKind::kSimple:
+      return "simple";
+    case InstructionKind::kAttribute:
+      return "attribute";
+    case InstructionKind::kRelation:
+      return "relation";
+    case InstructionKind::kDemand:
+      return "demand";
+    case InstructionKind::kNonProximity:
+      return "non_proximity";
+    case InstructionKind::kFineGrained:
+      return "fine_grained";
+  }
+  return "unknown";
+}
+
+std::optional<InstructionKind> instructionKindFromName(std::string_view name) {
+  for (const auto k : kAllKinds) {
+    if (name == instructionKindName(k)) return k;
+  }
+  return std::nullopt;
+}
+
+Status EpisodeConfig::validate() const {
+  if (count < 1 || count > 100000)
+    return {ErrorCode::kInvalidArgument, "episode count must be 1..100000"};
+  if (targets_per_episode < 1 || targets_per_episode > 20) {
+    return {ErrorCode::kInvalidArgument, "targets_per_episode must be 1..20"};
+  }
+  if (!std::isfinite(success_radius_m) || success_radius_m <= 0.0) {
+    return {ErrorCode::kInvalidArgument, "success_radius_m must be > 0"};
+  }
+  if (!std::isfinite(grid_m) || grid_m < 0.01 || grid_m > 0.5) {
+    return {ErrorCode::kInvalidArgument, "grid_m must be in [0.01, 0.5]"};
+  }
+  return agent.validate();
+}
+
+std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
+  std::vector<EpisodeTarget> out;
+  std::set<std::string> seen_instructions;
+  std::map<std::string, std::vector<const Instance*>> by_category;
+  std::map<std::string, int> fine_count;
+  for (const auto& inst : scene.instances) {
+    if (inst.kind == InstanceKind::kStructure) continue;
+    by_category[inst.category].push_back(&inst);
+    if (!inst.attributes.fine_name.empty()) ++fine_count[inst.attributes.fine_name];
+  }
+  const auto add = [&](InstructionKind kind, const Instance& inst, const std::string& what,
+                       const std::string& relation, const std::string& reference,
+                       bool verbatim = false) {
+    const std::string text = verbatim ? what : phraseFor(fnv1a64(what) ^ inst.id, what);
+    if (!seen_instructions.insert(text).second) return;
+    EpisodeTarget t;
+    t.instruction = text;
+    t.kind = kind;
+    t.instance_id = inst.id;
+    t.category = inst.category;
+    t.relation = relation;
+    t.reference = reference;
+    t.ambiguous_category = by_category[inst.category].size() > 1;
+    out.push_back(t);
+  };
+  const auto countMatching = [&](const std::string& category, const std::string& relation,
+                                 const std::string& reference, const Instance** match) {
+    int n = 0;
+    for (const Instance* y : by_category[category]) {
+      const auto h = relationHolds(scene, *y, relation, reference);
+      if (h && *h) {
+        ++n;
+        *match = y;
+      }
+    }
+    return n;
+  };
+  for (const auto& inst : scene.instances) {
+    if (inst.kind == InstanceKind::kStructure) continue;
+    const auto& same = by_category[inst.category];
+    if (same.size() == 1 && inst.category != "rug") {
+      add(InstructionKind::kSimple, inst, inst.category, "", "");
+    }
+    if (same.size() > 1) {
+      for (const std::string* attr : {&inst.attributes.colour, &inst.attributes.material}) {
+        if (attr->empty()) continue;
+        const auto n = std::count_if(same.begin(), same.end(), [&](const Instance* y) {
+          return y->attributes.colour == *attr || y->attributes.material == *attr;
+        });
+        if (n == 1) {
+          add(InstructionKind::kAttribute, inst, *attr + " " + inst.category, "", "");
+          break;
+        }
+      }
+      // Containment in a room.
+      if (inst.room_id >= 0) {
+        const std::string room =
+            roomTypeName(scene.rooms[static_cast<std::size_t>(inst.room_id)].type);
+        const Instance* match = nullptr;
+        if (countMatching(inst.category, "in", room, &match) == 1 && match == &inst) {
+          add(InstructionKind::kRelation, inst, inst.category + " in the " + room, "in", room);
+        }
+      }
+    }
+    for (const Relation& r : inst.relations) {
+      if (r.type == RelationType::kIn || r.type == RelationType::kNear) continue;
+      const Instance* t = scene.findInstance(r.target_id);
+      if (t == nullptr || t->kind != InstanceKind::kFurniture) continue;
+      const std::string word = relationTypeName(r.type);
+      const Instance* match = nullptr;
+      if (countMatching(inst.category, word, t->category, &match) == 1 && match == &inst) {
+        add(InstructionKind::kRelation, inst, inst.category + " " + word + " the " + t->category,
+            word, t->category);
+      }
+    }
+    if (!inst.attributes.fine_name.empty() && fine_count[inst.attributes.fine_name] == 1) {
+      add(InstructionKind::kFineGrained, inst, inst.attributes.fine_name, "", "");
+    }
+  }
+  for (const Demand& d : demands()) {
+    const auto it = by_category.find(d.category);
+    if (it != by_category.end() && it->second.size() == 1) {
+      add(InstructionKind::kDemand, *it->second.front(), d.text, "", "", /*verbatim=*/true);
+    }
+  }
+  for (const auto& [category, list] : by_category) {
+    if (list.size() < 2) continue;
+    std::set<RoomType> rooms;
+    for (const Instance* y : list) {
+      if (y->room_id >= 0) rooms.insert(scene.rooms[static_cast<std::size_t>(y->room_id)].type);
+    }
+    if (rooms.size() < 2) continue;
+    for (const RoomType room : rooms) {
+      const Instance* match = nullptr;
+      if (countMatching(category, "not in", roomTypeName(room), &match) == 1) {
+        add(InstructionKind::kNonProximity, *match, category + " not in the " + roomTypeName(room),
+            "not in", roomTypeName(room));
+      }
+    }
+  }
+  std::stable_sort(out.begin(), out.end(), [](const EpisodeTarget& a, const EpisodeTarget& b) {
+    return static_cast<int>(a.kind) < static_cast<int>(b.kind);
+  });
+  return out;
+}
+
+Expected<std::vector<Episode>> generateEpisodes(const Scene& scene, const EpisodeConfig& config) {
+  if (Status s = config.validate(); !s) return s;
+  if (Status s = scene.validate(); !s) return s;
+  const std::vector<EpisodeTarget> all = enumerateTargets(scene);
+  const ReachGrid grid(scene, config.agent, config.grid_m);
+  std::vector<std::size_t> free_cells;
+  for (std::size_t i = 0; i < grid.cellCount(); ++i) {
+    if (grid.isFree(i)) free_cells.push_back(i);
+  }
+  if (free_cells.empty()) return Status{ErrorCode::kUnavailable, "the scene has no free floor"};
+  SimRandom rng(deriveSeed(config.seed ^ splitMix64(scene.seed), "episodes"));
+  const double reach_radius = config.success_radius_m - 0.5 * config.grid_m;
+  std::vector<Episode> episodes;
+  for (int e = 0; e < config.count; ++e) {
+    bool made = false;
+    for (int attempt = 0; attempt < 50 && !made; ++attempt) {
+      const std::size_t start = free_cells[rng.index(free_cells.size())];
+      const auto seen = grid.reachable(start);
+      std::vector<const EpisodeTarget*> reachable;
+      for (const auto& t : all) {
+        if (grid.reaches(seen, scene.instances[t.instance_id - 1].bounds, reach_radius)) {
+          reachable.push_back(&t);
+        }
+      }
+      Episode ep;
+      ep.id = e;
+      ep.scene_seed = scene.seed;
+      ep.start = {grid.cx(static_cast<int>(start % grid.nx())),
+                  grid.cy(static_cast<int>(start / grid.nx())), rng.uniform(-M_PI, M_PI)};
+      std::set<std::uint32_t> used;
+      for (int slot = 0; slot < config.targets_per_episode; ++slot) {
+        const int first_kind = (e * config.targets_per_episode + slot) % 6;
+        const EpisodeTarget* chosen = nullptr;
+        for (int k = 0; k < 6 && chosen == nullptr; ++k) {
+          const InstructionKind kind = kAllKinds[(first_kind + k) % 6];
+          std::vector<const EpisodeTarget*> options;
+          for (const EpisodeTarget* t : reachable) {
+            if (t->kind == kind && used.count(t->instance_id) == 0) options.push_back(t);
+          }
+          if (!options.empty()) chosen = options[rng.index(options.size())];
+        }
+        if (chosen == nullptr) break;
+        used.insert(chosen->instance_id);
+        ep.targets.push_back(*chosen);
+      }
+      if (static_cast<int>(ep.targets.size()) == config.targets_per_episode) {
+        episodes.push_back(std::move(ep));
+        made = true;
+      }
+    }
+    if (!made) {
+      return Status{ErrorCode::kUnavailable, "could not find a start pose with " +
+                                                 std::to_string(config.targets_per_episode) +
+                                                 " reachable distinct targets"};
+    }
+  }
+  return episodes;
+}
+
+std::string episodesToJson(const std::vector<Episode>& episodes, int indent) {
+  using nlohmann::json;
+  json j;
+  j["format"] = "divnav-sim-episodes";
+  j["version"] = 1;
+  j["simulated"] = true;
+  json list = json::array();
+  for (const auto& ep : episodes) {
+    json ej;
+    ej["id"] = ep.id;
+    ej["scene_seed"] = ep.scene_seed;
+    ej["start"] = {{"x_m", ep.start.x_m}, {"y_m", ep.start.y_m}, {"yaw_rad", ep.start.yaw_rad}};
+    json targets = json::array();
+    for (const auto& t : ep.targets) {
+      targets.push_back({{"instruction", t.instruction},
+                         {"kind", instructionKindName(t.kind)},
+                         {"instance_id", t.instance_id},
+                         {"category", t.category},
+                         {"relation", t.relation},
+                         {"reference", t.reference},
+                         {"ambiguous_category", t.ambiguous_category}});
+    }
+    ej["targets"] = targets;
+    list.push_back(ej);
+  }
+  j["episodes"] = list;
+  return j.dump(indent);
+}
+
+Expected<std::vector<Episode>> episodesFromJson(std::string_view text) {
+  using nlohmann::json;
+  std::vector<Episode> out;
+  try {
+    const json j = json::parse(text);
+    if (j.value("format", std::string()) != "divnav-sim-episodes" || j.value("version", 0) != 1) {
+      return Status{ErrorCode::kParse, "not a divnav-sim-episodes v1 file"};
+    }
+    for (const auto& ej : j.at("episodes")) {
+      Episode ep;
+      ep.id = ej.at("id").get<int>();
+      ep.scene_seed = ej.at("scene_seed").get<std::uint64_t>();
+      ep.start = {ej.at("start").at("x_m").get<double>(), ej.at("start").at("y_m").get<double>(),
+                  ej.at("start").at("yaw_rad").get<double>()};
+      for (const auto& tj : ej.at("targets")) {
+        EpisodeTarget t;
+        t.instruction = tj.at("instruction").get<std::string>();
+        const auto kind = instructionKindFromName(tj.at("kind").get<std::string>());
+        if (!kind) return Status{ErrorCode::kParse, "unknown instruction kind"};
+        t.kind = *kind;
+        t.instance_id = tj.at("instance_id").get<std::uint32_t>();
+        t.category = tj.at("category").get<std::string>();
+        t.relation = tj.value("relation", std::string());
+        t.reference = tj.value("reference", std::string());
+        t.ambiguous_category = tj.value("ambiguous_category", false);
+        ep.targets.push_back(t);
+      }
+      out.push_back(std::move(ep));
+    }
+  } catch (const std::exception& e) {
+    return Status{ErrorCode::kParse, std::string("episodes JSON: ") + e.what()};
+  }
+  return out;
+}
+
+Status saveEpisodes(const std::vector<Episode>& episodes, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) return {ErrorCode::kIo, "cannot open \"" + path + "\" for writing"};
+  out << episodesToJson(episodes) << '\n';
+  return out ? Status::ok() : Status{ErrorCode::kIo, "failed writing \"" + path + "\""};
+}
+
+Expected<std::vector<Episode>> loadEpisodes(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status{ErrorCode::kIo, "cannot open episodes file \"" + path + "\""};
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return episodesFromJson(buffer.str());
+}
+
+}  // namespace divnav::sim
