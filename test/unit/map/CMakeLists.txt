@@ -3,3 +3,4 @@ divnav_test(test_map
           pixel_weights_test.cpp sparse_patch_operator_test.cpp feature_integrator_test.cpp
           similarity_engine_test.cpp blend_test.cpp
   DEPS divnav_map divnav_test_support)
+target_sources(test_map PRIVATE map_checkpoint_test.cpp)

@@ -91,6 +91,11 @@ class BeliefMap {
   /// arrays must have this map's sizes; kSizeMismatch otherwise (map unchanged).
   Status putTile(const MapTile& tile);
 
+  /// Sets the generation counter after loading a checkpoint (never lowers it).
+  void restoreGeneration(std::uint64_t generation) noexcept {
+    if (generation > generation_) generation_ = generation;
+  }
+
  private:
   explicit BeliefMap(const BeliefMapConfig& config);
   MapTile& ensureTile(int tile_x, int tile_y);
