@@ -8,6 +8,6 @@ divnav_test(test_language
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 divnav_test(test_language_lvlm
-  SOURCES lvlm_client_test.cpp lvlm_decomposer_test.cpp
+  SOURCES lvlm_client_test.cpp lvlm_decomposer_test.cpp lvlm_validator_test.cpp
   DEPS divnav_language PkgConfig::CPP_HTTPLIB ${OpenCV_LIBS}
   LABELS unit)
