@@ -11,3 +11,9 @@ divnav_test(test_language_lvlm
   SOURCES lvlm_client_test.cpp lvlm_decomposer_test.cpp lvlm_validator_test.cpp
   DEPS divnav_language PkgConfig::CPP_HTTPLIB ${OpenCV_LIBS}
   LABELS unit)
+# The real llama-server test (skipped unless DIVNAV_LLAMA_SERVER and DIVNAV_LLAMA_MODEL are set;
+# deploy/llama-server-test.sh builds the server and the model and runs it).
+divnav_test(test_language_llama
+  SOURCES llama_server_test.cpp
+  DEPS divnav_language PkgConfig::CPP_HTTPLIB
+  LABELS unit llama)
