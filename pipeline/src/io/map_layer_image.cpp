@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kMaxPixelsPerCell = 64;
-constexpr int kColourBarPanelWidthPx = 90;
+constexpr int kColourBarPanelWidthPx = 100;
 constexpr int kColourBarMinHeightPx = 120;
 
 Status checkGridArgs(const void* data, int size_x, int size_y, const char* what) {
@@ -68,6 +68,14 @@ Status writeImage(const fs::path& path, const cv::Mat& image) {
   return Status::ok();
 }
 
+cv::Mat readImageNoThrow(const fs::path& path) {
+  try {
+    return cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+}
+
 /// Grid (row-major, iy up) -> image (row 0 = top = largest iy).
 template <typename T>
 void copyFlipped(const T* values, int size_x, int size_y, cv::Mat* image) {
@@ -112,7 +120,7 @@ cv::Mat colourLookup(ColourMap map) {
 
 std::string formatValue(double v) {
   char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.4g", v);
+  std::snprintf(buffer, sizeof(buffer), "%.3g", v);
   return buffer;
 }
 
@@ -179,7 +187,7 @@ Status writeFloatGridTiff(const std::filesystem::path& path, const float* values
 }
 
 Expected<GridImage<float>> readFloatGridTiff(const std::filesystem::path& path) {
-  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat image = readImageNoThrow(path);
   if (image.empty()) return Status{ErrorCode::kIo, "cannot read " + path.string()};
   if (image.type() != CV_32FC1) {
     return Status{ErrorCode::kParse, path.string() +
@@ -211,7 +219,7 @@ Status writeMaskPng(const std::filesystem::path& path, const std::uint8_t* mask0
 }
 
 Expected<GridImage<std::uint8_t>> readMaskPng(const std::filesystem::path& path) {
-  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat image = readImageNoThrow(path);
   if (image.empty()) return Status{ErrorCode::kIo, "cannot read " + path.string()};
   if (image.type() != CV_8UC1) {
     return Status{ErrorCode::kParse, path.string() + " is not an 8-bit grey image"};

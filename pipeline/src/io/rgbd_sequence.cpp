@@ -202,9 +202,18 @@ std::string formatNumber(double value) {
   return buffer;
 }
 
+/// cv::imread that never throws (a decoder error on a corrupt file gives an empty image).
+cv::Mat readImageNoThrow(const fs::path& path) {
+  try {
+    return cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+}
+
 /// Loads a 16-bit single-channel depth image and converts it to metres.
 Status loadDepth(const fs::path& path, double depth_scale, cv::Mat* raw) {
-  *raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  *raw = readImageNoThrow(path);
   if (raw->empty()) {
     return {ErrorCode::kIo, "cannot read depth image " + path.string() +
                                 " (missing or not an image OpenCV can decode)"};
@@ -223,7 +232,7 @@ Status loadDepth(const fs::path& path, double depth_scale, cv::Mat* raw) {
 
 /// Loads an 8-bit colour image (BGR, BGRA or grey) as RGB.
 Status loadColor(const fs::path& path, cv::Mat* rgb) {
-  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat raw = readImageNoThrow(path);
   if (raw.empty()) {
     return {ErrorCode::kIo, "cannot read colour image " + path.string() +
                                 " (missing or not an image OpenCV can decode)"};

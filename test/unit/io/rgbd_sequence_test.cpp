@@ -253,6 +253,20 @@ TEST(RgbdSequence, WrongFormatForFolderFails) {
 
 // ---- Broken copies of the real folders -------------------------------------------------------
 
+TEST(RgbdSequence, PoseFileWithCrLfAndCommentsGivesTheSamePoses) {
+  ScratchDir dir;
+  dir.copyFrom(slambook2Dir());
+  std::string text = "# tx ty tz qx qy qz qw\r\n\r\n";
+  for (const auto& line : readLines(slambook2Dir() / "pose.txt")) text += line + "\r\n";
+  writeText(dir.path() / "pose.txt", text + "\r\n");
+  auto edited = RgbdSequence::open(RgbdFormat::kSlambook2, dir.path());
+  auto original = RgbdSequence::open(RgbdFormat::kSlambook2, slambook2Dir());
+  ASSERT_TRUE(edited) << edited.status().toString();
+  ASSERT_TRUE(original);
+  ASSERT_EQ(edited->size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(edited->pose(i), original->pose(i));
+}
+
 TEST(RgbdSequenceBroken, MissingPoseLine) {
   ScratchDir dir;
   dir.copyFrom(slambook2Dir());
@@ -329,6 +343,24 @@ TEST(RgbdSequenceBroken, UnreadableDepth) {
   ASSERT_FALSE(f);
   EXPECT_EQ(f.status().code(), ErrorCode::kIo);
   EXPECT_THAT(f.status().message(), HasSubstr("depth_2.pgm"));
+}
+
+TEST(RgbdSequenceBroken, TruncatedPngDepthAndJpegColour) {
+  ScratchDir dir;
+  dir.copyFrom(open3dDir());
+  const std::string depth = test_support::readText(open3dDir() / "depth_00001.png");
+  writeText(dir.path() / "depth_00001.png", depth.substr(0, depth.size() / 3));
+  const std::string colour = test_support::readText(open3dDir() / "color_00002.jpg");
+  writeText(dir.path() / "color_00002.jpg", colour.substr(0, 200));
+  auto seq = RgbdSequence::open(RgbdFormat::kOpen3d, dir.path());
+  ASSERT_TRUE(seq) << seq.status().toString();
+  auto f1 = seq->frame(1);
+  ASSERT_FALSE(f1);
+  EXPECT_THAT(f1.status().message(), HasSubstr("depth_00001.png"));
+  auto f2 = seq->frame(2);
+  ASSERT_FALSE(f2);
+  EXPECT_THAT(f2.status().message(), HasSubstr("color_00002.jpg"));
+  EXPECT_TRUE(seq->frame(3));
 }
 
 TEST(RgbdSequenceBroken, MissingDepthFile) {
