@@ -1,0 +1,107 @@
+#pragma once
+/// @file goal_selector.hpp
+/// Greedy goal selection over frontier and cluster candidates (shared/docs/method.md section 8),
+/// with goal stickiness, cycle avoidance and blacklisting. Per select() call, in this order:
+///  1. Candidates within blacklist_radius_m of a blacklisted point are ignored.
+///  2. Progress: the best distance from the agent to the current goal is tracked; a call that does
+///     not improve it by at least progress_epsilon_m counts as a frame without progress. After
+///     stuck_frames such calls the goal is blacklisted and dropped.
+///  3. Stickiness: if a goal is held and a remaining candidate lies within stickiness_radius_m of
+///  it
+///     with score >= last score - stickiness_tolerance, the goal stays (it moves to the nearest
+///     such candidate, and the last score becomes that candidate's score).
+///  4. Otherwise the highest-scoring candidate wins, where candidates within
+///     stickiness_radius_m of a recently abandoned goal (the last history_size goals) compete with
+///     their score minus revisit_penalty: flipping back to a goal needs a clear margin
+///     (hysteresis). A goal abandoned max_revisits times in one query is blacklisted.
+/// reset() starts a new query (clears goal, history and blacklist).
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "divnav/core/status.hpp"
+#include "divnav/nav/nav_candidate.hpp"
+
+namespace divnav::nav {
+
+struct GoalSelectorConfig {
+  double stickiness_radius_m = 0.5;
+  float stickiness_tolerance = 0.01f;
+  int stuck_frames = 10;             ///< Frames without progress before blacklisting the goal.
+  double progress_epsilon_m = 0.05;  ///< Minimum improvement of the best distance to count.
+  double blacklist_radius_m = 0.5;
+  float revisit_penalty = 0.05f;  ///< Score handicap of a recently abandoned goal.
+  int history_size = 4;           ///< Abandoned goals remembered (<= kMaxHistory).
+  int max_revisits = 3;           ///< Abandonments of the same place before blacklisting.
+
+  static constexpr int kMaxHistory = 16;
+  static constexpr int kMaxBlacklist = 256;  ///< Oldest entries are overwritten beyond this.
+
+  Status validate() const;
+  std::string describe() const;
+};
+
+enum class GoalChange : std::uint8_t {
+  kNone,  ///< No goal before, none now.
+  kKept,  ///< Same goal (stickiness).
+  kNew,   ///< A different goal than before (or the first one).
+  kLost,  ///< Had a goal, no candidate left.
+};
+
+struct GoalDecision {
+  std::optional<NavCandidate> goal;  ///< Empty: no candidate left.
+  GoalChange change = GoalChange::kNone;
+  bool blacklisted_stuck = false;  ///< The previous goal was blacklisted in this call.
+  int eligible_candidates = 0;     ///< Candidates after the blacklist filter.
+};
+
+/// NOT thread safe. Fixed-capacity state: select() does not allocate.
+class GoalSelector {
+ public:
+  explicit GoalSelector(GoalSelectorConfig config = {});
+  Status setConfig(const GoalSelectorConfig& config);
+  const GoalSelectorConfig& config() const noexcept { return config_; }
+
+  /// One selection step. Candidates with non-finite positions or scores are ignored. A non-finite
+  /// agent position gives kInvalidArgument and changes nothing.
+  Expected<GoalDecision> select(std::span<const NavCandidate> candidates, double agent_x_m,
+                                double agent_y_m) noexcept;
+
+  /// Blacklists a place (e.g. a validation rejected the object there). Candidates within
+  /// radius_m (blacklist_radius_m if radius_m <= 0) are ignored until reset(). Drops the current
+  /// goal if it lies inside. kInvalidArgument if not finite.
+  Status blacklist(double x_m, double y_m, double radius_m = 0.0) noexcept;
+  bool isBlacklisted(double x_m, double y_m) const noexcept;
+  int blacklistSize() const noexcept { return blacklist_count_; }
+
+  /// New query: no goal, empty history and blacklist.
+  void reset() noexcept;
+  const std::optional<NavCandidate>& currentGoal() const noexcept { return goal_; }
+  int framesWithoutProgress() const noexcept { return frames_without_progress_; }
+
+ private:
+  struct Place {
+    double x_m = 0.0;
+    double y_m = 0.0;
+    double radius_m = 0.0;
+    int count = 0;
+  };
+  void abandonGoal() noexcept;
+  bool nearRecent(const NavCandidate& c) const noexcept;
+
+  GoalSelectorConfig config_;
+  std::optional<NavCandidate> goal_;
+  double best_distance_m_ = 0.0;
+  int frames_without_progress_ = 0;
+  std::array<Place, GoalSelectorConfig::kMaxHistory> history_{};
+  int history_count_ = 0;
+  int history_next_ = 0;
+  std::array<Place, GoalSelectorConfig::kMaxBlacklist> blacklist_{};
+  int blacklist_count_ = 0;
+  int blacklist_next_ = 0;
+};
+
+}  // namespace divnav::nav
