@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <string>
 
@@ -84,6 +85,22 @@ Expected<PatchGridView> viewPatchEmbeddings(const divnav_msg_PatchEmbeddings& ms
   out.dim = static_cast<int>(msg.dim);
   if (Status s = out.validate(); !s) return s;
   return out;
+}
+
+void toHealthMessage(const runtime::StageHealthSnapshot& health, const char* stage,
+                     divnav_msg_StageState state, std::int64_t stamp_ns,
+                     divnav_msg_StageHealth& out) noexcept {
+  std::snprintf(out.stage, sizeof(out.stage), "%s", stage == nullptr ? "" : stage);
+  out.state = state;
+  out.stamp_ns = stamp_ns;
+  out.ticks = health.ticks;
+  out.period_ns = health.period_ns;
+  out.last_processing_ns = health.last_processing_ns;
+  out.max_processing_ns = health.max_processing_ns;
+  out.overruns = health.overruns;
+  out.dropped = health.dropped;
+  out.rejected = health.rejected;
+  out.last_source_seq = health.last_source_seq;
 }
 
 std::uint16_t floatToHalfBits(float value) noexcept {

@@ -15,6 +15,7 @@
 #include "divnav/core/patch_grid.hpp"
 #include "divnav/core/rgb_image.hpp"
 #include "divnav/core/status.hpp"
+#include "divnav/runtime/stage_health.hpp"
 
 namespace divnav::dds {
 
@@ -58,6 +59,11 @@ Expected<ObservationView> viewObservation(const divnav_msg_Observation& msg);
 /// Checks PatchEmbeddings (rows, cols, dim > 0, data = rows*cols*dim, dim <= kMaxFeatureDim,
 /// PatchGridView::validate) and views it.
 Expected<PatchGridView> viewPatchEmbeddings(const divnav_msg_PatchEmbeddings& msg);
+
+/// Fills a StageHealth message from the runtime counters. `stage` is truncated to the IDL bound.
+void toHealthMessage(const runtime::StageHealthSnapshot& health, const char* stage,
+                     divnav_msg_StageState state, std::int64_t stamp_ns,
+                     divnav_msg_StageHealth& out) noexcept;
 
 /// IEEE 754 binary16 bits of `value`, round to nearest even; overflow -> inf, NaN kept NaN.
 std::uint16_t floatToHalfBits(float value) noexcept;
