@@ -1,0 +1,5 @@
+# SIMULATION ONLY: tests of the built-in simulator (divnav_sim).
+divnav_test(test_sim
+  SOURCES sim_test_scenes.cpp scene_test.cpp agent_test.cpp renderer_test.cpp encoder_test.cpp
+    detector_test.cpp validator_test.cpp episode_test.cpp
+  DEPS divnav_sim)

@@ -1,0 +1,114 @@
+// SIMULATION ONLY: MultiON-style episodes.
+#include "divnav/sim/episode.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "divnav/sim/scene_generator.hpp"
+#include "divnav/sim/scene_relations.hpp"
+
+namespace divnav::sim {
+namespace {
+
+Scene generate(std::uint64_t seed) {
+  auto s = generateScene(seed);
+  EXPECT_TRUE(s.hasValue());
+  return s.hasValue() ? std::move(*s) : Scene{};
+}
+
+TEST(Episodes, SameSeedSameEpisodes) {
+  const Scene s = generate(5);
+  EpisodeConfig c;
+  c.count = 6;
+  auto a = generateEpisodes(s, c);
+  auto b = generateEpisodes(s, c);
+  ASSERT_TRUE(a.hasValue()) << a.status().toString();
+  ASSERT_TRUE(b.hasValue());
+  EXPECT_EQ(episodesToJson(*a), episodesToJson(*b));
+  c.seed = 2;
+  EXPECT_NE(episodesToJson(*generateEpisodes(s, c)), episodesToJson(*a));
+}
+
+TEST(Episodes, ThreeDistinctReachableTargetsFromAFreeStart) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const Scene s = generate(seed);
+    EpisodeConfig c;
+    c.count = 8;
+    auto eps = generateEpisodes(s, c);
+    ASSERT_TRUE(eps.hasValue()) << eps.status().toString();
+    Agent agent(s, c.agent);
+    for (const auto& ep : *eps) {
+      EXPECT_TRUE(agent.isFree(ep.start.x_m, ep.start.y_m));
+      ASSERT_EQ(ep.targets.size(), 3u);
+      std::set<std::uint32_t> ids;
+      for (const auto& t : ep.targets) {
+        ids.insert(t.instance_id);
+        const Instance* inst = s.findInstance(t.instance_id);
+        ASSERT_NE(inst, nullptr);
+        EXPECT_EQ(inst->category, t.category);
+        EXPECT_FALSE(t.instruction.empty());
+      }
+      EXPECT_EQ(ids.size(), 3u);
+    }
+  }
+}
+
+TEST(Episodes, InstructionsAreUnambiguousAndCoverEveryKind) {
+  std::map<InstructionKind, int> kinds;
+  int interesting_relations = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const Scene s = generate(seed);
+    for (const auto& t : enumerateTargets(s)) {
+      ++kinds[t.kind];
+      const Instance& x = s.instances[t.instance_id - 1];
+      std::vector<const Instance*> same;
+      for (const auto& y : s.instances) {
+        if (y.category == x.category) same.push_back(&y);
+      }
+      if (t.kind == InstructionKind::kSimple || t.kind == InstructionKind::kDemand) {
+        EXPECT_EQ(same.size(), 1u) << t.instruction;
+      }
+      if (t.kind == InstructionKind::kRelation || t.kind == InstructionKind::kNonProximity) {
+        int matches = 0;
+        for (const Instance* y : same) {
+          const auto h = relationHolds(s, *y, t.relation, t.reference);
+          ASSERT_TRUE(h.has_value()) << t.instruction;
+          matches += *h;
+        }
+        EXPECT_EQ(matches, 1) << t.instruction;
+        EXPECT_TRUE(*relationHolds(s, x, t.relation, t.reference)) << t.instruction;
+        interesting_relations += t.kind == InstructionKind::kRelation && same.size() > 1;
+      }
+      if (t.kind == InstructionKind::kFineGrained) {
+        EXPECT_NE(t.instruction.find(x.attributes.fine_name), std::string::npos);
+      }
+    }
+  }
+  for (const auto k :
+       {InstructionKind::kSimple, InstructionKind::kAttribute, InstructionKind::kRelation,
+        InstructionKind::kDemand, InstructionKind::kNonProximity, InstructionKind::kFineGrained}) {
+    EXPECT_GT(kinds[k], 0) << instructionKindName(k);
+  }
+  // "The remote on the coffee table" while another remote lies on the sofa: the interesting case.
+  EXPECT_GT(interesting_relations, 10);
+}
+
+TEST(Episodes, JsonRoundTripAndErrors) {
+  const Scene s = generate(2);
+  auto eps = generateEpisodes(s, EpisodeConfig{});
+  ASSERT_TRUE(eps.hasValue());
+  const std::string text = episodesToJson(*eps);
+  auto back = episodesFromJson(text);
+  ASSERT_TRUE(back.hasValue()) << back.status().toString();
+  EXPECT_EQ(episodesToJson(*back), text);
+  EXPECT_NE(text.find("\"simulated\": true"), std::string::npos);
+  EXPECT_EQ(episodesFromJson("{}").status().code(), ErrorCode::kParse);
+  EpisodeConfig bad;
+  bad.count = 0;
+  EXPECT_EQ(generateEpisodes(s, bad).status().code(), ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace divnav::sim

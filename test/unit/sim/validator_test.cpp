@@ -1,0 +1,107 @@
+// SIMULATION ONLY: the simulated validator's answers and error rates.
+#include "divnav/sim/sim_validator.hpp"
+
+#include <gtest/gtest.h>
+
+#include "sim_test_scenes.hpp"
+
+namespace divnav::sim {
+namespace {
+
+Decomposition remoteOn(const std::string& support, const std::string& relation = "on") {
+  Decomposition d;
+  d.instruction = "find the remote " + relation + " the " + support;
+  d.primary = "remote";
+  DecomposedTarget primary;
+  primary.text = "remote";
+  primary.is_primary = true;
+  DecomposedTarget other;
+  other.text = support;
+  other.relation = relation;
+  other.proximity = relation.rfind("not", 0) != 0;
+  d.targets = {primary, other};
+  d.query_set = {"remote", support};
+  return d;
+}
+
+/// Label image 100x100: floor, with remote `id` in [40, 60)^2.
+std::vector<std::uint32_t> remoteImage(std::uint32_t id) {
+  std::vector<std::uint32_t> img(100 * 100, 1u);
+  for (int v = 40; v < 60; ++v) {
+    for (int u = 40; u < 60; ++u) img[static_cast<std::size_t>(v) * 100 + u] = id;
+  }
+  return img;
+}
+
+TEST(SimValidator, GroundTruthChecksPresenceAndTheRecordedRelation) {
+  const Scene s = testing::makeTwoRemotesRoom();  // remote 6 on the table, remote 7 on the sofa
+  auto val = SimValidator::create(s, SimValidatorConfig{});
+  ASSERT_TRUE(val.hasValue());
+  const auto on_table = remoteImage(6), on_sofa = remoteImage(7);
+  ValidationRequest req;
+  req.box = {38, 38, 62, 62};
+  req.decomposition = remoteOn("table");
+  req.image.labels = {on_table.data(), 100, 100};
+  auto r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_TRUE(r->primary_present);
+  EXPECT_TRUE(r->constraint_holds);
+  req.image.labels = {on_sofa.data(), 100, 100};
+  r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_TRUE(r->primary_present);
+  EXPECT_FALSE(r->constraint_holds);
+  // Synonym of the support and a room constraint.
+  req.decomposition = remoteOn("couch");
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  req.decomposition = remoteOn("living room", "in");
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  req.decomposition = remoteOn("living room", "not in");
+  EXPECT_FALSE(val->groundTruth(req)->confirmed());
+  // The box misses the remote: not present.
+  req.box = {0, 0, 20, 20};
+  EXPECT_FALSE(val->groundTruth(req)->primary_present);
+}
+
+TEST(SimValidator, ErrorRatesAsConfigured) {
+  const Scene s = testing::makeTwoRemotesRoom();
+  SimValidatorConfig c;
+  c.false_reject_rate = 0.2;
+  c.false_accept_rate = 0.1;
+  auto val = SimValidator::create(s, c);
+  ASSERT_TRUE(val.hasValue());
+  const auto on_table = remoteImage(6), on_sofa = remoteImage(7);
+  ValidationRequest req;
+  req.box = {40, 40, 60, 60};
+  req.decomposition = remoteOn("table");
+  const int n = 4000;
+  int rejected = 0, accepted = 0;
+  req.image.labels = {on_table.data(), 100, 100};
+  for (int i = 0; i < n; ++i) rejected += !val->validate(req)->confirmed();
+  req.image.labels = {on_sofa.data(), 100, 100};
+  for (int i = 0; i < n; ++i) accepted += val->validate(req)->confirmed();
+  EXPECT_NEAR(static_cast<double>(rejected) / n, 0.2, 0.02);
+  EXPECT_NEAR(static_cast<double>(accepted) / n, 0.1, 0.015);
+}
+
+TEST(SimValidator, RejectsBadRequests) {
+  const Scene s = testing::makeTwoRemotesRoom();
+  auto val = SimValidator::create(s, SimValidatorConfig{});
+  ASSERT_TRUE(val.hasValue());
+  ValidationRequest req;
+  req.decomposition = remoteOn("table");
+  req.box = {40, 40, 60, 60};
+  EXPECT_EQ(val->validate(req).status().code(), ErrorCode::kInvalidArgument);  // no labels
+  const auto img = remoteImage(6);
+  req.image.labels = {img.data(), 100, 100};
+  req.box = {50, 50, 50, 60};
+  EXPECT_EQ(val->validate(req).status().code(), ErrorCode::kInvalidArgument);  // empty box
+  req.box = {200, 200, 300, 300};
+  EXPECT_EQ(val->validate(req).status().code(), ErrorCode::kInvalidArgument);  // outside
+  SimValidatorConfig c;
+  c.false_accept_rate = -0.1;
+  EXPECT_EQ(SimValidator::create(s, c).status().code(), ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace divnav::sim
