@@ -53,7 +53,8 @@ struct RgbdSequenceOptions {
 };
 
 /// A recorded sequence: the file list, poses and intrinsics are read by open(); images are decoded
-/// on demand by frame() / readFrame().
+/// on demand by frame() / readFrame(). Immutable after open(): every const method is thread safe.
+/// The files are not locked; a folder changed after open() gives errors from frame(), not crashes.
 class RgbdSequence {
  public:
   /// Scans `dir`, parses and validates every pose (validateRigidTransform) and the intrinsics.
