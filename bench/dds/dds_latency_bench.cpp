@@ -181,11 +181,17 @@ int spawnSelf(const char* self, const std::string& role) {
   return posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv, envp.data()) == 0 ? pid : -1;
 }
 
+std::string rateLabel(double rate_hz) {
+  if (rate_hz <= 0) return "b2b";
+  char text[32];
+  std::snprintf(text, sizeof(text), "%gHz", rate_hz);
+  return text;
+}
+
 void print(const char* mode, double rate_hz, const Result& r) {
   std::printf("%-7s %9zu B  %6s  one-way p50 %9.1f  p90 %9.1f  p99 %9.1f  max %9.1f us  (n=%zu)",
-              mode, r.bytes,
-              rate_hz > 0 ? (std::to_string(static_cast<int>(rate_hz)) + "Hz").c_str() : "b2b",
-              r.one_way.p50_us, r.one_way.p90_us, r.one_way.p99_us, r.one_way.max_us, r.one_way.n);
+              mode, r.bytes, rateLabel(rate_hz).c_str(), r.one_way.p50_us, r.one_way.p90_us,
+              r.one_way.p99_us, r.one_way.max_us, r.one_way.n);
   if (r.half_rtt.n > 0) std::printf("  | RTT/2 p50 %9.1f us", r.half_rtt.p50_us);
   std::printf("\n");
 }
@@ -275,7 +281,7 @@ int main(int argc, char** argv) {
         "file://" + std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml";
     setenv("CYCLONEDDS_URI", uri.c_str(), 1);
     for (std::size_t bytes : sizes) {
-      const std::string rate = rate_hz > 0 ? std::to_string(static_cast<int>(rate_hz)) + "Hz " : "";
+      const std::string rate = rate_hz > 0 ? rateLabel(rate_hz) + " " : "";
       const std::string cmd = "ddsperf -i 8 -D " + std::to_string(ddsperf_seconds + 2) +
                               " pong >/dev/null 2>&1 & sleep 0.5; ddsperf -i 8 -D " +
                               std::to_string(ddsperf_seconds) + " ping " + rate + "size " +

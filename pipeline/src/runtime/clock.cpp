@@ -59,7 +59,12 @@ void ManualClock::setNs(std::int64_t t_ns) {
   cv_.notify_all();
 }
 
-void ManualClock::wakeAll() { cv_.notify_all(); }
+void ManualClock::wakeAll() {
+  // Taking the mutex orders this wake-up after any sleeper that is between checking its stop flag
+  // and blocking (it holds the mutex then), so the notification cannot be lost.
+  { std::lock_guard<std::mutex> lock(mutex_); }
+  cv_.notify_all();
+}
 
 int ManualClock::sleepers() const {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -27,7 +27,7 @@ TEST(Status, RequestedAndOfferedDeadlineMissedFireWhenTheWriterGoesSilent) {
   auto domain = joinTestDomain();
   ASSERT_TRUE(domain) << domain.status().toString();
   QosBuilder qos;
-  qos.reliable().keepLast(1).deadline(200);
+  qos.reliable().keepLast(1).deadline(250);
   auto topic = Topic<divnav_msg_StageHealth>::create(domain->participant, testTopicName("hb"));
   ASSERT_TRUE(topic);
   auto writer = Writer<divnav_msg_StageHealth>::create(domain->participant, *topic, qos.get());
@@ -37,10 +37,10 @@ TEST(Status, RequestedAndOfferedDeadlineMissedFireWhenTheWriterGoesSilent) {
   auto ws = WaitSet::create(domain->participant);
   ASSERT_TRUE(ws);
   ASSERT_TRUE(ws->attach(*reader, 5));
-  // Writing every 20 ms keeps the 200 ms deadline (10x margin).
-  for (std::uint64_t t = 1; t <= 15; ++t) {
+  // Writing every 10 ms keeps the 250 ms deadline (25x margin against scheduler stalls).
+  for (std::uint64_t t = 1; t <= 20; ++t) {
     ASSERT_TRUE(writer->write(healthSample(t).get()));
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   auto before = reader->requestedDeadlineMissed();
   ASSERT_TRUE(before);
@@ -51,7 +51,7 @@ TEST(Status, RequestedAndOfferedDeadlineMissedFireWhenTheWriterGoesSilent) {
   ASSERT_TRUE(n);
   ASSERT_EQ(*n, 1u);
   EXPECT_EQ(token[0], 5);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
   auto after = reader->requestedDeadlineMissed();
   ASSERT_TRUE(after);
   EXPECT_GE(after->total_count, 2u) << "one miss per period of silence";
