@@ -16,6 +16,12 @@ divnav_test(test_dds_common
 
 divnav_test(test_dds_integration
   SOURCES dds_test_support.cpp round_trip_test.cpp durability_test.cpp bounds_test.cpp
-          status_test.cpp two_process_test.cpp input_slot_test.cpp
+          status_test.cpp two_process_test.cpp
   DEPS divnav_dds divnav_runtime divnav_bound_test_msgs
   LABELS integration)
+
+# The listener -> triple buffer -> worker path, also run in the clang-TSan suite (label tsan).
+divnav_test(test_dds_input_slot
+  SOURCES dds_test_support.cpp input_slot_test.cpp tsan_suppressions.cpp
+  DEPS divnav_dds divnav_runtime
+  LABELS tsan)
