@@ -9,6 +9,7 @@
 
 #include "command_registry.hpp"
 #include "divnav/sim/agent.hpp"
+#include "divnav/sim/episode.hpp"
 #include "divnav/sim/renderer.hpp"
 #include "divnav/sim/scene_generator.hpp"
 #include "divnav/sim/sim_image_export.hpp"
@@ -23,6 +24,7 @@ struct SimRenderOptions {
   int height_px = 256;
   double hfov_deg = 79.0;
   std::uint32_t look_at_id = 0;
+  int episodes = 5;
 };
 
 int runSimRender(const SimRenderOptions& opt) {
@@ -53,8 +55,28 @@ int runSimRender(const SimRenderOptions& opt) {
   }
   AgentConfig ac;
   Agent agent(*scene, ac);
-  // Viewpoint: a free pose 1.2-2.5 m from the chosen (or first small) object, facing it.
+  EpisodeConfig epc;
+  epc.count = opt.episodes;
+  epc.seed = opt.seed;
+  auto episodes = generateEpisodes(*scene, epc);
+  if (!episodes) {
+    spdlog::error("sim-render: {}", episodes.status().toString());
+    return 1;
+  }
+  if (auto s = saveEpisodes(*episodes, opt.out_dir + "/episodes.json"); !s) {
+    spdlog::error("sim-render: {}", s.toString());
+    return 1;
+  }
+  for (const auto& ep : *episodes) {
+    for (const auto& t : ep.targets) {
+      spdlog::info("sim-render (SIMULATED): episode {} target #{} [{}]: \"{}\"", ep.id,
+                   t.instance_id, instructionKindName(t.kind), t.instruction);
+    }
+  }
+  // Viewpoint: a free pose 1.2-2.5 m from the chosen object (default: the first episode's first
+  // target), facing it.
   std::uint32_t target = opt.look_at_id;
+  if (target == 0 && !episodes->empty()) target = episodes->front().targets.front().instance_id;
   if (target == 0) {
     for (const auto& inst : scene->instances) {
       if (inst.kind == InstanceKind::kObject) {
@@ -89,7 +111,12 @@ int runSimRender(const SimRenderOptions& opt) {
   }
   TopDownOptions td;
   td.agents.push_back(pose);
-  if (t != nullptr) td.highlight_ids.push_back(target);
+  if (!episodes->empty()) {
+    td.agents.push_back(episodes->front().start);
+    for (const auto& et : episodes->front().targets) td.highlight_ids.push_back(et.instance_id);
+  } else if (t != nullptr) {
+    td.highlight_ids.push_back(target);
+  }
   if (auto s = writeTopDownPng(*scene, opt.out_dir + "/topdown.png", td); !s) {
     spdlog::error("sim-render: {}", s.toString());
     return 1;
@@ -100,7 +127,8 @@ int runSimRender(const SimRenderOptions& opt) {
   }
   spdlog::info(
       "sim-render (SIMULATED): seed {} -> {} rooms, {} instances; frame at ({:.2f}, {:.2f}, "
-      "yaw {:.1f} deg) looking at #{} ({}); wrote {}/scene.json, topdown.png, frame_*.png",
+      "yaw {:.1f} deg) looking at #{} ({}); wrote {}/scene.json, episodes.json, topdown.png "
+      "(episode 0's start and targets marked), frame_*.png",
       opt.seed, scene->rooms.size(), scene->instances.size(), pose.x_m, pose.y_m,
       pose.yaw_rad * 180.0 / M_PI, target, t != nullptr ? t->category : "-", opt.out_dir);
   return 0;
@@ -117,7 +145,9 @@ void setupSimRender(CLI::App& app) {
   cmd->add_option("--width", opt->width_px, "image width, px")->capture_default_str();
   cmd->add_option("--height", opt->height_px, "image height, px")->capture_default_str();
   cmd->add_option("--hfov", opt->hfov_deg, "horizontal field of view, deg")->capture_default_str();
-  cmd->add_option("--look-at", opt->look_at_id, "instance id to look at (0 = first object)");
+  cmd->add_option("--look-at", opt->look_at_id,
+                  "instance id to look at (0 = episode 0's first target)");
+  cmd->add_option("--episodes", opt->episodes, "episodes to generate")->capture_default_str();
   cmd->callback([opt] { divnav::cli::setExitCode(runSimRender(*opt)); });
 }
 

@@ -862,11 +862,14 @@ class Builder {
     auto& insts = scene_.instances;
     for (std::size_t i = 0; i < insts.size(); ++i) {
       Instance& a = insts[i];
-      if (a.kind == InstanceKind::kStructure) continue;
+      // Flat rugs lie under things rather than next to them: no proximity relations.
+      if (a.kind == InstanceKind::kStructure || a.category == "rug") continue;
       for (std::size_t j = 0; j < insts.size(); ++j) {
         if (i == j) continue;
         const Instance& b = insts[j];
-        if (b.kind == InstanceKind::kStructure || b.room_id != a.room_id) continue;
+        if (b.kind == InstanceKind::kStructure || b.room_id != a.room_id || b.category == "rug") {
+          continue;
+        }
         if (a.kind == InstanceKind::kObject && b.kind == InstanceKind::kObject &&
             std::abs(a.bounds.min_m.z() - b.bounds.min_m.z()) > 1e-6) {
           continue;  // objects at different levels are not "next to" each other
