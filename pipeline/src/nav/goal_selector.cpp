@@ -149,6 +149,11 @@ Expected<GoalDecision> GoalSelector::select(std::span<const NavCandidate> candid
       }
     }
     if (keep) {
+      // A goal that moved (a receding frontier) gets a new distance baseline, so following it
+      // counts as progress in the next frame.
+      if (keep_d > config_.progress_epsilon_m) {
+        best_distance_m_ = distanceM(agent_x_m, agent_y_m, keep->x_m, keep->y_m);
+      }
       goal_ = *keep;
       decision.goal = goal_;
       decision.change = GoalChange::kKept;

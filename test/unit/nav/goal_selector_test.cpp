@@ -90,6 +90,22 @@ TEST(GoalSelector, BlacklistsAGoalAfterStuckFramesWithoutProgress) {
   EXPECT_DOUBLE_EQ(d.goal->y_m, 5.0);
 }
 
+TEST(GoalSelector, FollowingARecedingFrontierIsProgress) {
+  GoalSelector sel;
+  // The frontier stays 2 m ahead of the agent as it explores: 0.25 m per frame, for 30 frames.
+  selectOk(sel, {cand(2.0, 0, 1.5f), cand(0, 5, 1.2f)}, 0.0, 0.0);
+  for (int k = 1; k <= 30; ++k) {
+    const double x = 0.25 * k;
+    const auto d = selectOk(sel, {cand(x + 2.0, 0, 1.5f), cand(0, 5, 1.2f)}, x, 0.0);
+    ASSERT_TRUE(d.goal);
+    EXPECT_EQ(d.change, GoalChange::kKept) << k;
+    EXPECT_FALSE(d.blacklisted_stuck) << k;
+  }
+  // Standing still while the goal stays put is still detected.
+  for (int k = 0; k < 10; ++k) selectOk(sel, {cand(9.5, 0, 1.5f), cand(0, 5, 1.2f)}, 7.5, 0.0);
+  EXPECT_TRUE(sel.isBlacklisted(9.5, 0.0));
+}
+
 TEST(GoalSelector, HysteresisPreventsFlippingBackToARecentGoal) {
   GoalSelectorConfig cfg;
   cfg.revisit_penalty = 0.05f;

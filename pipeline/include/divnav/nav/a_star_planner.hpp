@@ -51,6 +51,7 @@ struct [[nodiscard]] PlanResult {
 /// than its capacity; reserve it to avoid even that).
 class AStarPlanner {
  public:
+  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
   explicit AStarPlanner(PlannerConfig config = {});
   Status setConfig(const PlannerConfig& config);  ///< Takes effect at the next setMap().
   const PlannerConfig& config() const noexcept { return config_; }

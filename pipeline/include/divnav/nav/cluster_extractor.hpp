@@ -46,6 +46,7 @@ struct ClusterStats {
 /// NOT thread safe (reuses internal buffers, sized on the first call for a grid size).
 class ClusterExtractor {
  public:
+  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
   explicit ClusterExtractor(ClusterConfig config = {});
   Status setConfig(const ClusterConfig& config);
   const ClusterConfig& config() const noexcept { return config_; }

@@ -53,6 +53,7 @@ struct FrontierStats {
 /// and reused after: no allocation in steady state apart from growth of the output vector.
 class FrontierExtractor {
  public:
+  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
   explicit FrontierExtractor(FrontierConfig config = {});
   /// kInvalidArgument if the config is invalid; the previous one stays.
   Status setConfig(const FrontierConfig& config);

@@ -5,7 +5,11 @@
 ///  1. Candidates within blacklist_radius_m of a blacklisted point are ignored.
 ///  2. Progress: the best distance from the agent to the current goal is tracked; a call that does
 ///     not improve it by at least progress_epsilon_m counts as a frame without progress. After
-///     stuck_frames such calls the goal is blacklisted and dropped.
+///     stuck_frames such calls the goal is blacklisted and dropped. When stickiness moves the goal
+///     by more than progress_epsilon_m (a receding frontier), the baseline becomes the distance to
+///     the moved goal. Call select() once per map update; with discrete 15 deg turns, a turn in
+///     place of more than stuck_frames steps counts as stuck (raise stuck_frames if the driver
+///     calls it every agent step).
 ///  3. Stickiness: if a goal is held and a remaining candidate lies within stickiness_radius_m of
 ///  it
 ///     with score >= last score - stickiness_tolerance, the goal stays (it moves to the nearest
@@ -61,7 +65,9 @@ struct GoalDecision {
 /// NOT thread safe. Fixed-capacity state: select() does not allocate.
 class GoalSelector {
  public:
+  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
   explicit GoalSelector(GoalSelectorConfig config = {});
+  /// Replaces the config and calls reset(); kInvalidArgument (nothing changes) if invalid.
   Status setConfig(const GoalSelectorConfig& config);
   const GoalSelectorConfig& config() const noexcept { return config_; }
 

@@ -106,6 +106,7 @@ struct MissionConfig {
 /// NOT thread safe. Fixed-size state: step() does not allocate.
 class MissionStateMachine {
  public:
+  /// An invalid config is replaced by the defaults: check it with its validate() first.
   explicit MissionStateMachine(MissionConfig config = {});
   const MissionConfig& config() const noexcept { return config_; }
 

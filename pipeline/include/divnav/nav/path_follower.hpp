@@ -52,6 +52,7 @@ struct FollowerConfig {
 /// NOT thread safe. Holds a copy of the path in a buffer reserved at construction.
 class PathFollower {
  public:
+  /// An invalid config is replaced by the defaults: check it with its validate() first.
   explicit PathFollower(FollowerConfig config = {});
   const FollowerConfig& config() const noexcept { return config_; }
 
