@@ -1,0 +1,1 @@
+divnav_test(test_mapping SOURCES rgbd_mapping_job_test.cpp DEPS divnav_mapping)

@@ -1,0 +1,1 @@
+divnav_test(test_perception SOURCES colour_patch_encoder_test.cpp DEPS divnav_perception)
