@@ -63,6 +63,46 @@ Expected<ObservationView> viewObservation(const divnav_msg_Observation& msg) {
   return out;
 }
 
+Status fillObservationMessage(const RgbImageView& rgb, const DepthImageView& depth,
+                              const CameraIntrinsics& intrinsics, const Eigen::Matrix4d& T_W_C,
+                              const char* frame_id, const divnav_msg_Header& header,
+                              divnav_msg_Observation& out) {
+  if (rgb.rgb == nullptr || depth.depth_m == nullptr) {
+    return Status(ErrorCode::kInvalidArgument, "observation: rgb or depth buffer is null");
+  }
+  if (rgb.width_px != depth.width_px || rgb.height_px != depth.height_px ||
+      intrinsics.width_px != depth.width_px || intrinsics.height_px != depth.height_px) {
+    return Status(ErrorCode::kSizeMismatch,
+                  "observation: rgb " + std::to_string(rgb.width_px) + "x" +
+                      std::to_string(rgb.height_px) + ", depth " + std::to_string(depth.width_px) +
+                      "x" + std::to_string(depth.height_px) + ", intrinsics " +
+                      std::to_string(intrinsics.width_px) + "x" +
+                      std::to_string(intrinsics.height_px) + " px must agree");
+  }
+  if (depth.pixelCount() > divnav_msg_kMaxImagePixels) {
+    return Status(ErrorCode::kOutOfRange, "observation: " + std::to_string(depth.pixelCount()) +
+                                              " pixels exceed the topic bound of " +
+                                              std::to_string(divnav_msg_kMaxImagePixels));
+  }
+  if (Status s = intrinsics.validate(); !s) return s;
+  if (Status s = validateRigidTransform(T_W_C); !s) return s;
+  out.header = header;
+  std::snprintf(out.frame_id, sizeof(out.frame_id), "%s", frame_id == nullptr ? "" : frame_id);
+  out.width_px = static_cast<std::uint32_t>(depth.width_px);
+  out.height_px = static_cast<std::uint32_t>(depth.height_px);
+  // Cyclone's sequences have non-const buffers; the write path only reads them.
+  lend(out.rgb, const_cast<std::uint8_t*>(rgb.rgb), rgb.pixelCount() * 3);
+  lend(out.depth_m, const_cast<float*>(depth.depth_m), depth.pixelCount());
+  out.fx_px = intrinsics.fx_px;
+  out.fy_px = intrinsics.fy_px;
+  out.cx_px = intrinsics.cx_px;
+  out.cy_px = intrinsics.cy_px;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out.T_W_C[r * 4 + c] = T_W_C(r, c);
+  }
+  return Status::ok();
+}
+
 Expected<PatchGridView> viewPatchEmbeddings(const divnav_msg_PatchEmbeddings& msg) {
   if (msg.grid_rows == 0 || msg.grid_cols == 0 || msg.dim == 0 ||
       msg.dim > divnav_msg_kMaxFeatureDim || msg.grid_rows > 4096 || msg.grid_cols > 4096) {

@@ -73,6 +73,53 @@ TEST(ViewObservation, RejectsBadPosesAndIntrinsics) {
   EXPECT_FALSE(viewObservation(h.msg.get()));
 }
 
+TEST(FillObservationMessage, RoundTripsThroughViewObservation) {
+  std::vector<std::uint8_t> rgb(32 * 24 * 3, 7);
+  std::vector<float> depth(32 * 24, 2.0f);
+  const CameraIntrinsics K = CameraIntrinsics::fromHorizontalFov(32, 24, 79.0);
+  Eigen::Matrix4d T_W_C = Eigen::Matrix4d::Identity();
+  T_W_C(0, 3) = 1.5;
+  divnav_msg_Header header{};
+  header.source_seq = 11;
+  Sample<divnav_msg_Observation> msg;
+  ASSERT_TRUE(fillObservationMessage(RgbImageView{rgb.data(), 32, 24},
+                                     DepthImageView{depth.data(), 32, 24}, K, T_W_C, "camera",
+                                     header, msg.get()));
+  EXPECT_EQ(msg->header.source_seq, 11u);
+  EXPECT_STREQ(msg->frame_id, "camera");
+  auto view = viewObservation(msg.get());
+  ASSERT_TRUE(view) << view.status().toString();
+  EXPECT_EQ(view->rgb.rgb, rgb.data());
+  EXPECT_EQ(view->depth.depth_m, depth.data());
+  EXPECT_DOUBLE_EQ(view->intrinsics.fx_px, K.fx_px);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(view->T_W_C(r, c), T_W_C(r, c));
+  }
+}
+
+TEST(FillObservationMessage, RejectsDisagreeingSizesAndLeavesTheMessageAlone) {
+  std::vector<std::uint8_t> rgb(32 * 24 * 3, 7);
+  std::vector<float> depth(32 * 24, 2.0f);
+  const CameraIntrinsics K = CameraIntrinsics::fromHorizontalFov(16, 12, 79.0);  // wrong size
+  Sample<divnav_msg_Observation> msg;
+  msg->width_px = 99;
+  const Status s =
+      fillObservationMessage(RgbImageView{rgb.data(), 32, 24}, DepthImageView{depth.data(), 32, 24},
+                             K, Eigen::Matrix4d::Identity(), "camera", {}, msg.get());
+  EXPECT_EQ(s.code(), ErrorCode::kSizeMismatch);
+  EXPECT_EQ(msg->width_px, 99u);
+  EXPECT_EQ(msg->rgb._buffer, nullptr);
+  Eigen::Matrix4d bad = Eigen::Matrix4d::Identity();
+  bad(0, 0) = -1.0;  // a reflection, det < 0
+  const CameraIntrinsics K2 = CameraIntrinsics::fromHorizontalFov(32, 24, 79.0);
+  EXPECT_EQ(
+      fillObservationMessage(RgbImageView{rgb.data(), 32, 24}, DepthImageView{depth.data(), 32, 24},
+                             K2, bad, "camera", {}, msg.get())
+          .code(),
+      ErrorCode::kBadPose);
+  EXPECT_EQ(msg->rgb._buffer, nullptr);
+}
+
 TEST(ViewPatchEmbeddings, ChecksDimensionsAndContents) {
   std::vector<float> data(2 * 3 * 4, 0.5f);
   Sample<divnav_msg_PatchEmbeddings> msg;

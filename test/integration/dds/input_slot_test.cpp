@@ -4,13 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <map>
+#include <string>
 #include <thread>
 
 #include "dds_test_support.hpp"
 #include "divnav/dds/conversions.hpp"
+#include "divnav/dds/health_publisher.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/writer.hpp"
+#include "divnav/runtime/fixed_rate_scheduler.hpp"
 
 namespace divnav::dds {
 namespace {
@@ -143,6 +147,58 @@ TEST(HealthMessage, CarriesTheRuntimeCounters) {
   EXPECT_EQ(msg.dropped, 3u);
   EXPECT_EQ(msg.rejected, 4u);
   EXPECT_EQ(msg.last_source_seq, 99u);
+}
+
+TEST(HealthPublisher, OneKeyedSamplePerStageWithTheLatestCounters) {
+  auto domain = joinTestDomain();
+  ASSERT_TRUE(domain) << domain.status().toString();
+  runtime::SimulatedClock clock(0);
+  auto bad = HealthPublisher::create(domain->participant, "", clock);
+  EXPECT_FALSE(bad);
+  auto integrate = HealthPublisher::create(domain->participant, "integrate", clock);
+  auto update = HealthPublisher::create(domain->participant, "update", clock);
+  ASSERT_TRUE(integrate && update) << integrate.status().toString();
+  // Drive a scheduler for 4 ticks of simulated time; publish health at each tick.
+  runtime::StageHealth health;
+  runtime::FixedRateScheduler scheduler(clock, runtime::SchedulerConfig{}, &health);
+  std::atomic<bool> stop{false};
+  scheduler.run(
+      [&](const runtime::Tick& tick) {
+        clock.advanceNs(1'000'000);  // 1 ms of "work"
+        ASSERT_TRUE(integrate->publish(health.snapshot(), divnav_msg_STAGE_RUNNING));
+        if (tick.index == 3) stop.store(true);
+      },
+      &stop);
+  ASSERT_TRUE(update->publish(runtime::StageHealthSnapshot{}, divnav_msg_STAGE_STARTING));
+  // A monitor that starts now gets exactly one (the latest) sample per stage.
+  auto topic =
+      Topic<divnav_msg_StageHealth>::create(domain->participant, topic_names::kStageHealth);
+  ASSERT_TRUE(topic);
+  auto monitor =
+      Reader<divnav_msg_StageHealth>::create(domain->participant, *topic, healthQos().get());
+  ASSERT_TRUE(monitor);
+  std::map<std::string, divnav_msg_StageHealth> latest;
+  std::size_t count = 0;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        auto loan = monitor->takeLoaned();
+        if (loan) {
+          for (std::size_t i = 0; i < loan->size(); ++i) {
+            if (!loan->validData(i)) continue;
+            latest[(*loan)[i].stage] = (*loan)[i];
+            ++count;
+          }
+        }
+        return latest.size() == 2;
+      },
+      5000));
+  EXPECT_EQ(count, 2u);
+  EXPECT_EQ(latest["integrate"].state, divnav_msg_STAGE_RUNNING);
+  EXPECT_EQ(latest["integrate"].ticks, 3u);  // published before the 4th tick was recorded
+  EXPECT_EQ(latest["integrate"].period_ns, 625'000'000);
+  EXPECT_EQ(latest["integrate"].last_processing_ns, 1'000'000);
+  EXPECT_EQ(latest["integrate"].stamp_ns, 3 * 625'000'000LL + 1'000'000);
+  EXPECT_EQ(latest["update"].state, divnav_msg_STAGE_STARTING);
 }
 
 }  // namespace

@@ -56,6 +56,14 @@ struct ObservationView {
 /// field (kSizeMismatch, kNonFinite, kBadPose, kInvalidArgument) and change nothing.
 Expected<ObservationView> viewObservation(const divnav_msg_Observation& msg);
 
+/// The inverse of viewObservation for a publisher (sim or camera driver): checks that rgb, depth
+/// and intrinsics have one size and that T_W_C is rigid, then fills `out`, lending the image
+/// buffers (no copy; they must outlive the write). On error `out` is unchanged.
+Status fillObservationMessage(const RgbImageView& rgb, const DepthImageView& depth,
+                              const CameraIntrinsics& intrinsics, const Eigen::Matrix4d& T_W_C,
+                              const char* frame_id, const divnav_msg_Header& header,
+                              divnav_msg_Observation& out);
+
 /// Checks PatchEmbeddings (rows, cols, dim > 0, data = rows*cols*dim, dim <= kMaxFeatureDim,
 /// PatchGridView::validate) and views it.
 Expected<PatchGridView> viewPatchEmbeddings(const divnav_msg_PatchEmbeddings& msg);

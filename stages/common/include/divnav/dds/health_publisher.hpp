@@ -1,0 +1,43 @@
+#pragma once
+/// @file health_publisher.hpp
+/// Publishes a stage's StageHealth (keyed by stage name, TRANSIENT_LOCAL) from its runtime
+/// counters.
+
+#include <string>
+
+#include "DivNav.h"
+#include "divnav/core/status.hpp"
+#include "divnav/dds/msg_types.hpp"
+#include "divnav/dds/participant.hpp"
+#include "divnav/dds/sample.hpp"
+#include "divnav/dds/topic.hpp"
+#include "divnav/dds/writer.hpp"
+#include "divnav/runtime/clock.hpp"
+#include "divnav/runtime/stage_health.hpp"
+
+namespace divnav::dds {
+
+/// One per stage. publish() is called from the stage's worker once per tick; NOT thread safe.
+/// The sample is a member: no allocation per publish (StageHealth has no sequences).
+class HealthPublisher {
+ public:
+  /// Creates topic_names::kStageHealth with healthQos(). `stage` must fit the IDL bound (64 chars).
+  static Expected<HealthPublisher> create(const Participant& participant, const std::string& stage,
+                                          const runtime::Clock& clock);
+
+  /// Writes the current counters with `state`; the stamp is the clock's now.
+  Status publish(const runtime::StageHealthSnapshot& health, divnav_msg_StageState state);
+
+  const Writer<divnav_msg_StageHealth>& writer() const noexcept { return writer_; }
+
+ private:
+  HealthPublisher(std::string stage, const runtime::Clock& clock)
+      : stage_(std::move(stage)), clock_(&clock) {}
+  std::string stage_;
+  const runtime::Clock* clock_;
+  Topic<divnav_msg_StageHealth> topic_;
+  Writer<divnav_msg_StageHealth> writer_;
+  divnav_msg_StageHealth sample_{};
+};
+
+}  // namespace divnav::dds
