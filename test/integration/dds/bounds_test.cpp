@@ -34,7 +34,7 @@ TEST(Bounds, WriterRefusesASequenceLongerThanItsBound) {
   lend(msg->checked_precision, cells.data(), divnav_msg_kTileCells);
   lend(msg->obstacle, cells.data(), divnav_msg_kTileCells);
   const Status s = writer->write(msg.get());
-  EXPECT_FALSE(s.isOk());
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);  // Cyclone: BAD_PARAMETER, nothing sent
   EXPECT_NE(s.message().find("dds_write"), std::string::npos) << s.toString();
   // The same sample within bounds goes through, so the refusal was about the bound.
   lend(msg->precision, cells.data(), divnav_msg_kTileCells);
