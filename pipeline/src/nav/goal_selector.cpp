@@ -18,8 +18,8 @@ bool finiteCandidate(const NavCandidate& c) {
 Status GoalSelectorConfig::validate() const {
   auto nonNegative = [](double v) { return std::isfinite(v) && v >= 0.0; };
   if (!nonNegative(stickiness_radius_m) || !nonNegative(stickiness_tolerance) ||
-      !nonNegative(progress_epsilon_m) || !nonNegative(blacklist_radius_m) ||
-      !nonNegative(revisit_penalty)) {
+      !nonNegative(progress_epsilon_m) || !nonNegative(progress_epsilon_rad) ||
+      !nonNegative(blacklist_radius_m) || !nonNegative(revisit_penalty)) {
     return {ErrorCode::kInvalidArgument,
             "goal selector radii, tolerance, epsilon and penalty must be finite and >= 0"};
   }
@@ -56,6 +56,7 @@ Status GoalSelector::setConfig(const GoalSelectorConfig& config) {
 void GoalSelector::reset() noexcept {
   goal_.reset();
   best_distance_m_ = 0.0;
+  last_pose_.reset();
   frames_without_progress_ = 0;
   history_count_ = history_next_ = 0;
   blacklist_count_ = blacklist_next_ = 0;
@@ -111,10 +112,17 @@ void GoalSelector::abandonGoal() noexcept {
 }
 
 Expected<GoalDecision> GoalSelector::select(std::span<const NavCandidate> candidates,
-                                            double agent_x_m, double agent_y_m) noexcept {
-  if (!std::isfinite(agent_x_m) || !std::isfinite(agent_y_m)) {
-    return Status{ErrorCode::kInvalidArgument, "agent position is not finite"};
+                                            const Pose2D& agent) noexcept {
+  if (!agent.isFinite()) return Status{ErrorCode::kInvalidArgument, "agent pose is not finite"};
+  const double agent_x_m = agent.x_m, agent_y_m = agent.y_m;
+  bool moved = false;
+  if (last_pose_) {
+    moved =
+        distanceM(agent_x_m, agent_y_m, last_pose_->x_m, last_pose_->y_m) >=
+            config_.progress_epsilon_m ||
+        std::abs(wrapAngleRad(agent.yaw_rad - last_pose_->yaw_rad)) >= config_.progress_epsilon_rad;
   }
+  last_pose_ = agent;
   GoalDecision decision;
   const bool had_goal = goal_.has_value();
   auto eligible = [&](const NavCandidate& c) {
@@ -125,8 +133,9 @@ Expected<GoalDecision> GoalSelector::select(std::span<const NavCandidate> candid
   // Progress on the current goal.
   if (goal_) {
     const double d = distanceM(agent_x_m, agent_y_m, goal_->x_m, goal_->y_m);
-    if (d < best_distance_m_ - config_.progress_epsilon_m) {
-      best_distance_m_ = d;
+    const bool closer = d < best_distance_m_ - config_.progress_epsilon_m;
+    if (closer) best_distance_m_ = d;
+    if (closer || moved) {
       frames_without_progress_ = 0;
     } else if (++frames_without_progress_ >= config_.stuck_frames) {
       (void)blacklist(goal_->x_m, goal_->y_m);

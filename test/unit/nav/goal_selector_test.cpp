@@ -21,7 +21,7 @@ NavCandidate cand(double x, double y, float score,
 
 GoalDecision selectOk(GoalSelector& sel, const std::vector<NavCandidate>& c, double ax = 0.0,
                       double ay = 0.0) {
-  auto d = sel.select(c, ax, ay);
+  auto d = sel.select(c, Pose2D{ax, ay, 0.0});
   EXPECT_TRUE(d.hasValue());
   return d.hasValue() ? *d : GoalDecision{};
 }
@@ -106,6 +106,23 @@ TEST(GoalSelector, FollowingARecedingFrontierIsProgress) {
   EXPECT_TRUE(sel.isBlacklisted(9.5, 0.0));
 }
 
+TEST(GoalSelector, TurningInPlaceIsProgressStandingStillIsNot) {
+  GoalSelector sel;
+  const std::vector<NavCandidate> c = {cand(-3, 0, 1.5f), cand(0, 5, 1.2f)};
+  ASSERT_TRUE(sel.select(c, Pose2D{0, 0, 0}).hasValue());
+  // Twelve 15 deg turns (the goal is behind): never stuck.
+  for (int k = 1; k <= 12; ++k) {
+    const auto d = sel.select(c, Pose2D{0, 0, k * 15.0 * 3.14159265358979 / 180.0});
+    ASSERT_TRUE(d.hasValue());
+    EXPECT_FALSE(d->blacklisted_stuck) << k;
+    EXPECT_EQ(sel.framesWithoutProgress(), 0);
+  }
+  // Then the agent does not move at all: blacklisted after 10 frames.
+  for (int k = 1; k <= 10; ++k)
+    ASSERT_TRUE(sel.select(c, Pose2D{0, 0, 3.14159265358979}).hasValue());
+  EXPECT_TRUE(sel.isBlacklisted(-3, 0));
+}
+
 TEST(GoalSelector, HysteresisPreventsFlippingBackToARecentGoal) {
   GoalSelectorConfig cfg;
   cfg.revisit_penalty = 0.05f;
@@ -172,7 +189,7 @@ TEST(GoalSelector, ExplicitBlacklistAndResetAndLosingAllCandidates) {
 TEST(GoalSelector, BadInputChangesNothing) {
   GoalSelector sel;
   selectOk(sel, {cand(5, 0, 1.5f)});
-  const auto bad = sel.select({}, std::numeric_limits<double>::quiet_NaN(), 0.0);
+  const auto bad = sel.select({}, Pose2D{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0});
   EXPECT_FALSE(bad.hasValue());
   EXPECT_EQ(bad.status().code(), ErrorCode::kInvalidArgument);
   ASSERT_TRUE(sel.currentGoal());

@@ -86,7 +86,7 @@ TEST(MapToGoal, CandidatesFromARealBeliefMapLeadToAPlannedPath) {
   all.insert(all.end(), clusters.begin(), clusters.end());
   GoalSelector selector;
   const double start_x = g.centerX(22), start_y = g.centerY(36);
-  auto decision = selector.select(all, start_x, start_y);
+  auto decision = selector.select(all, Pose2D{start_x, start_y, 0.0});
   ASSERT_TRUE(decision.hasValue());
   ASSERT_TRUE(decision->goal);
   EXPECT_EQ(decision->goal->source, CandidateSource::kCluster);

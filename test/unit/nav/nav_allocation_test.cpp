@@ -92,7 +92,7 @@ TEST(NavAllocations, ExtractorsSelectorFilterAndMissionAllocateNothingInSteadySt
     all.clear();
     all.insert(all.end(), frontiers.begin(), frontiers.end());
     all.insert(all.end(), clusters.begin(), clusters.end());
-    EXPECT_TRUE(selector.select(all, 0.0, 0.0).hasValue());
+    EXPECT_TRUE(selector.select(all, Pose2D{0.0, 0.0, 0.0}).hasValue());
     EXPECT_TRUE(consensus.update(m.s_comb, m.layers.observed).isOk());
     MissionInput in;
     in.candidate_count = static_cast<int>(all.size());

@@ -3,13 +3,13 @@
 /// Greedy goal selection over frontier and cluster candidates (shared/docs/method.md section 8),
 /// with goal stickiness, cycle avoidance and blacklisting. Per select() call, in this order:
 ///  1. Candidates within blacklist_radius_m of a blacklisted point are ignored.
-///  2. Progress: the best distance from the agent to the current goal is tracked; a call that does
-///     not improve it by at least progress_epsilon_m counts as a frame without progress. After
-///     stuck_frames such calls the goal is blacklisted and dropped. When stickiness moves the goal
-///     by more than progress_epsilon_m (a receding frontier), the baseline becomes the distance to
-///     the moved goal. Call select() once per map update; with discrete 15 deg turns, a turn in
-///     place of more than stuck_frames steps counts as stuck (raise stuck_frames if the driver
-///     calls it every agent step).
+///  2. Progress (method.md: "blacklist a goal after about 10 frames stuck"): a call is a frame
+///     with progress if the agent got closer to the goal than ever by progress_epsilon_m, or moved
+///     at least progress_epsilon_m, or turned at least progress_epsilon_rad since the previous
+///     call. After stuck_frames consecutive frames without progress (the agent does not move: it
+///     is blocked, or it stopped at a goal that does not go away) the goal is blacklisted and
+///     dropped. When stickiness moves the goal by more than progress_epsilon_m (a receding
+///     frontier), the distance baseline becomes the distance to the moved goal.
 ///  3. Stickiness: if a goal is held and a remaining candidate lies within stickiness_radius_m of
 ///  it
 ///     with score >= last score - stickiness_tolerance, the goal stays (it moves to the nearest
@@ -28,14 +28,16 @@
 
 #include "divnav/core/status.hpp"
 #include "divnav/nav/nav_candidate.hpp"
+#include "divnav/nav/pose_2d.hpp"
 
 namespace divnav::nav {
 
 struct GoalSelectorConfig {
   double stickiness_radius_m = 0.5;
   float stickiness_tolerance = 0.01f;
-  int stuck_frames = 10;             ///< Frames without progress before blacklisting the goal.
-  double progress_epsilon_m = 0.05;  ///< Minimum improvement of the best distance to count.
+  int stuck_frames = 10;               ///< Frames without progress before blacklisting the goal.
+  double progress_epsilon_m = 0.05;    ///< Distance gain or translation that counts as progress.
+  double progress_epsilon_rad = 0.05;  ///< Rotation that counts as progress (turning in place).
   double blacklist_radius_m = 0.5;
   float revisit_penalty = 0.05f;  ///< Score handicap of a recently abandoned goal.
   int history_size = 4;           ///< Abandoned goals remembered (<= kMaxHistory).
@@ -72,9 +74,9 @@ class GoalSelector {
   const GoalSelectorConfig& config() const noexcept { return config_; }
 
   /// One selection step. Candidates with non-finite positions or scores are ignored. A non-finite
-  /// agent position gives kInvalidArgument and changes nothing.
-  Expected<GoalDecision> select(std::span<const NavCandidate> candidates, double agent_x_m,
-                                double agent_y_m) noexcept;
+  /// agent pose gives kInvalidArgument and changes nothing.
+  Expected<GoalDecision> select(std::span<const NavCandidate> candidates,
+                                const Pose2D& agent) noexcept;
 
   /// Blacklists a place (e.g. a validation rejected the object there). Candidates within
   /// radius_m (blacklist_radius_m if radius_m <= 0) are ignored until reset(). Drops the current
@@ -101,6 +103,7 @@ class GoalSelector {
   GoalSelectorConfig config_;
   std::optional<NavCandidate> goal_;
   double best_distance_m_ = 0.0;
+  std::optional<Pose2D> last_pose_;  ///< Agent pose at the previous select().
   int frames_without_progress_ = 0;
   std::array<Place, GoalSelectorConfig::kMaxHistory> history_{};
   int history_count_ = 0;
