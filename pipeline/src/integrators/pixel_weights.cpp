@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 
 namespace divnav {
 namespace {
@@ -73,15 +72,17 @@ void computePixelWeights(const DepthImageView& depth, const CameraIntrinsics& in
     for (int u = 0; u < w; ++u) dst[u] = cleanDepth(src[u], inf_value);
   }
   const int k = config.pool_window_px;
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
-  // Default border value: ignored by erode/dilate (equivalent to padding with +/-inf).
-  cv::erode(scratch.cleaned, scratch.pooled, kernel);
+  scratch.pooled.create(h, w, CV_32F);
+  slidingWindowExtremum(scratch.cleaned.ptr<float>(0), w, h, k, Extremum::kMin, scratch.window,
+                        scratch.pooled.ptr<float>(0));
   scratch.gradient.create(h, w, CV_32F);
   const float scale_x = static_cast<float>(intrinsics.fx_px / w);
   const float scale_y = static_cast<float>(intrinsics.fy_px / h);
   gradientMagnitude(scratch.pooled.ptr<float>(0), w, h, scale_x, scale_y,
                     scratch.gradient.ptr<float>(0));
-  cv::dilate(scratch.gradient, scratch.gradient_pooled, kernel);
+  scratch.gradient_pooled.create(h, w, CV_32F);
+  slidingWindowExtremum(scratch.gradient.ptr<float>(0), w, h, k, Extremum::kMax, scratch.window,
+                        scratch.gradient_pooled.ptr<float>(0));
 
   weights.resize(depth.pixelCount());
   for (int v = 0; v < h; ++v) {
@@ -102,28 +103,12 @@ void computePixelWeightsReference(const DepthImageView& depth, const CameraIntri
   const float inf_value = maxValidDepth(depth, config.max_depth_m);
   std::vector<float> cleaned(n), pooled(n), grad(n), grad_pooled(n);
   for (std::size_t i = 0; i < n; ++i) cleaned[i] = cleanDepth(depth.depth_m[i], inf_value);
-  const int half = config.pool_window_px / 2;
-  auto pool = [&](const std::vector<float>& in, std::vector<float>& out, bool take_min) {
-    for (int v = 0; v < h; ++v) {
-      for (int u = 0; u < w; ++u) {
-        float best = in[static_cast<std::size_t>(v) * w + u];
-        for (int dv = -half; dv <= half; ++dv) {
-          for (int du = -half; du <= half; ++du) {
-            const int uu = u + du;
-            const int vv = v + dv;
-            if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
-            const float x = in[static_cast<std::size_t>(vv) * w + uu];
-            best = take_min ? std::min(best, x) : std::max(best, x);
-          }
-        }
-        out[static_cast<std::size_t>(v) * w + u] = best;
-      }
-    }
-  };
-  pool(cleaned, pooled, true);
+  slidingWindowExtremumReference(cleaned.data(), w, h, config.pool_window_px, Extremum::kMin,
+                                 pooled.data());
   gradientMagnitude(pooled.data(), w, h, static_cast<float>(intrinsics.fx_px / w),
                     static_cast<float>(intrinsics.fy_px / h), grad.data());
-  pool(grad, grad_pooled, false);
+  slidingWindowExtremumReference(grad.data(), w, h, config.pool_window_px, Extremum::kMax,
+                                 grad_pooled.data());
   weights.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const float d = depth.depth_m[i];

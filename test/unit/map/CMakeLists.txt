@@ -4,3 +4,6 @@ divnav_test(test_map
           similarity_engine_test.cpp blend_test.cpp
   DEPS divnav_map divnav_test_support)
 target_sources(test_map PRIVATE map_checkpoint_test.cpp)
+target_sources(test_map PRIVATE sliding_window_extremum_test.cpp)
+divnav_test(test_map_allocation SOURCES allocation_test.cpp DEPS divnav_map divnav_test_support
+            LABELS unit nosan)

@@ -9,6 +9,7 @@
 #include "divnav/core/camera_intrinsics.hpp"
 #include "divnav/core/depth_image.hpp"
 #include "divnav/integrators/integration_config.hpp"
+#include "divnav/integrators/sliding_window_extremum.hpp"
 
 namespace divnav {
 
@@ -23,6 +24,7 @@ struct PixelWeightScratch {
   cv::Mat pooled;    ///< Min-pooled depth.
   cv::Mat gradient;  ///< |grad| of the pooled depth, metric units.
   cv::Mat gradient_pooled;
+  SlidingWindowScratch window;
 };
 
 /// Computes s for every pixel into `weights` (size W*H, row-major); invalid pixels get 0.
