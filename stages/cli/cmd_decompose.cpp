@@ -85,9 +85,11 @@ int runDecompose() {
     spdlog::error("{}", result.status().toString());
     return 1;
   }
-  nlohmann::json out = divnav::decompositionToJson(*result);
-  if (o.report && !o.lvlm_url.empty()) out["lvlm_fallback_reason"] = fallback_reason;
-  std::cout << out.dump(2, ' ', true, nlohmann::json::error_handler_t::replace) << "\n";
+  if (o.report && !o.lvlm_url.empty()) {
+    std::cerr << "lvlm: "
+              << (fallback_reason.empty() ? "result used" : "not used: " + fallback_reason) << "\n";
+  }
+  std::cout << divnav::decompositionToJsonString(*result, 2) << "\n";
   return 0;
 }
 
@@ -110,7 +112,8 @@ void setupDecompose(CLI::App& app) {
   cmd->add_option("--timeout-ms", o.timeout_ms, "Total LVLM request timeout")
       ->check(CLI::Range(1L, 600000L));
   cmd->add_option("--max-tokens", o.max_tokens, "LVLM max_tokens")->check(CLI::Range(16, 8192));
-  cmd->add_flag("--report", o.report, "Add lvlm_fallback_reason to the output");
+  cmd->add_flag("--report", o.report,
+                "Say on stderr whether the LVLM result was used, and why not");
   cmd->callback([] { divnav::cli::setExitCode(runDecompose()); });
 }
 

@@ -70,8 +70,6 @@ json decompositionToJson(const Decomposition& d) {
   json dropped = json::array();
   for (const DroppedTarget& t : d.dropped)
     dropped.push_back({{"text", t.text}, {"reason", t.reason}});
-  // Field order as in the documentation (nlohmann::ordered_json would keep it; json sorts keys,
-  // which is fine for machines).
   return {{"instruction", d.instruction}, {"primary", d.primary}, {"targets", targets},
           {"query_set", d.query_set},     {"dropped", dropped},   {"source", d.source}};
 }
@@ -156,7 +154,34 @@ Expected<Decomposition> decompositionFromJsonString(std::string_view text) {
 }
 
 std::string decompositionToJsonString(const Decomposition& d, int indent) {
-  return decompositionToJson(d).dump(indent, ' ', true, json::error_handler_t::replace);
+  // Same content as decompositionToJson, in the documented field order (for people reading it).
+  using ordered = nlohmann::ordered_json;
+  ordered targets = ordered::array();
+  for (const DecomposedTarget& t : d.targets) {
+    ordered o;
+    o["text"] = t.text;
+    o["kind"] = targetKindName(t.kind);
+    o["relation"] = t.relation;
+    o["proximity"] = t.proximity;
+    o["primary"] = t.is_primary;
+    o["attributes"] = t.attributes;
+    targets.push_back(std::move(o));
+  }
+  ordered dropped = ordered::array();
+  for (const DroppedTarget& t : d.dropped) {
+    ordered o;
+    o["text"] = t.text;
+    o["reason"] = t.reason;
+    dropped.push_back(std::move(o));
+  }
+  ordered out;
+  out["instruction"] = d.instruction;
+  out["primary"] = d.primary;
+  out["targets"] = std::move(targets);
+  out["query_set"] = d.query_set;
+  out["dropped"] = std::move(dropped);
+  out["source"] = d.source;
+  return out.dump(indent, ' ', true, ordered::error_handler_t::replace);
 }
 
 }  // namespace divnav

@@ -53,7 +53,7 @@ class Lexicon {
   /// The inferred place of an object ("towel" -> "bathroom"): whole text first, then its last
   /// word, each also without a plural "s"/"es". Empty when none.
   std::string inferredPlace(std::string_view object) const;
-  /// Every relation phrase joined with spaces, in file order (for the LVLM schema's enum).
+  /// Every relation phrase joined with spaces, longest first (for the LVLM schema's enum).
   std::vector<std::string> relationNames() const;
 
  private:
