@@ -5,6 +5,7 @@
 #include <string>
 
 #include "divnav/map/half_float.hpp"
+#include "divnav/query/multi_dot.hpp"
 
 namespace divnav {
 
@@ -56,15 +57,7 @@ Status SimilarityEngine::setQueries(std::span<const float> embeddings, int count
 void SimilarityEngine::computeCell(const float* feature, float precision, int linear) {
   const int f = config_.feature_dim;
   float values[64] = {};
-  if (precision > 0.0f) {
-    const Eigen::Map<const Eigen::VectorXf> F(feature, f);
-    for (int q = 0; q < query_count_; ++q) {
-      values[q] = F.dot(
-          Eigen::Map<const Eigen::VectorXf>(queries_.data() + static_cast<std::size_t>(q) * f, f));
-    }
-  } else {
-    for (int q = 0; q < query_count_; ++q) values[q] = 0.0f;
-  }
+  if (precision > 0.0f) multiDot(feature, queries_.data(), query_count_, f, values);
   for (int q = 0; q < query_count_; ++q) maps_[q][linear] = values[q];
   combined_[linear] = blendCell(values, query_count_, alpha_);
 }
