@@ -12,6 +12,7 @@ namespace divnav {
 SimilarityEngine::SimilarityEngine(const BeliefMapConfig& map_config, float alpha)
     : config_(map_config), alpha_(alpha) {
   combined_.assign(static_cast<std::size_t>(config_.grid.cellCount()), 0.0f);
+  intersection_.assign(combined_.size(), 0.0f);
   scratch_.resize(config_.feature_dim);
 }
 
@@ -60,6 +61,7 @@ void SimilarityEngine::computeCell(const float* feature, float precision, int li
   if (precision > 0.0f) multiDot(feature, queries_.data(), query_count_, f, values);
   for (int q = 0; q < query_count_; ++q) maps_[q][linear] = values[q];
   combined_[linear] = blendCell(values, query_count_, alpha_);
+  intersection_[linear] = blendCell(values, query_count_, 1.0f);
 }
 
 SimilarityUpdateStats SimilarityEngine::update(const BeliefMap& map) {

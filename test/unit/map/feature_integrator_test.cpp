@@ -207,6 +207,43 @@ TEST(FeatureIntegrator, BlurSpreadsTheMeasurement) {
   EXPECT_EQ(columns, (std::set<int>{328, 329, 330, 331, 332}));  // +-2 cells around x = 3.05 m
 }
 
+TEST(FeatureIntegrator, BlurWeightsByHand) {
+  // One column of source cells at x = 3.05 m (ix 330). With half-width 2 and depth_factor 0.05 the
+  // neighbour one column out receives, for each source row at the same iy, the fraction
+  // exp(-1 / (2 sigma^2)) / K(sigma) of that cell's precision, sigma = range * 0.05 / 0.1 cells at
+  // the destination cell, K the sum over the 5 x 5 window. Check it for the cell straight ahead.
+  const int dim = 4;
+  auto frame = makeWallFrame(32, 24, 3.05f, levelCameraPose(0, 0, 1.6, 0.0), 2, 2, dim, 6);
+  IntegrationConfig cfg = IntegrationConfig::simulation();
+  cfg.depth_factor = 0.05;
+  cfg.hole_depth_m = 0.0;
+  IntegrationConfig off = cfg;
+  off.blur_radius_m = 0.0;
+  FeatureIntegrator blurred(kGrid, dim, cfg), plain(kGrid, dim, off);
+  CellMeasurements mb, mp;
+  ASSERT_TRUE(blurred.integrate(frame.input, mb).isOk());
+  ASSERT_TRUE(plain.integrate(frame.input, mp).isOk());
+  auto precisionAt = [](const CellMeasurements& m, int linear) {
+    for (std::size_t i = 0; i < m.size(); ++i)
+      if (m.cell_index[i] == linear) return static_cast<double>(m.precision[i]);
+    return -1.0;
+  };
+  const int iy = 300;  // y in [0, 0.1): straight ahead
+  const double range = std::hypot(kGrid.centerX(331), kGrid.centerY(iy));
+  const double sigma = range * 0.05 / 0.1;
+  double K = 0.0;
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx) K += std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma));
+  double expected = 0.0;
+  for (int dy = -2; dy <= 2; ++dy) {
+    const double c_src = precisionAt(mp, kGrid.linear({330, iy + dy}));
+    if (c_src < 0) continue;
+    expected += std::exp(-(1 + dy * dy) / (2 * sigma * sigma)) / K * c_src;
+  }
+  EXPECT_NEAR(precisionAt(mb, kGrid.linear({331, iy})), expected, 1e-6);
+  EXPECT_GT(expected, 0.05);
+}
+
 TEST(FeatureIntegrator, RejectsBadFramesAndTheMapStaysUnchanged) {
   const int dim = 4;
   BeliefMapConfig mc;

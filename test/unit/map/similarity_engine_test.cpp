@@ -58,6 +58,8 @@ TEST(SimilarityEngine, DotProductsBlendAndUnobservedZero) {
   EXPECT_FLOAT_EQ(engine.similarity(0)[b], h);
   // S_comb = 0.9 min + 0.1 max: at A 0.9 * 0 + 0.1 * 1 = 0.1; at B both = h.
   EXPECT_FLOAT_EQ(engine.combined()[a], 0.1f);
+  EXPECT_FLOAT_EQ(engine.intersection()[a], 0.0f);
+  EXPECT_NEAR(engine.intersection()[b], h, 1e-7);
   EXPECT_NEAR(engine.combined()[b], h, 1e-7);
   EXPECT_FLOAT_EQ(engine.combined()[u], 0.0f);
 }

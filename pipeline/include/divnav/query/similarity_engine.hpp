@@ -37,6 +37,8 @@ class SimilarityEngine {
 
   const std::vector<float>& similarity(int query) const { return maps_[query]; }
   const std::vector<float>& combined() const noexcept { return combined_; }
+  /// S_int = min_i S_i (S_comb with alpha = 1).
+  const std::vector<float>& intersection() const noexcept { return intersection_; }
   /// Linear indices of the cells the last update() recomputed (empty after a full pass).
   const std::vector<int>& lastChangedCells() const noexcept { return changed_cells_; }
   float alpha() const noexcept { return alpha_; }
@@ -50,6 +52,7 @@ class SimilarityEngine {
   std::vector<float> queries_;            ///< query_count_ x f.
   std::vector<std::vector<float>> maps_;  ///< S_i, dense.
   std::vector<float> combined_;           ///< S_comb, dense.
+  std::vector<float> intersection_;       ///< S_int, dense.
   std::uint64_t seen_generation_ = 0;
   bool needs_full_pass_ = true;
   std::vector<float> scratch_;  ///< One feature (float16 storage).
