@@ -4,7 +4,7 @@
 #   2. format check (clang-format)
 #   3. RelWithDebInfo build, warnings as errors, full ctest
 #   4. ASan+UBSan build (gcc), full ctest
-#   5. TSan build (clang) of the concurrency tests (ctest label "tsan")
+#   5. TSan build (clang) of the concurrency tests only (ctest label "tsan", target tsan_tests)
 # Usage: deploy/test.sh [--quick]   (--quick: step 3 only)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,25 +20,25 @@ if ((${#sources[@]})); then
   clang-format --dry-run --Werror "${sources[@]}"
 fi
 
-run_suite() {  # name, ctest args..., then -- cmake args
-  local name=$1; shift
+run_suite() {  # name, build target, ctest args..., then -- cmake args
+  local name=$1 target=$2; shift 2
   local ctest_args=()
   while [[ $# -gt 0 && $1 != -- ]]; do ctest_args+=("$1"); shift; done
   shift
   echo "== build $name"
   cmake -S . -B "build-$name" -G Ninja -DDIVNAV_WERROR=ON "$@" > "build-$name.configure.log" \
     || { cat "build-$name.configure.log"; return 1; }
-  cmake --build "build-$name" -j "$jobs"
+  cmake --build "build-$name" -j "$jobs" --target "$target"
   echo "== test $name"
   (cd "build-$name" && ctest --output-on-failure -j "$jobs" "${ctest_args[@]}")
 }
 
-run_suite release -- -DCMAKE_BUILD_TYPE=RelWithDebInfo
+run_suite release all -- -DCMAKE_BUILD_TYPE=RelWithDebInfo
 if ((quick)); then exit 0; fi
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  run_suite asan -LE nosan -- -DCMAKE_BUILD_TYPE=Debug -DDIVNAV_SANITIZE=address,undefined \
+  run_suite asan all -LE nosan -- -DCMAKE_BUILD_TYPE=Debug -DDIVNAV_SANITIZE=address,undefined \
   -DDIVNAV_BUILD_BENCH=OFF
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-  run_suite tsan -L tsan -- -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDIVNAV_SANITIZE=thread \
+  run_suite tsan tsan_tests -L tsan -- -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDIVNAV_SANITIZE=thread \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDIVNAV_BUILD_BENCH=OFF
 echo "== all suites passed"
