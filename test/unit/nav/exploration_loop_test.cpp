@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "divnav/nav/a_star_planner.hpp"
+#include "divnav/nav/cluster_extractor.hpp"
 #include "divnav/nav/consensus_filter.hpp"
 #include "divnav/nav/frontier_extractor.hpp"
 #include "divnav/nav/goal_selector.hpp"
@@ -76,60 +77,75 @@ TEST(ExplorationLoop, FrontierExplorationCoversAFourRoomHouse) {
               100.0 * fraction);
 }
 
-/// Synthetic S_comb of "the chair next to the table": high around the right chair (both terms of
-/// the intersection), medium around the other chair (the max term only), low elsewhere.
-float trueScore(const GridGeometry& g, int ix, int iy, Waypoint right, Waypoint other) {
+/// Synthetic S_comb of an instruction: high around the object that satisfies it (both terms of
+/// the intersection), medium around a same-class distractor (the max term only), low elsewhere.
+float trueScore(const GridGeometry& g, int ix, int iy, Waypoint right,
+                std::optional<Waypoint> other) {
   const double x = g.centerX(ix), y = g.centerY(iy);
   const double dr = std::hypot(x - right.x_m, y - right.y_m);
-  const double dw = std::hypot(x - other.x_m, y - other.y_m);
-  return static_cast<float>(0.1 + 0.5 * std::exp(-dr * dr / 0.5) + 0.3 * std::exp(-dw * dw / 0.5));
+  double s = 0.1 + 0.5 * std::exp(-dr * dr / 0.5);
+  if (other) {
+    const double dw = std::hypot(x - other->x_m, y - other->y_m);
+    s += 0.3 * std::exp(-dw * dw / 0.5);
+  }
+  return static_cast<float>(s);
 }
 
-TEST(ExplorationLoop, MissionFindsTheRightOneOfTwoSameClassObjects) {
-  FakeHouse house;
+struct QueryRun {
+  std::optional<Waypoint> found;
+  int steps = 0;
+  int validations = 0;
+  int rejections = 0;
+  std::optional<CandidateSource> first_goal_source;
+};
+
+/// Runs the mission's current query in the fake house: sense, S_comb, consensus, frontiers and
+/// clusters, selection, mission step, fake detector (fires within 1.5 m of a target-class
+/// object) and fake validator (confirms only `right`), planning and following.
+QueryRun runQuery(FakeHouse& house, MissionStateMachine& mission, GoalSelector& selector,
+                  Waypoint right, std::optional<Waypoint> other) {
   const GridGeometry& g = house.map.grid;
-  // The wrong chair is in the room next to the start, the right one in the far room.
-  const Waypoint other{g.centerX(60), g.centerY(20)};
-  const Waypoint right{g.centerX(60), g.centerY(60)};
   FrontierExtractor frontiers;
-  GoalSelector selector;
+  ClusterExtractor clusters;
   ConsensusFilter consensus(5.0, static_cast<std::size_t>(g.cellCount()));
   FollowerConfig fcfg;
   fcfg.goal_tolerance_m = 0.3;  // The mission validates within 0.5 m.
   Mover mover(fcfg);
-  MissionConfig mcfg;
-  mcfg.step_budget = 3000;
-  MissionStateMachine mission(mcfg);
-  ASSERT_TRUE(mission.begin(1).isOk());
-  std::vector<NavCandidate> candidates;
+  std::vector<NavCandidate> f, c, all;
   std::vector<MapDetection> detections;
   std::optional<ValidationVerdict> pending;
-  std::optional<Waypoint> found;
-  int validations = 0, rejections = 0, gated = 0, steps = 0;
-  for (; steps < 4000; ++steps) {
+  QueryRun run;
+  auto& m = house.map;
+  for (; run.steps < 4000; ++run.steps) {
+    if (mission.resetPending()) {  // A new query: C and the selector start empty.
+      house.resetChecked();
+      selector.reset();
+    }
     house.sense();
-    auto& m = house.map;
     for (int iy = 0; iy < FakeHouse::kN; ++iy)
       for (int ix = 0; ix < FakeHouse::kN; ++ix)
-        if (m.layers.observed[iy * FakeHouse::kN + ix])
-          m.setS(ix, iy, trueScore(g, ix, iy, right, other));
-    ASSERT_TRUE(consensus.update(m.s_comb, m.layers.observed).isOk());
-    ASSERT_TRUE(frontiers.extract(g, m.layers, m.s_comb, candidates).isOk());
-    auto decision = selector.select(candidates, house.pose);
-    ASSERT_TRUE(decision.hasValue());
-    // The detector fires on either chair within 1.5 m.
+        m.setS(
+            ix, iy,
+            m.layers.observed[iy * FakeHouse::kN + ix] ? trueScore(g, ix, iy, right, other) : 0.0f);
+    EXPECT_TRUE(consensus.update(m.s_comb, m.layers.observed).isOk());
+    EXPECT_TRUE(frontiers.extract(g, m.layers, m.s_comb, f).isOk());
+    EXPECT_TRUE(clusters.extract(g, m.layers, m.s_comb, c).isOk());
+    all = f;
+    all.insert(all.end(), c.begin(), c.end());
+    auto decision = selector.select(all, house.pose);
+    EXPECT_TRUE(decision.hasValue());
+    if (!decision.hasValue()) break;
+    if (!run.first_goal_source && decision->goal) run.first_goal_source = decision->goal->source;
     detections.clear();
-    for (const Waypoint& chair : {other, right}) {
-      if (std::hypot(chair.x_m - house.pose.x_m, chair.y_m - house.pose.y_m) > 1.5) continue;
+    for (const std::optional<Waypoint>& object : {std::optional(right), other}) {
+      if (!object || std::hypot(object->x_m - house.pose.x_m, object->y_m - house.pose.y_m) > 1.5)
+        continue;
       MapDetection d;
-      d.cell = *g.cellAt(chair.x_m, chair.y_m);
-      d.x_m = chair.x_m;
-      d.y_m = chair.y_m;
+      d.cell = *g.cellAt(object->x_m, object->y_m);
+      d.x_m = object->x_m;
+      d.y_m = object->y_m;
       d.detector_score = 0.9f;
       d.s_comb = m.s(d.cell.ix, d.cell.iy);
-      gated += passesConsensus(true, d.cell, g, m.s_comb, m.layers.observed, consensus.threshold())
-                   ? 0
-                   : 1;
       detections.push_back(d);
     }
     MissionInput in;
@@ -140,20 +156,20 @@ TEST(ExplorationLoop, MissionFindsTheRightOneOfTwoSameClassObjects) {
     in.verdict = pending;
     pending.reset();
     auto out = mission.step(in);
-    ASSERT_TRUE(out.hasValue());
-    if (out->reset_checked) selector.reset();
+    EXPECT_TRUE(out.hasValue());
+    if (!out.hasValue()) break;
+    EXPECT_EQ(out->reset_checked, run.steps == 0);
     if (out->mark_searched) {
-      ++rejections;
-      ASSERT_TRUE(selector.blacklist(out->searched_place.x_m, out->searched_place.y_m, 1.0).isOk());
+      ++run.rejections;
+      EXPECT_TRUE(selector.blacklist(out->searched_place.x_m, out->searched_place.y_m, 1.0).isOk());
     }
     if (out->request_validation) {
-      ++validations;
-      // The validator sees the image at the target: only the right chair satisfies the relation.
+      ++run.validations;
       const bool ok = std::hypot(out->target.x_m - right.x_m, out->target.y_m - right.y_m) < 0.1;
       pending = ValidationVerdict{out->validation_request_id, ok};
     }
     if (out->call_found) {
-      found = out->target;
+      run.found = out->target;
       break;
     }
     if (out->state == MissionState::kTerminatedNotFound) break;
@@ -167,14 +183,54 @@ TEST(ExplorationLoop, MissionFindsTheRightOneOfTwoSameClassObjects) {
     const auto a = mover.toward(house, goal->x_m, goal->y_m);
     if (a) house.act(*a);
   }
-  ASSERT_TRUE(found) << "state " << missionStateName(mission.state()) << " after " << steps
-                     << " steps, " << validations << " validations";
-  EXPECT_NEAR(found->x_m, right.x_m, 1e-9);
-  EXPECT_NEAR(found->y_m, right.y_m, 1e-9);
-  EXPECT_EQ(validations, rejections + 1);
-  std::printf(
-      "mission: FOUND after %d steps, %d validations, %d rejections, %d detections gated out\n",
-      steps, validations, rejections, gated);
+  return run;
+}
+
+TEST(ExplorationLoop, MissionFindsTheRightOneOfTwoSameClassObjects) {
+  FakeHouse house;
+  const GridGeometry& g = house.map.grid;
+  // "The chair next to the table": the other chair is in the room next to the start, the right
+  // one in the far room.
+  const Waypoint other{g.centerX(60), g.centerY(20)};
+  const Waypoint right{g.centerX(60), g.centerY(60)};
+  MissionConfig mcfg;
+  mcfg.step_budget = 3000;
+  MissionStateMachine mission(mcfg);
+  GoalSelector selector;
+  ASSERT_TRUE(mission.begin(1).isOk());
+  const QueryRun run = runQuery(house, mission, selector, right, other);
+  ASSERT_TRUE(run.found) << "state " << missionStateName(mission.state()) << " after " << run.steps
+                         << " steps, " << run.validations << " validations";
+  EXPECT_NEAR(run.found->x_m, right.x_m, 1e-9);
+  EXPECT_NEAR(run.found->y_m, right.y_m, 1e-9);
+  EXPECT_EQ(run.validations, run.rejections + 1);
+  std::printf("mission: FOUND after %d steps, %d validations, %d rejections\n", run.steps,
+              run.validations, run.rejections);
+}
+
+TEST(ExplorationLoop, SecondQueryReachesAnAlreadyExploredObjectThroughACluster) {
+  FakeHouse house;
+  const GridGeometry& g = house.map.grid;
+  const Waypoint chair{g.centerX(60), g.centerY(60)};
+  const Waypoint plant{g.centerX(22), g.centerY(26)};  // Seen (and searched) early in query 0.
+  MissionConfig mcfg;
+  mcfg.step_budget = 3000;
+  MissionStateMachine mission(mcfg);
+  GoalSelector selector;
+  ASSERT_TRUE(mission.begin(2).isOk());
+  const QueryRun first = runQuery(house, mission, selector, chair, std::nullopt);
+  ASSERT_TRUE(first.found);
+  ASSERT_TRUE(mission.nextQuery().isOk());
+  // The plant's cells are explored and, before the reset, searched: no cluster could point there.
+  const auto plant_cell = *g.cellAt(plant.x_m, plant.y_m);
+  EXPECT_EQ(house.map.layers.explored[g.linear(plant_cell)], 1);
+  const QueryRun second = runQuery(house, mission, selector, plant, std::nullopt);
+  ASSERT_TRUE(second.found) << missionStateName(mission.state());
+  EXPECT_NEAR(second.found->x_m, plant.x_m, 1e-9);
+  ASSERT_TRUE(second.first_goal_source);
+  EXPECT_EQ(*second.first_goal_source, CandidateSource::kCluster);
+  EXPECT_EQ(mission.queryIndex(), 1);
+  std::printf("two queries: %d + %d steps\n", first.steps, second.steps);
 }
 
 }  // namespace

@@ -76,8 +76,11 @@ TEST(MissionStateMachine, FullSuccessfulQuery) {
   out = d.step();
   EXPECT_EQ(out.state, MissionState::kFound);
   EXPECT_FALSE(out.call_found);
+  EXPECT_FALSE(d.sm.resetPending());
   ASSERT_TRUE(d.sm.nextQuery().isOk());
+  EXPECT_TRUE(d.sm.resetPending());
   out = d.step();
+  EXPECT_FALSE(d.sm.resetPending());
   EXPECT_EQ(out.state, MissionState::kSearching);
   EXPECT_EQ(out.query_index, 1);
   EXPECT_TRUE(out.reset_checked);

@@ -1,9 +1,11 @@
 #pragma once
 // A tiny stand-in for the simulator, for closed-loop tests of the navigation code: a four-room
 // 8 x 8 m house (walls, 1 m doors), a disc sensor that marks cells observed within 1.5 m and
-// explored within 1.0 m (and copies the true walls into the occupied layer), N = occupied
-// dilated by one cell, and the simulator's discrete action model with 1 cm collision substeps.
+// explored and searched within 1.0 m (and copies the true walls into the occupied layer), N =
+// occupied dilated by one cell, and the simulator's discrete action model with 1 cm collision
+// substeps.
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -40,7 +42,7 @@ class FakeHouse {
         if (r > 1.5) continue;
         const std::size_t i = static_cast<std::size_t>(iy) * kN + ix;
         map.layers.observed[i] = 1;
-        if (r <= 1.0) map.layers.explored[i] = 1;
+        if (r <= 1.0) map.layers.explored[i] = map.layers.checked[i] = 1;  // c_chk grows with c.
         map.layers.occupied[i] = wall_[i];
       }
     for (int iy = 0; iy < kN; ++iy)
@@ -54,6 +56,9 @@ class FakeHouse {
         map.layers.navigable[static_cast<std::size_t>(iy) * kN + ix] = free;
       }
   }
+
+  /// A new query: the searched map C is empty again (BeliefMap::resetChecked).
+  void resetChecked() { std::fill(map.layers.checked.begin(), map.layers.checked.end(), 0); }
 
   /// Applies a discrete action: turn 15 deg, or forward 0.25 m stopping before a blocked cell.
   void act(FollowerAction a) {

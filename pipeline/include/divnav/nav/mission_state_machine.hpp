@@ -18,8 +18,10 @@
 /// in the GoalSelector; detections near it are ignored for the rest of the query.
 /// Step budget: steps in kSearching and kApproaching count; steps in kValidating do not (the agent
 /// waits for the validator).
-/// The first step of every query reports reset_checked: the map owner calls
-/// BeliefMap::resetChecked() (C is per query) and the driver resets its GoalSelector.
+/// C is per query: after begin() / nextQuery(), resetPending() is true until the first step of
+/// the new query, whose output also reports reset_checked. The map owner calls
+/// BeliefMap::resetChecked() and the driver resets its GoalSelector once, before computing the
+/// candidates of that first step (a driver that waits for the flag plans one step on stale C).
 
 #include <array>
 #include <cstdint>
@@ -127,6 +129,8 @@ class MissionStateMachine {
   int stepsInQuery() const noexcept { return steps_; }
   TerminationReason termination() const noexcept { return termination_; }
   int rejectedCount() const noexcept { return rejected_count_; }
+  /// True from begin() / nextQuery() until the first step() of the new query.
+  bool resetPending() const noexcept { return pending_reset_; }
 
  private:
   void startQuery(int index) noexcept;
