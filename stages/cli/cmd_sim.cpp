@@ -89,22 +89,34 @@ int runSimRender(const SimRenderOptions& opt) {
   AgentPose pose;
   bool placed = false;
   SimRandom rng(deriveSeed(opt.seed, "sim-render-view"));
-  for (int attempt = 0; attempt < 2000 && t != nullptr && !placed; ++attempt) {
-    const double r = rng.uniform(1.2, 2.5), a = rng.uniform(-M_PI, M_PI);
+  SimFrame frame;
+  int best_pixels = 0;
+  // Among up to 40 free poses that see the target's centre, keep the one where it looks largest.
+  for (int attempt = 0, candidates = 0; attempt < 3000 && t != nullptr && candidates < 40;
+       ++attempt) {
+    const double r = rng.uniform(1.0, 2.5), a = rng.uniform(-M_PI, M_PI);
     const Eigen::Vector3d c = t->bounds.centre();
-    pose = {c.x() + r * std::cos(a), c.y() + r * std::sin(a), 0.0};
-    pose.yaw_rad = std::atan2(c.y() - pose.y_m, c.x() - pose.x_m);
-    if (!agent.isFree(pose.x_m, pose.y_m)) continue;
-    const Eigen::Matrix4d T = cameraPose(pose, ac);
+    AgentPose p{c.x() + r * std::cos(a), c.y() + r * std::sin(a), 0.0};
+    p.yaw_rad = std::atan2(c.y() - p.y_m, c.x() - p.x_m);
+    if (!agent.isFree(p.x_m, p.y_m)) continue;
+    const Eigen::Matrix4d T = cameraPose(p, ac);
     RayHit hit;
     const Eigen::Vector3d o = T.block<3, 1>(0, 3);
-    if (renderer->castRay(o, c - o, 2.0, hit) && hit.instance_id == target) placed = true;
+    if (!renderer->castRay(o, c - o, 2.0, hit) || hit.instance_id != target) continue;
+    ++candidates;
+    if (!renderer->render(T, frame).isOk()) continue;
+    int pixels = 0;
+    for (const auto id : frame.instance_id) pixels += id == target ? 1 : 0;
+    if (pixels > best_pixels) {
+      best_pixels = pixels;
+      pose = p;
+      placed = true;
+    }
   }
   if (!placed) {
     const auto& room = scene->rooms.front();
     pose = {0.5 * (room.x_min_m + room.x_max_m), 0.5 * (room.y_min_m + room.y_max_m), 0.0};
   }
-  SimFrame frame;
   if (auto s = renderer->render(cameraPose(pose, ac), frame); !s) {
     spdlog::error("sim-render: {}", s.toString());
     return 1;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -155,6 +156,12 @@ Status writeFramePngs(const SimFrame& frame, double max_depth_m, const std::stri
   if (!std::isfinite(max_depth_m) || max_depth_m <= 0.0) {
     return {ErrorCode::kInvalidArgument, "max_depth_m must be finite and > 0"};
   }
+  // Scale the false colour to the frame's own depth range (capped at max_depth_m).
+  double far_m = 0.0;
+  for (const float d : frame.depth_m) {
+    if (std::isfinite(d) && d > 0.0f) far_m = std::max(far_m, static_cast<double>(d));
+  }
+  far_m = std::clamp(far_m, 0.5, max_depth_m);
   cv::Mat rgb(h, w, CV_8UC3);
   cv::Mat depth8(h, w, CV_8UC1);
   cv::Mat valid(h, w, CV_8UC1);
@@ -167,7 +174,7 @@ Status writeFramePngs(const SimFrame& frame, double max_depth_m, const std::stri
       const bool ok = std::isfinite(d) && d > 0.0f;
       valid.at<std::uint8_t>(v, u) = ok ? 255 : 0;
       depth8.at<std::uint8_t>(v, u) =
-          static_cast<std::uint8_t>(ok ? std::clamp(255.0 * d / max_depth_m, 0.0, 255.0) : 0.0);
+          static_cast<std::uint8_t>(ok ? std::clamp(255.0 * d / far_m, 0.0, 255.0) : 0.0);
       const cv::Scalar c = idColour(frame.instance_id[i]);
       labels.at<cv::Vec3b>(v, u) = {static_cast<std::uint8_t>(c[0]),
                                     static_cast<std::uint8_t>(c[1]),
@@ -177,13 +184,15 @@ Status writeFramePngs(const SimFrame& frame, double max_depth_m, const std::stri
   cv::Mat depth_colour;
   cv::applyColorMap(depth8, depth_colour, cv::COLORMAP_TURBO);
   depth_colour.setTo(cv::Scalar(0, 0, 0), valid == 0);
-  const auto caption = [](cv::Mat& m) {
-    cv::putText(m, "SIMULATED", cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  const auto caption = [](cv::Mat& m, const std::string& text) {
+    cv::putText(m, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255),
+                1, cv::LINE_AA);
   };
-  caption(rgb);
-  caption(depth_colour);
-  caption(labels);
+  char range[64];
+  std::snprintf(range, sizeof(range), "SIMULATED depth 0-%.1f m", far_m);
+  caption(rgb, "SIMULATED");
+  caption(depth_colour, range);
+  caption(labels, "SIMULATED labels");
   const std::string base = dir + "/" + prefix;
   if (!writePng(base + "_rgb.png", rgb) || !writePng(base + "_depth.png", depth_colour) ||
       !writePng(base + "_labels.png", labels)) {

@@ -51,7 +51,7 @@ class Renderer {
   Status render(const Eigen::Matrix4d& T_W_C, SimFrame& out);
 
   /// Nearest hit with t in (0, t_max] along origin + t * direction (direction need not be unit).
-  /// Thread safe only if no render() runs at the same time (shares the mailbox scratch).
+  /// NOT thread safe (shares the per-primitive mailbox scratch with render()).
   bool castRay(const Eigen::Vector3d& origin_W, const Eigen::Vector3d& direction_W, double t_max,
                RayHit& hit);
 

@@ -27,8 +27,9 @@ struct TopDownOptions {
 /// Writes the top-down map to `path` (PNG). kIo if it cannot be written.
 Status writeTopDownPng(const Scene& scene, const std::string& path, const TopDownOptions& options);
 
-/// Writes <dir>/<prefix>_rgb.png, _depth.png (turbo false colour, black = no reading) and
-/// _labels.png (a distinct colour per instance id). kIo if a file cannot be written.
+/// Writes <dir>/<prefix>_rgb.png, _depth.png (turbo false colour from 0 to the frame's farthest
+/// reading, at most max_depth_m, stated in the caption; black = no reading) and _labels.png (a
+/// distinct colour per instance id). kIo if a file cannot be written.
 Status writeFramePngs(const SimFrame& frame, double max_depth_m, const std::string& dir,
                       const std::string& prefix);
 
