@@ -142,7 +142,7 @@ Status AStarPlanner::setMap(const GridGeometry& grid, std::span<const std::uint8
                                           " cells, the grid " + std::to_string(cells)};
   }
   const int nx = grid.size_x, ny = grid.size_y;
-  if (navigable_.size() != cells) {
+  if (navigable_.size() != cells || grid_.size_x != nx || grid_.size_y != ny) {
     navigable_.assign(cells, 0);
     distance_m_.assign(cells, 0.0f);
     multiplier_.assign(cells, 1.0f);

@@ -300,6 +300,21 @@ TEST(AStarPlanner, SnapsStartAndGoalToTheNearestNavigableCell) {
   EXPECT_EQ(r.error, PlanError::kGoalOccupied);
 }
 
+TEST(AStarPlanner, ANewGridShapeWithTheSameCellCountIsHandled) {
+  Grid square = emptyGrid(30, 30);  // Same 900 cells, shorter rows and columns.
+  block(square, 15, 15);
+  Grid tall = emptyGrid(10, 90);
+  block(tall, 5, 45);
+  AStarPlanner planner;
+  ASSERT_TRUE(planner.setMap(square.geometry, square.navigable, square.occupied).isOk());
+  ASSERT_TRUE(planner.setMap(tall.geometry, tall.navigable, tall.occupied).isOk());
+  EXPECT_NEAR(planner.obstacleDistanceM(80 * 10 + 5), 3.5, 1e-5);
+  Path p;
+  const auto r = planner.plan({5, 1}, {5, 88}, p);
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR(checkPath(planner, tall, p, false), r.cost, 1e-9);
+}
+
 TEST(AStarPlanner, ReplanningReusesItsBuffers) {
   std::mt19937 rng(3);
   Grid g = randomGrid(rng, 80, 80, 0.15);
