@@ -119,6 +119,38 @@ TEST(PathFollower, ClosedLoopDiscreteActionsReachTheEndOfAnLShapedPath) {
   EXPECT_LT(max_deviation, 0.5);
 }
 
+TEST(PathFollower, ClosedLoopVelocityCommandsReachTheEndOfAnLShapedPath) {
+  std::vector<Waypoint> path = line(0, 0, 3, 0, 30);
+  const auto up = line(3, 0, 3, 3, 30);
+  path.insert(path.end(), up.begin() + 1, up.end());
+  FollowerConfig cfg;
+  cfg.goal_tolerance_m = 0.2;
+  cfg.max_v_mps = 0.5;
+  cfg.max_omega_rps = 1.0;
+  PathFollower f(cfg);
+  ASSERT_TRUE(f.setPath(path).isOk());
+  Pose2D pose{0, 0, -1.0};
+  const double dt = 0.1;
+  int steps = 0;
+  double max_deviation = 0.0;
+  for (; steps < 1000 && !f.goalReached(pose); ++steps) {
+    auto cmd = f.nextVelocity(pose);
+    ASSERT_TRUE(cmd.hasValue());
+    EXPECT_LE(std::abs(cmd->v_mps), cfg.max_v_mps + 1e-12);
+    EXPECT_LE(std::abs(cmd->omega_rps), cfg.max_omega_rps + 1e-12);
+    EXPECT_GE(cmd->v_mps, 0.0);
+    pose.yaw_rad += cmd->omega_rps * dt;
+    pose.x_m += cmd->v_mps * dt * std::cos(pose.yaw_rad);
+    pose.y_m += cmd->v_mps * dt * std::sin(pose.yaw_rad);
+    double d = 1e9;
+    for (const auto& w : path) d = std::min(d, std::hypot(pose.x_m - w.x_m, pose.y_m - w.y_m));
+    max_deviation = std::max(max_deviation, d);
+  }
+  EXPECT_TRUE(f.goalReached(pose)) << steps;
+  EXPECT_LT(steps, 400);  // 6 m at up to 0.5 m/s: 120 steps minimum.
+  EXPECT_LT(max_deviation, 0.4);
+}
+
 TEST(PathFollower, BadInputIsRejected) {
   PathFollower f;
   EXPECT_EQ(f.nextAction({0, 0, 0}).status().code(), ErrorCode::kUnavailable);
