@@ -36,7 +36,8 @@ run_suite() {  # name, build target, ctest args..., then -- cmake args
 run_suite release all -- -DCMAKE_BUILD_TYPE=RelWithDebInfo
 if ((quick)); then exit 0; fi
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  run_suite asan all -LE nosan -- -DCMAKE_BUILD_TYPE=Debug -DDIVNAV_SANITIZE=address,undefined \
+  run_suite asan all -LE nosan -- -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+  -DCMAKE_C_FLAGS_DEBUG="-O1 -g" -DDIVNAV_SANITIZE=address,undefined \
   -DDIVNAV_BUILD_BENCH=OFF
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
   run_suite tsan tsan_tests -L tsan -- -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDIVNAV_SANITIZE=thread \
