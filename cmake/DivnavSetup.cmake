@@ -49,8 +49,15 @@ function(divnav_test name)
   target_compile_definitions(${name} PRIVATE
     DIVNAV_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     DIVNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # One label per test binary: gtest_discover_tests writes PROPERTIES unquoted, so a list of labels
+  # would be split into bogus properties. Labels in use: unit (default), tsan (also run under
+  # TSan), nosan (not run under ASan), integration.
   set(labels unit)
   if(ARG_LABELS)
+    list(LENGTH ARG_LABELS n_labels)
+    if(n_labels GREATER 1)
+      message(FATAL_ERROR "divnav_test(${name}): give one label, not '${ARG_LABELS}'")
+    endif()
     set(labels ${ARG_LABELS})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
