@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -315,6 +316,46 @@ TEST(RuleDecomposer, IsThreadSafeToShare) {
   t2.join();
   EXPECT_EQ(a, (std::vector<std::string>{"cup", "table"}));
   EXPECT_EQ(b, std::vector<std::string>{"rug"});
+}
+
+TEST(RuleDecomposer, RandomInputNeverBreaksTheInvariants) {
+  // Word salad from the lexicon's own vocabulary plus random bytes: every result is either a
+  // clear error or a decomposition with one primary target first in Q.
+  RuleDecomposer decomposer = makeDecomposer();
+  const std::vector<std::string> vocabulary = {
+      "the",    "a",    "not",   "in",       "on",      "top", "of",   "next",
+      "to",     "near", "far",   "from",     "between", "and", "find", "me",
+      "please", "is",   "that",  "fire",     "room",    "dry", "my",   "hands",
+      "towel",  "blue", "rug",   "bathroom", "isn't",   ",",   "!",    "\"",
+      "'",      "-",    "{{x}}", "\xc3\xa9", "\x01"};
+  std::mt19937 rng(42);
+  for (int i = 0; i < 3000; ++i) {
+    std::string text;
+    const int n = static_cast<int>(rng() % 12);
+    for (int k = 0; k < n; ++k) {
+      if (rng() % 10 == 0) {
+        text.push_back(static_cast<char>(rng() % 256));
+      } else {
+        text += vocabulary[rng() % vocabulary.size()];
+      }
+      text.push_back(' ');
+    }
+    auto d = decomposer.decompose(text);
+    if (!d.hasValue()) {
+      EXPECT_EQ(d.status().code(), ErrorCode::kInvalidArgument) << text;
+      continue;
+    }
+    ASSERT_FALSE(d->query_set.empty()) << text;
+    EXPECT_EQ(d->query_set.front(), d->primary) << text;
+    EXPECT_FALSE(d->primary.empty()) << text;
+    int primaries = 0;
+    for (const DecomposedTarget& t : d->targets) {
+      primaries += t.is_primary ? 1 : 0;
+      EXPECT_FALSE(t.text.empty()) << text;
+    }
+    EXPECT_EQ(primaries, 1) << text;
+    EXPECT_TRUE(decompositionFromJsonString(decompositionToJsonString(*d)).hasValue()) << text;
+  }
 }
 
 TEST(RuleDecomposer, LooksLikeDemand) {
