@@ -2,7 +2,7 @@
 divnav_test(test_language
   SOURCES rule_decomposer_test.cpp lexicon_test.cpp decomposition_json_test.cpp
   DEPS divnav_language
-  LABELS unit tsan)
+  LABELS tsan)
 # LVLM client, decomposer and validator against a scripted cpp-httplib server on 127.0.0.1.
 # Debian's cpp-httplib is a compiled library whose ABI depends on the defines in its .pc file.
 find_package(PkgConfig REQUIRED)
@@ -16,4 +16,4 @@ divnav_test(test_language_lvlm
 divnav_test(test_language_llama
   SOURCES llama_server_test.cpp
   DEPS divnav_language PkgConfig::CPP_HTTPLIB
-  LABELS unit llama)
+  LABELS unit)
