@@ -58,8 +58,8 @@ bool isStripped(std::uint32_t cp) {
 }  // namespace
 
 Expected<std::string> sanitizeInstruction(std::string_view raw, const SanitizeConfig& config) {
-  // Bound the work before looking at the bytes: sanitising never grows a text by more than the
-  // stripped characters, so anything four times over the limit cannot pass.
+  // Bound the work before looking at the bytes: raw text more than four times over the limit is
+  // refused outright, even if most of it would have been stripped.
   if (raw.size() > 4 * config.max_instruction_bytes + 64) {
     return Status(ErrorCode::kInvalidArgument,
                   "instruction is " + std::to_string(raw.size()) + " bytes; at most " +
