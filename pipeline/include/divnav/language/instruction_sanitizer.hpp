@@ -19,7 +19,8 @@ struct SanitizeConfig {
 /// zero-width characters removed (tab, CR and LF become a space); runs of white space collapsed
 /// to one space; leading and trailing space trimmed.
 /// Errors (kInvalidArgument, nothing returned): invalid UTF-8 (including overlong forms and
-/// surrogates), empty after sanitising, longer than `max_instruction_bytes` after sanitising.
+/// surrogates), empty after sanitising, longer than `max_instruction_bytes` after sanitising, or
+/// raw input longer than 4 * max_instruction_bytes + 64 (refused before it is scanned).
 /// Thread safe.
 Expected<std::string> sanitizeInstruction(std::string_view raw, const SanitizeConfig& config = {});
 
