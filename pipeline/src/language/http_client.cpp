@@ -29,6 +29,37 @@ std::size_t writeCallback(char* data, std::size_t size, std::size_t nmemb, void*
   return n;
 }
 
+/// Picks "Retry-After: <seconds>" out of the response headers.
+std::size_t headerCallback(char* data, std::size_t size, std::size_t nmemb, void* user) {
+  auto* response = static_cast<HttpResponse*>(user);
+  const std::size_t n = size * nmemb;
+  const std::string_view line(data, n);
+  constexpr std::string_view kName = "retry-after:";
+  if (line.size() > kName.size()) {
+    bool match = true;
+    for (std::size_t i = 0; i < kName.size() && match; ++i) {
+      const char c = line[i];
+      match = ((c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c) == kName[i];
+    }
+    if (match) {
+      long value = 0;
+      bool digits = false;
+      for (std::size_t i = kName.size(); i < line.size(); ++i) {
+        const char c = line[i];
+        if (c >= '0' && c <= '9' && value < 1000000) {
+          value = value * 10 + (c - '0');
+          digits = true;
+        } else if (c != ' ' && c != '\t' && c != '\r' && c != '\n') {
+          digits = false;  // an HTTP date or garbage: ignored
+          break;
+        }
+      }
+      response->retry_after_s = digits ? value : -1;
+    }
+  }
+  return n;
+}
+
 }  // namespace
 
 struct CurlHttpClient::Impl {
@@ -73,6 +104,8 @@ Expected<HttpResponse> CurlHttpClient::post(const std::string& url, const std::s
   curl_easy_setopt(h, CURLOPT_HTTPHEADER, header_list);
   curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, &writeCallback);
   curl_easy_setopt(h, CURLOPT_WRITEDATA, &state);
+  curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, &headerCallback);
+  curl_easy_setopt(h, CURLOPT_HEADERDATA, &response);
   curl_easy_setopt(h, CURLOPT_MAXFILESIZE_LARGE,
                    static_cast<curl_off_t>(config_.max_response_bytes));
 

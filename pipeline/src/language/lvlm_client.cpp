@@ -92,14 +92,21 @@ Expected<std::string> LvlmClient::complete(const json& messages, const std::stri
 
   Status last_error;
   std::chrono::milliseconds wait = config_.backoff_initial;
+  long retry_after_s = -1;
   for (int attempt = 1; attempt <= config_.max_attempts; ++attempt) {
     st.attempts = attempt;
     if (attempt > 1) {
-      sleep_(wait);
+      // A server's Retry-After wins over our schedule, but never beyond backoff_max.
+      const std::chrono::milliseconds pause =
+          retry_after_s >= 0 ? std::min<std::chrono::milliseconds>(
+                                   std::chrono::seconds(retry_after_s), config_.backoff_max)
+                             : wait;
+      sleep_(pause);
       const auto next =
           std::chrono::duration_cast<std::chrono::milliseconds>(wait * config_.backoff_factor);
       wait = std::min(next, config_.backoff_max);
     }
+    retry_after_s = -1;
     auto response = http_.post(url, body, headers);
     bool retry = false;
     if (!response) {
@@ -122,6 +129,7 @@ Expected<std::string> LvlmClient::complete(const json& messages, const std::stri
         last_error = Status(ErrorCode::kIo, "HTTP " + std::to_string(response->status) + " from " +
                                                 url + ": " + snippet);
         retry = retryableStatus(response->status);
+        retry_after_s = response->retry_after_s;
       }
     }
     if (!retry) break;

@@ -40,7 +40,7 @@ LvlmConfig testConfig(const ScriptedServer& server) {
 
 TEST(LvlmClient, SuccessSendsAStrictStructuredOutputRequest) {
   ScriptedServer server;
-  server.push({200, chatReply("{\"ok\": true}"), 0, 0});
+  server.push({200, chatReply("{\"ok\": true}"), 0, 0, ""});
   FakeTime time;
   setenv("DIVNAV_TEST_LVLM_KEY", "secret-123", 1);
   LvlmClient client(testConfig(server), time.clock(), time.sleeper());
@@ -69,7 +69,7 @@ TEST(LvlmClient, SuccessSendsAStrictStructuredOutputRequest) {
 
 TEST(LvlmClient, NoAuthorizationHeaderWithoutKey) {
   ScriptedServer server;
-  server.push({200, chatReply("{}"), 0, 0});
+  server.push({200, chatReply("{}"), 0, 0, ""});
   unsetenv("DIVNAV_TEST_LVLM_KEY");
   LvlmClient client(testConfig(server));
   ASSERT_TRUE(client.complete(kMessages, "check", kSchema).hasValue());
@@ -78,7 +78,7 @@ TEST(LvlmClient, NoAuthorizationHeaderWithoutKey) {
 
 TEST(LvlmClient, TimeoutWhenTheServerIsSlowerThanTheClient) {
   ScriptedServer server;
-  server.push({200, chatReply("{}"), 700, 0});
+  server.push({200, chatReply("{}"), 700, 0, ""});
   LvlmConfig config = testConfig(server);
   config.http.total_timeout_ms = 150;
   config.max_attempts = 1;
@@ -90,7 +90,7 @@ TEST(LvlmClient, TimeoutWhenTheServerIsSlowerThanTheClient) {
 
 TEST(LvlmClient, SlowDripReplyIsCutByTheTotalTimeout) {
   ScriptedServer server;
-  server.push({200, chatReply("{\"ok\": true}"), 0, 1});  // 10 bytes per second
+  server.push({200, chatReply("{\"ok\": true}"), 0, 1, ""});  // 10 bytes per second
   LvlmConfig config = testConfig(server);
   config.http.total_timeout_ms = 300;
   config.max_attempts = 1;
@@ -102,8 +102,8 @@ TEST(LvlmClient, SlowDripReplyIsCutByTheTotalTimeout) {
 
 TEST(LvlmClient, RetriesHttp500ThenSucceeds) {
   ScriptedServer server;
-  server.push({500, "{\"error\": \"boom\"}", 0, 0});
-  server.push({200, chatReply("{\"ok\": false}"), 0, 0});
+  server.push({500, "{\"error\": \"boom\"}", 0, 0, ""});
+  server.push({200, chatReply("{\"ok\": false}"), 0, 0, ""});
   FakeTime time;
   LvlmClient client(testConfig(server), time.clock(), time.sleeper());
   LvlmCallStats stats;
@@ -117,7 +117,7 @@ TEST(LvlmClient, RetriesHttp500ThenSucceeds) {
 
 TEST(LvlmClient, Http429IsRetriedWithExponentialBackoffThenFails) {
   ScriptedServer server;
-  for (int i = 0; i < 4; ++i) server.push({429, "{\"error\": \"slow down\"}", 0, 0});
+  for (int i = 0; i < 4; ++i) server.push({429, "{\"error\": \"slow down\"}", 0, 0, ""});
   FakeTime time;
   LvlmConfig config = testConfig(server);
   config.max_attempts = 4;
@@ -136,9 +136,26 @@ TEST(LvlmClient, Http429IsRetriedWithExponentialBackoffThenFails) {
                                                                  std::chrono::milliseconds(250)}));
 }
 
+TEST(LvlmClient, RetryAfterReplacesTheBackoffUpToItsCap) {
+  ScriptedServer server;
+  server.push({429, "{}", 0, 0, "0"});
+  server.push({503, "{}", 0, 0, "120"});  // capped at backoff_max (250 ms)
+  server.push({429, "{}", 0, 0, "Wed, 21 Oct 2026 07:28:00 GMT"});  // date form: ignored
+  server.push({200, chatReply("{}"), 0, 0, ""});
+  FakeTime time;
+  LvlmConfig config = testConfig(server);
+  config.max_attempts = 4;
+  LvlmClient client(config, time.clock(), time.sleeper());
+  ASSERT_TRUE(client.complete(kMessages, "check", kSchema).hasValue());
+  // Waits: Retry-After 0 s, Retry-After capped, then our own schedule (third wait: 100*2*2 -> 250).
+  EXPECT_EQ(time.sleeps, (std::vector<std::chrono::milliseconds>{std::chrono::milliseconds(0),
+                                                                 std::chrono::milliseconds(250),
+                                                                 std::chrono::milliseconds(250)}));
+}
+
 TEST(LvlmClient, Http400IsNotRetried) {
   ScriptedServer server;
-  server.push({400, "{\"error\": \"image input is not supported\"}", 0, 0});
+  server.push({400, "{\"error\": \"image input is not supported\"}", 0, 0, ""});
   FakeTime time;
   LvlmClient client(testConfig(server), time.clock(), time.sleeper());
   LvlmCallStats stats;
@@ -162,7 +179,7 @@ TEST(LvlmClient, MalformedRepliesAreParseErrors) {
   };
   for (const std::string& body : bodies) {
     ScriptedServer server;
-    server.push({200, body, 0, 0});
+    server.push({200, body, 0, 0, ""});
     LvlmClient client(testConfig(server));
     LvlmCallStats stats;
     auto content = client.complete(kMessages, "check", kSchema, &stats);
@@ -174,7 +191,7 @@ TEST(LvlmClient, MalformedRepliesAreParseErrors) {
 
 TEST(LvlmClient, OversizedReplyIsRejected) {
   ScriptedServer server;
-  server.push({200, chatReply(std::string(10 * 1024 * 1024, 'x')), 0, 0});
+  server.push({200, chatReply(std::string(10 * 1024 * 1024, 'x')), 0, 0, ""});
   LvlmConfig config = testConfig(server);
   config.http.max_response_bytes = 64 * 1024;
   config.http.total_timeout_ms = 5000;
@@ -219,8 +236,8 @@ TEST(LvlmClient, CircuitBreakerOpensAndRecovers) {
   config.breaker.cooldown = std::chrono::milliseconds(1000);
   LvlmClient client(config, time.clock(), time.sleeper());
 
-  server.push({500, "{}", 0, 0});
-  server.push({503, "{}", 0, 0});
+  server.push({500, "{}", 0, 0, ""});
+  server.push({503, "{}", 0, 0, ""});
   EXPECT_FALSE(client.complete(kMessages, "check", kSchema).hasValue());
   EXPECT_EQ(client.breaker().state(), CircuitBreaker::State::kClosed);
   EXPECT_FALSE(client.complete(kMessages, "check", kSchema).hasValue());
@@ -238,7 +255,7 @@ TEST(LvlmClient, CircuitBreakerOpensAndRecovers) {
 
   // After the cool-down one trial goes through; it fails, so the breaker opens again.
   time.now += std::chrono::milliseconds(1);
-  server.push({500, "{}", 0, 0});
+  server.push({500, "{}", 0, 0, ""});
   EXPECT_FALSE(client.complete(kMessages, "check", kSchema).hasValue());
   EXPECT_EQ(server.requestCount(), 3u);
   EXPECT_EQ(client.breaker().state(), CircuitBreaker::State::kOpen);
@@ -247,11 +264,11 @@ TEST(LvlmClient, CircuitBreakerOpensAndRecovers) {
 
   // Next trial succeeds: closed again, requests flow.
   time.now += std::chrono::milliseconds(1000);
-  server.push({200, chatReply("{\"ok\": true}"), 0, 0});
+  server.push({200, chatReply("{\"ok\": true}"), 0, 0, ""});
   EXPECT_TRUE(client.complete(kMessages, "check", kSchema).hasValue());
   EXPECT_EQ(client.breaker().state(), CircuitBreaker::State::kClosed);
   EXPECT_EQ(client.breaker().consecutiveFailures(), 0);
-  server.push({200, chatReply("{\"ok\": true}"), 0, 0});
+  server.push({200, chatReply("{\"ok\": true}"), 0, 0, ""});
   EXPECT_TRUE(client.complete(kMessages, "check", kSchema).hasValue());
   EXPECT_EQ(server.requestCount(), 5u);
 }

@@ -199,8 +199,8 @@ TEST(LvlmDecomposer, SchemaViolationsAreRejectedAndTheRulesUsed) {
 
 TEST(LvlmDecomposer, ServiceFailuresFallBackToTheRules) {
   ScriptedServer server;
-  server.push({500, "{}", 0, 0});
-  server.push({200, test::chatReply(kRemoteReply.dump()), 600, 0});  // slower than 200 ms
+  server.push({500, "{}", 0, 0, ""});
+  server.push({200, test::chatReply(kRemoteReply.dump()), 600, 0, ""});  // slower than 200 ms
   LvlmConfig config;
   config.base_url = server.baseUrl();
   config.max_attempts = 1;

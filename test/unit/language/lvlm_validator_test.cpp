@@ -173,7 +173,7 @@ TEST(LvlmValidator, BadImagesAndBoxesAreRefusedWithoutARequest) {
 
 TEST(LvlmValidator, ServerErrorsAreErrors) {
   ScriptedServer server;
-  server.push({500, "{\"error\": \"image input is not supported\"}", 0, 0});
+  server.push({500, "{\"error\": \"image input is not supported\"}", 0, 0, ""});
   auto validator = makeValidator(server);
   Frame frame = makeFrame(16, 16);
   auto result = validator->validate(frame.request);

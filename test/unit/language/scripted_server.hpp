@@ -22,6 +22,7 @@ struct ScriptedReply {
   std::string body;
   int delay_ms = 0;              ///< Sleep before answering (timeouts).
   int drip_bytes_per_100ms = 0;  ///< If > 0, send the body this slowly (a 1 B/s-style server).
+  std::string retry_after;       ///< Retry-After header value, if not empty.
 };
 
 struct RecordedRequest {
@@ -51,7 +52,7 @@ class ScriptedServer {
             std::lock_guard<std::mutex> lock(mutex_);
             requests_.push_back({req.path, req.body, req.get_header_value("Authorization")});
             if (script_.empty()) {
-              reply = {500, "{\"error\": \"script exhausted\"}", 0, 0};
+              reply = {500, "{\"error\": \"script exhausted\"}", 0, 0, ""};
             } else {
               reply = script_.front();
               script_.pop_front();
@@ -60,6 +61,7 @@ class ScriptedServer {
           if (reply.delay_ms > 0)
             std::this_thread::sleep_for(std::chrono::milliseconds(reply.delay_ms));
           res.status = reply.status;
+          if (!reply.retry_after.empty()) res.set_header("Retry-After", reply.retry_after);
           if (reply.drip_bytes_per_100ms > 0) {
             auto body = std::make_shared<std::string>(reply.body);
             const auto step = static_cast<std::size_t>(reply.drip_bytes_per_100ms);
@@ -94,7 +96,7 @@ class ScriptedServer {
     std::lock_guard<std::mutex> lock(mutex_);
     script_.push_back(std::move(reply));
   }
-  void pushContent(const std::string& content) { push({200, chatReply(content), 0, 0}); }
+  void pushContent(const std::string& content) { push({200, chatReply(content), 0, 0, ""}); }
   std::string baseUrl() const { return "http://127.0.0.1:" + std::to_string(port_) + "/v1"; }
   int port() const { return port_; }
   std::vector<RecordedRequest> requests() const {

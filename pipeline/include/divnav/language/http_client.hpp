@@ -21,6 +21,8 @@ struct HttpClientConfig {
 struct HttpResponse {
   long status = 0;   ///< HTTP status code.
   std::string body;  ///< At most max_response_bytes.
+  /// The Retry-After header in seconds (delta-seconds form only); -1 if absent or not a number.
+  long retry_after_s = -1;
 };
 
 /// One libcurl easy handle, reused between requests (keeps the connection alive).

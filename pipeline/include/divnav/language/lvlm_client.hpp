@@ -51,7 +51,8 @@ class LvlmClient {
 
   /// Sends the messages with `response_format` {type: json_schema, json_schema: {name, strict:
   /// true, schema}} and returns `choices[0].message.content` (a string; the caller parses it).
-  /// Retries transport errors, HTTP 429 and 5xx with backoff; never retries other 4xx or a bad
+  /// Retries transport errors, HTTP 429 and 5xx with backoff (a Retry-After header in seconds
+  /// replaces the wait, capped at backoff_max); never retries other 4xx or a bad
   /// reply. Errors: kUnavailable (breaker open, or the service is down), kTimeout, kOutOfRange
   /// (reply too large), kParse (reply is not a chat completion, or was cut at max_tokens),
   /// kIo (HTTP error status or transport failure). Each failed call counts once for the breaker.
