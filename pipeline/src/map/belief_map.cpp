@@ -226,19 +226,12 @@ namespace {
 void denseLayer(const BeliefMap& map, std::vector<float> MapTile::*layer, std::vector<float>& out) {
   const auto& g = map.grid();
   out.assign(g.cellCount(), 0.0f);
-  const int t = map.config().tile_size_cells;
   for (int index : map.allocatedTiles()) {
     const MapTile& tile = *map.tileByIndex(index);
     const auto& values = tile.*layer;
-    for (int ly = 0; ly < t; ++ly) {
-      const int iy = tile.tile_y * t + ly;
-      if (iy >= g.size_y) break;
-      for (int lx = 0; lx < t; ++lx) {
-        const int ix = tile.tile_x * t + lx;
-        if (ix >= g.size_x) break;
-        out[static_cast<std::size_t>(iy) * g.size_x + ix] = values[ly * t + lx];
-      }
-    }
+    forEachTileCell(tile, map.config().tile_size_cells, g, [&](int local, int ix, int iy) {
+      out[static_cast<std::size_t>(iy) * g.size_x + ix] = values[local];
+    });
   }
 }
 }  // namespace
@@ -256,21 +249,14 @@ void BeliefMap::denseObstacle(std::vector<float>& out) const {
 MapCounts BeliefMap::counts() const {
   MapCounts counts;
   counts.allocated_tiles = static_cast<std::int64_t>(allocated_.size());
-  const auto& g = config_.grid;
-  const int t = config_.tile_size_cells;
   for (int index : allocated_) {
     const MapTile& tile = *tiles_[index];
-    for (int ly = 0; ly < t; ++ly) {
-      if (tile.tile_y * t + ly >= g.size_y) break;
-      for (int lx = 0; lx < t; ++lx) {
-        if (tile.tile_x * t + lx >= g.size_x) break;
-        const int local = ly * t + lx;
-        counts.observed += isObserved(tile.precision[local]);
-        counts.explored += isExplored(tile.precision[local]);
-        counts.checked += isChecked(tile.checked_precision[local]);
-        counts.occupied += isOccupied(tile.obstacle[local]);
-      }
-    }
+    forEachTileCell(tile, config_.tile_size_cells, config_.grid, [&](int local, int, int) {
+      counts.observed += isObserved(tile.precision[local]);
+      counts.explored += isExplored(tile.precision[local]);
+      counts.checked += isChecked(tile.checked_precision[local]);
+      counts.occupied += isOccupied(tile.obstacle[local]);
+    });
   }
   return counts;
 }

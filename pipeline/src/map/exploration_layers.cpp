@@ -18,23 +18,15 @@ void computeExplorationLayers(const BeliefMap& map, ExplorationLayers& out) {
   for (auto* layer : {&out.observed, &out.explored, &out.checked, &out.occupied}) {
     layer->assign(n, 0);
   }
-  const int t = map.config().tile_size_cells;
   for (int index : map.allocatedTiles()) {
     const MapTile& tile = *map.tileByIndex(index);
-    for (int ly = 0; ly < t; ++ly) {
-      const int iy = tile.tile_y * t + ly;
-      if (iy >= g.size_y) break;
-      for (int lx = 0; lx < t; ++lx) {
-        const int ix = tile.tile_x * t + lx;
-        if (ix >= g.size_x) break;
-        const int local = ly * t + lx;
-        const std::size_t linear = static_cast<std::size_t>(iy) * g.size_x + ix;
-        out.observed[linear] = map.isObserved(tile.precision[local]);
-        out.explored[linear] = map.isExplored(tile.precision[local]);
-        out.checked[linear] = map.isChecked(tile.checked_precision[local]);
-        out.occupied[linear] = map.isOccupied(tile.obstacle[local]);
-      }
-    }
+    forEachTileCell(tile, map.config().tile_size_cells, g, [&](int local, int ix, int iy) {
+      const std::size_t linear = static_cast<std::size_t>(iy) * g.size_x + ix;
+      out.observed[linear] = map.isObserved(tile.precision[local]);
+      out.explored[linear] = map.isExplored(tile.precision[local]);
+      out.checked[linear] = map.isChecked(tile.checked_precision[local]);
+      out.occupied[linear] = map.isOccupied(tile.obstacle[local]);
+    });
   }
   const int k = navigableKernelCells(map.config().agent_radius_m, g.cell_size_m);
   const cv::Mat occupied(g.size_y, g.size_x, CV_8U, out.occupied.data());

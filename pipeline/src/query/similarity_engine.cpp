@@ -78,28 +78,21 @@ SimilarityUpdateStats SimilarityEngine::update(const BeliefMap& map) {
     if (!full && tile.version <= seen_generation_) continue;
     ++stats.tiles_visited;
     const bool half = !tile.features_f16.empty();
-    for (int ly = 0; ly < t; ++ly) {
-      const int iy = tile.tile_y * t + ly;
-      if (iy >= g.size_y) break;
-      for (int lx = 0; lx < t; ++lx) {
-        const int ix = tile.tile_x * t + lx;
-        if (ix >= g.size_x) break;
-        const int local = ly * t + lx;
-        if (!full && tile.cell_version[local] <= seen_generation_) continue;
-        const std::size_t offset = static_cast<std::size_t>(local) * f;
-        const float* feature;
-        if (half) {
-          halfToFloat(tile.features_f16.data() + offset, scratch_.data(), f);
-          feature = scratch_.data();
-        } else {
-          feature = tile.features_f32.data() + offset;
-        }
-        const int linear = iy * g.size_x + ix;
-        computeCell(feature, tile.precision[local], linear);
-        ++stats.cells_recomputed;
-        if (!full) changed_cells_.push_back(linear);
+    forEachTileCell(tile, t, g, [&](int local, int ix, int iy) {
+      if (!full && tile.cell_version[local] <= seen_generation_) return;
+      const std::size_t offset = static_cast<std::size_t>(local) * f;
+      const float* feature;
+      if (half) {
+        halfToFloat(tile.features_f16.data() + offset, scratch_.data(), f);
+        feature = scratch_.data();
+      } else {
+        feature = tile.features_f32.data() + offset;
       }
-    }
+      const int linear = iy * g.size_x + ix;
+      computeCell(feature, tile.precision[local], linear);
+      ++stats.cells_recomputed;
+      if (!full) changed_cells_.push_back(linear);
+    });
   }
   seen_generation_ = map.generation();
   needs_full_pass_ = false;

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "divnav/map/grid_geometry.hpp"
+
 namespace divnav {
 
 struct MapTile {
@@ -21,5 +23,21 @@ struct MapTile {
   std::vector<std::uint16_t> features_f16;
   std::uint64_t version = 0;  ///< Generation of the tile's last change of any layer.
 };
+
+/// Calls fn(local, ix, iy) for every cell of `tile` that lies inside the grid (edge tiles may stick
+/// out of it), with local = (iy % T) * T + ix % T and T = tile_size_cells.
+template <typename Fn>
+void forEachTileCell(const MapTile& tile, int tile_size_cells, const GridGeometry& grid, Fn&& fn) {
+  const int t = tile_size_cells;
+  for (int ly = 0; ly < t; ++ly) {
+    const int iy = tile.tile_y * t + ly;
+    if (iy >= grid.size_y) break;
+    for (int lx = 0; lx < t; ++lx) {
+      const int ix = tile.tile_x * t + lx;
+      if (ix >= grid.size_x) break;
+      fn(ly * t + lx, ix, iy);
+    }
+  }
+}
 
 }  // namespace divnav
