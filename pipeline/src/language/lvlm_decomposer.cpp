@@ -187,11 +187,18 @@ LvlmDecomposer::LvlmDecomposer(std::unique_ptr<LvlmClient> client, RuleDecompose
   // enforces the schema (llama-server's grammar) can only produce what the parser accepts.
   json relations = json::array({""});
   for (const std::string& r : fallback_.lexicon().relationNames()) relations.push_back(r);
-  auto& items = schema_["properties"]["targets"];
-  items["maxItems"] = limits_.max_targets;
-  items["items"]["properties"]["relation"] = {{"type", "string"}, {"enum", relations}};
-  items["items"]["properties"]["text"]["maxLength"] = limits_.max_text_bytes;
-  schema_["properties"]["primary"]["maxLength"] = limits_.max_text_bytes;
+  // A schema file of another shape is sent as it is (the reply is checked strictly anyway);
+  // nlohmann throws on operator[] through a non-object, hence the try.
+  try {
+    auto& items = schema_["properties"]["targets"];
+    items["maxItems"] = limits_.max_targets;
+    items["items"]["properties"]["relation"] = {{"type", "string"}, {"enum", relations}};
+    items["items"]["properties"]["text"]["maxLength"] = limits_.max_text_bytes;
+    schema_["properties"]["primary"]["maxLength"] = limits_.max_text_bytes;
+  } catch (const json::exception& e) {
+    spdlog::warn("decompose: schema file has an unexpected shape ({}); sent unchanged", e.what());
+    schema_ = prompts_.schema;
+  }
 }
 
 Expected<json> LvlmDecomposer::buildMessages(const std::string& sanitised_instruction) const {

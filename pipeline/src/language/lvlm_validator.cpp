@@ -123,7 +123,13 @@ Expected<ValidationResult> parseValidationReply(std::string_view content,
 LvlmValidator::LvlmValidator(std::unique_ptr<LvlmClient> client, PromptSet prompts,
                              LvlmValidatorConfig config)
     : client_(std::move(client)), prompts_(std::move(prompts)), config_(config) {
-  prompts_.schema["properties"]["reason"]["maxLength"] = config_.max_reason_bytes;
+  nlohmann::json schema = prompts_.schema;
+  try {
+    schema["properties"]["reason"]["maxLength"] = config_.max_reason_bytes;
+    prompts_.schema = std::move(schema);
+  } catch (const json::exception& e) {
+    spdlog::warn("validate: schema file has an unexpected shape ({}); sent unchanged", e.what());
+  }
 }
 
 Expected<json> LvlmValidator::buildMessages(const ValidationRequest& request) const {

@@ -315,6 +315,21 @@ TEST(LvlmDecomposer, SchemaFileMatchesTheParser) {
   EXPECT_EQ(prompts->user.placeholders(), std::vector<std::string>{"instruction_json"});
 }
 
+TEST(LvlmDecomposer, OddlyShapedSchemaFileDoesNotThrow) {
+  ScriptedServer server;
+  server.pushContent(kRemoteReply.dump());
+  auto prompts = PromptSet::load(kDataDir, "decompose");
+  ASSERT_TRUE(prompts.hasValue());
+  prompts->schema = {{"type", "object"}, {"properties", json::array({1, 2})}};
+  LvlmConfig config;
+  config.base_url = server.baseUrl();
+  LvlmDecomposer decomposer(std::make_unique<LvlmClient>(config), makeRules(), std::move(*prompts));
+  EXPECT_EQ(decomposer.replySchema()["properties"], json::array({1, 2}));
+  auto d = decomposer.decomposeWithReport("find the remote on the table");
+  ASSERT_TRUE(d.hasValue());
+  EXPECT_TRUE(d->from_lvlm);  // the reply itself is still checked and accepted
+}
+
 TEST(PromptTemplate, PlaceholdersAndErrors) {
   auto t = PromptTemplate::fromString("a {{x}} b {{y_2}} c {{x}}");
   ASSERT_TRUE(t.hasValue());
