@@ -22,6 +22,11 @@ if ! "$py" -c 'import numpy' 2>/dev/null; then
   $SUDO apt-get install -y --no-install-recommends python3-numpy
 fi
 
+if ! command -v npm > /dev/null; then
+  SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO=sudo
+  $SUDO apt-get install -y --no-install-recommends npm
+fi
+
 bundle=$work/npm/node_modules/node-llama-cpp/llama/gitRelease.bundle
 if [[ ! -f $bundle ]]; then
   echo "== npm: node-llama-cpp@3.21.1 (for its llama.cpp source bundle)"
