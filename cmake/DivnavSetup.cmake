@@ -44,6 +44,11 @@ endfunction()
 # divnav_test(NAME SOURCES... DEPS...) : one gtest binary, tests discovered into ctest.
 function(divnav_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  # nosan tests interpose malloc / operator new to count allocations, which sanitizer runtimes do
+  # too: they are not built at all in sanitizer builds.
+  if(DIVNAV_SANITIZE AND "nosan" IN_LIST ARG_LABELS)
+    return()
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE divnav_options ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
