@@ -2,15 +2,11 @@
 
 #include <cmath>
 
+#include "divnav/core/hash_uniform.hpp"
+
 namespace divnav::testing {
 
-float hashUniform(std::uint64_t key) {
-  std::uint64_t z = key + 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  z = z ^ (z >> 31);
-  return static_cast<float>(static_cast<double>(z >> 11) / 9007199254740992.0 * 2.0 - 1.0);
-}
+float hashUniform(std::uint64_t key) { return divnav::hashUniform(key); }
 
 void SyntheticFrame::bind(int width, int height, int grid_rows, int grid_cols, int dim) {
   input.depth = {depth_m.data(), width, height};

@@ -3,22 +3,14 @@
 #include <cmath>
 #include <string>
 
-namespace divnav {
-namespace {
-float hashToUnit(std::uint64_t key) {
-  std::uint64_t z = key + 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  z ^= z >> 31;
-  return static_cast<float>(static_cast<double>(z >> 11) / 9007199254740992.0 * 2.0 - 1.0);
-}
-}  // namespace
+#include "divnav/core/hash_uniform.hpp"
 
+namespace divnav {
 ColourPatchEncoder::ColourPatchEncoder(int grid_rows, int grid_cols, int dim, std::uint64_t seed)
     : rows_(grid_rows), cols_(grid_cols), dim_(dim) {
   projection_.resize(static_cast<std::size_t>(dim_) * kStatistics);
   for (std::size_t i = 0; i < projection_.size(); ++i)
-    projection_[i] = hashToUnit(seed * 1000003 + i);
+    projection_[i] = hashUniform(seed * 1000003 + i);
   stats_.resize(kStatistics);
 }
 

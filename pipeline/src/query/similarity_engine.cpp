@@ -1,6 +1,5 @@
 #include "divnav/query/similarity_engine.hpp"
 
-#include <Eigen/Core>
 #include <cmath>
 #include <string>
 
