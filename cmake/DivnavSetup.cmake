@@ -14,6 +14,14 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
 
 option(DIVNAV_WERROR "Treat warnings as errors (ON in CI and the test script)" OFF)
 option(DIVNAV_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(DIVNAV_CCACHE "Use ccache when it is installed (build folders share one cache)" ON)
+find_program(DIVNAV_CCACHE_PROGRAM ccache)
+if(DIVNAV_CCACHE AND DIVNAV_CCACHE_PROGRAM)
+  # CCACHE_BASEDIR makes paths relative, so build folders beside each other hit the same entries.
+  set(_divnav_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} ${DIVNAV_CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${_divnav_launcher})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_divnav_launcher})
+endif()
 set(DIVNAV_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
 
 add_library(divnav_options INTERFACE)
