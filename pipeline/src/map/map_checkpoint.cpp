@@ -11,7 +11,7 @@ namespace divnav {
 namespace {
 
 constexpr char kMagic[8] = {'D', 'I', 'V', 'N', 'A', 'V', 'M', 'P'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2 added CheckpointMeta; 1 is still read
 
 std::uint64_t fnv1a(const std::uint8_t* data, std::size_t n) {
   std::uint64_t h = 1469598103934665603ull;
@@ -67,7 +67,7 @@ class Reader {
 
 }  // namespace
 
-Status saveMapCheckpoint(const BeliefMap& map, const std::string& path) {
+Status saveMapCheckpoint(const BeliefMap& map, const std::string& path, const CheckpointMeta& meta) {
   const auto& c = map.config();
   Writer w;
   for (char ch : kMagic) w.put(ch);
@@ -79,6 +79,9 @@ Status saveMapCheckpoint(const BeliefMap& map, const std::string& path) {
   w.put(static_cast<std::int32_t>(c.tile_size_cells));
   w.put(static_cast<std::uint8_t>(c.storage == FeatureStorage::kFloat16 ? 1 : 0));
   w.put(map.generation());
+  w.put(meta.last_source_seq);
+  w.put(meta.map_epoch);
+  w.put(meta.query_id);
   w.put(static_cast<std::uint32_t>(map.allocatedTiles().size()));
   for (int index : map.allocatedTiles()) {
     const MapTile& t = *map.tileByIndex(index);
@@ -111,7 +114,7 @@ Status saveMapCheckpoint(const BeliefMap& map, const std::string& path) {
   return Status::ok();
 }
 
-Status loadMapCheckpoint(const std::string& path, BeliefMap& map) {
+Status loadMapCheckpoint(const std::string& path, BeliefMap& map, CheckpointMeta* meta) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return {ErrorCode::kIo, "cannot open checkpoint " + path};
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
@@ -133,11 +136,15 @@ Status loadMapCheckpoint(const std::string& path, BeliefMap& map) {
   std::uint8_t storage = 0;
   std::uint64_t generation = 0;
   std::uint32_t count = 0;
-  if (!r.get(version) || version != kVersion) {
+  if (!r.get(version) || version < 1 || version > kVersion) {
     return {ErrorCode::kParse,
             path + ": unsupported checkpoint version " + std::to_string(version)};
   }
   r.get(sx), r.get(sy), r.get(cell), r.get(dim), r.get(tile), r.get(storage), r.get(generation);
+  CheckpointMeta stored_meta;
+  if (version >= 2) {
+    r.get(stored_meta.last_source_seq), r.get(stored_meta.map_epoch), r.get(stored_meta.query_id);
+  }
   if (!r.get(count)) return {ErrorCode::kParse, path + ": truncated header"};
   const auto& c = map.config();
   if (sx != c.grid.size_x || sy != c.grid.size_y || cell != c.grid.cell_size_m ||
@@ -172,6 +179,7 @@ Status loadMapCheckpoint(const std::string& path, BeliefMap& map) {
   }
   fresh->restoreGeneration(generation);
   map = std::move(*fresh);
+  if (meta != nullptr) *meta = stored_meta;
   return Status::ok();
 }
 

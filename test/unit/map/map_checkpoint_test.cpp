@@ -62,6 +62,23 @@ TEST(MapCheckpoint, RoundTripIsExact) {
   }
 }
 
+TEST(MapCheckpoint, StreamPositionIsSavedWithTheMap) {
+  const BeliefMap map = filledMap(FeatureStorage::kFloat32);
+  const std::string path = tempPath("meta");
+  CheckpointMeta meta;
+  meta.last_source_seq = 41;
+  meta.map_epoch = 3;
+  meta.query_id = 7;
+  ASSERT_TRUE(saveMapCheckpoint(map, path, meta).isOk());
+  auto loaded = std::move(*BeliefMap::create(map.config()));
+  CheckpointMeta read;
+  ASSERT_TRUE(loadMapCheckpoint(path, loaded, &read).isOk());
+  EXPECT_EQ(read.last_source_seq, 41u);
+  EXPECT_EQ(read.map_epoch, 3u);
+  EXPECT_EQ(read.query_id, 7u);
+  std::filesystem::remove(path);
+}
+
 TEST(MapCheckpoint, CorruptOrMismatchedFilesLeaveTheMapUnchanged) {
   const BeliefMap map = filledMap(FeatureStorage::kFloat32);
   const std::string path = tempPath("bad");

@@ -1,0 +1,87 @@
+#pragma once
+/// @file bus.hpp
+/// The topics of one process. Stages declare what they publish and read while the process is set
+/// up (single thread); then the bus is frozen and the stages run. Each topic has at most one
+/// producer in a process (a local stage, or the DDS bridge that brings it in from the network).
+
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <typeindex>
+
+#include "divnav/core/status.hpp"
+#include "divnav/dataflow/topic.hpp"
+
+namespace divnav::dataflow {
+
+class Bus {
+ public:
+  Bus() = default;
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  /// Declares `who` as the topic's producer. kInvalidArgument if the topic already has one, the
+  /// type differs from an earlier declaration, or the bus is frozen.
+  template <typename T>
+  Expected<Publisher<T>> advertise(std::string_view name, TopicKind kind, std::string_view who,
+                                   std::size_t max_slots = 64) {
+    auto topic = find<T>(name, kind, max_slots);
+    if (!topic) return topic.status();
+    if ((*topic)->hasProducer()) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "topic '" + std::string(name) + "' already has a producer in this process (" +
+                        (*topic)->producer() + "); '" + std::string(who) + "' cannot publish it");
+    }
+    (*topic)->setProducer(std::string(who));
+    return Publisher<T>(*topic);
+  }
+
+  template <typename T>
+  Expected<Subscription<T>> subscribe(std::string_view name, TopicKind kind, Delivery delivery) {
+    auto topic = find<T>(name, kind, 64);
+    if (!topic) return topic.status();
+    return Subscription<T>((*topic)->addMailbox(delivery));
+  }
+
+  /// Typed access for bridges (nullptr if absent or of another type).
+  template <typename T>
+  LocalTopic<T>* topic(std::string_view name) const {
+    auto it = topics_.find(std::string(name));
+    if (it == topics_.end() || it->second->type() != std::type_index(typeid(T))) return nullptr;
+    return static_cast<LocalTopic<T>*>(it->second.get());
+  }
+
+  /// After freeze(), no topic, publisher, subscription or sink can be added.
+  void freeze() noexcept { frozen_ = true; }
+  bool frozen() const noexcept { return frozen_; }
+  const std::map<std::string, std::unique_ptr<TopicBase>>& topics() const noexcept {
+    return topics_;
+  }
+
+ private:
+  template <typename T>
+  Expected<LocalTopic<T>*> find(std::string_view name, TopicKind kind, std::size_t max_slots) {
+    if (frozen_) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "bus is frozen: topic '" + std::string(name) + "' declared after start");
+    }
+    auto it = topics_.find(std::string(name));
+    if (it == topics_.end()) {
+      auto t = std::make_unique<LocalTopic<T>>(std::string(name), kind, max_slots);
+      auto* raw = t.get();
+      topics_.emplace(std::string(name), std::move(t));
+      return raw;
+    }
+    if (it->second->type() != std::type_index(typeid(T)) || it->second->kind() != kind) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "topic '" + std::string(name) + "' declared with two different types or kinds");
+    }
+    return static_cast<LocalTopic<T>*>(it->second.get());
+  }
+
+  std::map<std::string, std::unique_ptr<TopicBase>> topics_;
+  bool frozen_ = false;
+};
+
+}  // namespace divnav::dataflow

@@ -1,0 +1,43 @@
+#pragma once
+/// @file map_window_msg.hpp
+/// Dense map values over a rectangle of cells: S_i for every query (query -> blend) or S_comb
+/// (blend -> select, mission). Windows keep per-frame traffic to the changed area; a periodic
+/// full-map window lets a late or restarted reader catch up.
+
+#include <cstdint>
+#include <vector>
+
+#include "divnav/core/status.hpp"
+#include "divnav/dataflow/msg_header.hpp"
+
+namespace divnav::dataflow {
+
+struct CellWindow {
+  int x_begin = 0;  ///< First column (ix).
+  int y_begin = 0;  ///< First row (iy).
+  int size_x = 0;
+  int size_y = 0;
+  int cells() const noexcept { return size_x * size_y; }
+};
+
+struct MapWindowMsg {
+  MsgHeader header;
+  std::uint64_t query_id = 0;
+  std::uint64_t map_epoch = 0;
+  int grid_size_x = 0;
+  int grid_size_y = 0;
+  CellWindow window;
+  int layers = 1;     ///< Number of maps (S_i: query count; S_comb: 1).
+  float alpha = 0.f;  ///< Blend weight (S_comb only).
+  bool full = false;  ///< The window is the whole grid (a refresh).
+  /// values[(layer * window.size_y + wy) * window.size_x + wx].
+  std::vector<float> values;
+
+  /// Window inside the grid, values sized, finite.
+  Status validate() const;
+};
+
+/// Copies a window into a dense grid-sized layer set (layers x grid cells), and back.
+void applyWindow(const MapWindowMsg& msg, std::vector<float>& dense_layers);
+
+}  // namespace divnav::dataflow

@@ -1,0 +1,89 @@
+#pragma once
+/// @file message_pool.hpp
+/// Reference-counted message buffers that move between stages by pointer. One producer thread per
+/// pool acquires slots; any thread releases them. A slot's T keeps its vectors' capacity when it
+/// is recycled, so a warmed-up pipeline does not allocate (house rule: no steady-state heap use).
+
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace divnav::dataflow {
+
+template <typename T>
+struct PoolSlot {
+  T value{};
+  std::atomic<int> refs{0};
+};
+
+/// A shared, read-only reference to a published message. Move-only; releases on destruction.
+template <typename T>
+class MessageRef {
+ public:
+  MessageRef() = default;
+  explicit MessageRef(PoolSlot<T>* slot) noexcept : slot_(slot) {}  // adopts one reference
+  ~MessageRef() { reset(); }
+  MessageRef(const MessageRef&) = delete;
+  MessageRef& operator=(const MessageRef&) = delete;
+  MessageRef(MessageRef&& o) noexcept : slot_(std::exchange(o.slot_, nullptr)) {}
+  MessageRef& operator=(MessageRef&& o) noexcept {
+    if (this != &o) {
+      reset();
+      slot_ = std::exchange(o.slot_, nullptr);
+    }
+    return *this;
+  }
+  explicit operator bool() const noexcept { return slot_ != nullptr; }
+  const T& operator*() const noexcept { return slot_->value; }
+  const T* operator->() const noexcept { return &slot_->value; }
+  const T* get() const noexcept { return slot_ != nullptr ? &slot_->value : nullptr; }
+  void reset() noexcept {
+    if (slot_ != nullptr) slot_->refs.fetch_sub(1, std::memory_order_acq_rel);
+    slot_ = nullptr;
+  }
+
+ private:
+  PoolSlot<T>* slot_ = nullptr;
+};
+
+/// Slots are created on demand up to max_slots and never freed while the pool lives. acquire()
+/// must be called from one thread only (the topic's producer); references are released from any.
+template <typename T>
+class MessagePool {
+ public:
+  explicit MessagePool(std::size_t max_slots = 64) : max_slots_(max_slots) {
+    slots_.reserve(max_slots);
+  }
+  MessagePool(const MessagePool&) = delete;
+  MessagePool& operator=(const MessagePool&) = delete;
+
+  /// A free slot with refs == 1 (the caller's), or nullptr if all max_slots are in use. Prefers
+  /// recycling (round robin) over growing, so buffers stay warm.
+  PoolSlot<T>* acquire() {
+    const std::size_t n = slots_.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      PoolSlot<T>* s = slots_[(next_ + k) % n].get();
+      if (s->refs.load(std::memory_order_acquire) == 0) {
+        s->refs.store(1, std::memory_order_relaxed);  // only the producer moves a slot off 0
+        next_ = (next_ + k + 1) % n;
+        return s;
+      }
+    }
+    if (n >= max_slots_) return nullptr;
+    slots_.push_back(std::make_unique<PoolSlot<T>>());
+    slots_.back()->refs.store(1, std::memory_order_relaxed);
+    return slots_.back().get();
+  }
+
+  std::size_t slotCount() const noexcept { return slots_.size(); }
+  std::size_t maxSlots() const noexcept { return max_slots_; }
+
+ private:
+  std::size_t max_slots_;
+  std::vector<std::unique_ptr<PoolSlot<T>>> slots_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace divnav::dataflow

@@ -1,0 +1,52 @@
+#pragma once
+/// @file query_stage.hpp
+/// The similarity query (dataflow.md): keeps a replica of the map from the tile stream, computes
+/// S_i incrementally for the cells that changed, a full pass on a new query set, and publishes the
+/// changed window of every S_i. Every `full_refresh_ticks` the whole grid is published, so a late
+/// or restarted blend stage catches up.
+
+#include <vector>
+
+#include "divnav/dataflow/map_tile_msg.hpp"
+#include "divnav/dataflow/map_window_msg.hpp"
+#include "divnav/dataflow/query_set_msg.hpp"
+#include "divnav/dataflow/stage.hpp"
+#include "divnav/map/belief_map.hpp"
+#include "divnav/query/similarity_engine.hpp"
+
+namespace divnav::graph {
+
+struct QueryStageConfig {
+  BeliefMapConfig map = BeliefMapConfig::simulation();
+  int full_refresh_ticks = 8;  ///< 0: never (only on a new query set).
+};
+
+class QueryStage final : public dataflow::Stage {
+ public:
+  QueryStage(std::string name, const QueryStageConfig& config, BeliefMap replica);
+  static Expected<std::unique_ptr<QueryStage>> create(std::string name,
+                                                      const QueryStageConfig& config);
+  Status connect(dataflow::Bus& bus) override;
+  void tick(const dataflow::TickContext& ctx) override;
+
+  const BeliefMap& replica() const noexcept { return replica_; }
+  const SimilarityEngine& engine() const noexcept { return engine_; }
+  std::uint64_t tilesApplied() const noexcept { return tiles_applied_; }
+
+ private:
+  void publishWindow(int x0, int y0, int x1, int y1, bool full);
+
+  QueryStageConfig config_;
+  BeliefMap replica_;
+  SimilarityEngine engine_;
+  dataflow::Subscription<dataflow::MapTileMsg> tiles_;
+  dataflow::Subscription<dataflow::QuerySetMsg> queries_;
+  dataflow::Publisher<dataflow::MapWindowMsg> out_;
+  dataflow::MsgHeader last_header_;
+  std::uint64_t query_id_ = 0;
+  std::uint64_t map_epoch_ = 0;
+  std::uint64_t tiles_applied_ = 0;
+  std::uint64_t ticks_since_full_ = 0;
+};
+
+}  // namespace divnav::graph

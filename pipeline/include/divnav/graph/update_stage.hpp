@@ -1,0 +1,77 @@
+#pragma once
+/// @file update_stage.hpp
+/// The uncertainty update (dataflow.md): owns the belief map, fuses every frame's measurements in
+/// order, publishes the changed tiles and the binary layers, resets the searched map C when a new
+/// query starts, and checkpoints the map with its stream position so a restart loses nothing.
+///
+/// Restart contract: the map on disk records the last fused source_seq. Measurements come over a
+/// durable stream (the integrate side keeps the last N frames for a late reader); after a reload
+/// every measurement with source_seq <= the recorded one is skipped, the rest fused in order, so
+/// the final map equals a run without the restart as long as the outage plus the checkpoint
+/// interval fit in the durable depth.
+
+#include <string>
+#include <vector>
+
+#include "divnav/dataflow/cell_measurements_msg.hpp"
+#include "divnav/dataflow/layers_msg.hpp"
+#include "divnav/dataflow/map_tile_msg.hpp"
+#include "divnav/dataflow/query_set_msg.hpp"
+#include "divnav/dataflow/stage.hpp"
+#include "divnav/map/belief_map.hpp"
+#include "divnav/map/exploration_layers.hpp"
+
+namespace divnav::graph {
+
+struct UpdateStageConfig {
+  BeliefMapConfig map = BeliefMapConfig::simulation();
+  std::string checkpoint_path;     ///< Empty: no checkpoints.
+  int checkpoint_every_ticks = 4;  ///< And on stop(), when the map changed since the last one.
+  double footprint_half_size_m = 1.0;  ///< First frame: the robot's own 2 x 2 m counts as seen...
+  float footprint_bonus = 10.0f;       ///< ...with this precision (OneMap).
+};
+
+class UpdateStage final : public dataflow::Stage {
+ public:
+  UpdateStage(std::string name, const UpdateStageConfig& config, BeliefMap map);
+  static Expected<std::unique_ptr<UpdateStage>> create(std::string name,
+                                                       const UpdateStageConfig& config);
+
+  Status connect(dataflow::Bus& bus) override;
+  /// Loads the checkpoint if one exists (a corrupt or mismatched one is an error: the operator
+  /// decides, nothing is silently thrown away).
+  Status start() override;
+  void tick(const dataflow::TickContext& ctx) override;
+  void stop() override;
+
+  const BeliefMap& map() const noexcept { return map_; }
+  std::uint64_t lastSourceSeq() const noexcept { return last_source_seq_; }
+  std::uint64_t framesFused() const noexcept { return frames_fused_; }
+  std::uint64_t replayedSkipped() const noexcept { return replayed_skipped_; }
+  /// Saves now (normally done by tick/stop).
+  Status checkpoint();
+
+ private:
+  void publishChangedTiles();
+  void publishLayers();
+
+  UpdateStageConfig config_;
+  BeliefMap map_;
+  ExplorationLayers layers_;
+  dataflow::Subscription<dataflow::CellMeasurementsMsg> measurements_;
+  dataflow::Subscription<dataflow::QuerySetMsg> queries_;
+  dataflow::Publisher<dataflow::MapTileMsg> tiles_out_;
+  dataflow::Publisher<dataflow::LayersMsg> layers_out_;
+  std::vector<std::uint64_t> published_version_;  ///< Per tile index; 0 = never published.
+  dataflow::MsgHeader last_header_;
+  std::uint64_t last_source_seq_ = 0;
+  std::uint64_t query_id_ = 0;
+  std::uint64_t map_epoch_ = 0;
+  std::uint64_t frames_fused_ = 0;
+  std::uint64_t replayed_skipped_ = 0;
+  std::uint64_t checkpointed_generation_ = 0;
+  std::uint64_t ticks_ = 0;
+  bool layers_dirty_ = true;
+};
+
+}  // namespace divnav::graph

@@ -1,0 +1,45 @@
+#include "divnav/dataflow/stage.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <ctime>
+
+#include "divnav/dataflow/msg_header.hpp"
+#include "divnav/dataflow/topic_kind.hpp"
+
+namespace divnav::dataflow {
+
+std::int64_t monotonicNowNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::string_view toString(TopicKind kind) noexcept {
+  switch (kind) {
+    case TopicKind::kSensor: return "sensor";
+    case TopicKind::kStream: return "stream";
+    case TopicKind::kDurableStream: return "durable-stream";
+    case TopicKind::kKeyedState: return "keyed-state";
+    case TopicKind::kState: return "state";
+    case TopicKind::kEvent: return "event";
+  }
+  return "?";
+}
+
+void Stage::reject(const std::string& what, const Status& why) {
+  health_.addRejected(1);
+  const std::uint64_t n = ++rejected_logged_;
+  if (n <= 5 || n % 100 == 0) {
+    spdlog::warn("[{}] rejected {} (#{}): {}", name_, what, n, why.message());
+  }
+}
+
+void Stage::lost(const std::string& what, std::uint64_t count) {
+  if (count == 0) return;
+  health_.addDropped(count);
+  spdlog::error("[{}] {} {} lost before this stage took them (consumer too slow?)", name_, count,
+                what);
+}
+
+}  // namespace divnav::dataflow

@@ -1,0 +1,98 @@
+#include "divnav/graph/blend_stage.hpp"
+
+#include <algorithm>
+
+#include "divnav/dataflow/topics.hpp"
+
+namespace divnav::graph {
+
+using namespace dataflow;
+
+BlendStage::BlendStage(std::string name, const BlendStageConfig& config)
+    : Stage(std::move(name)), config_(config) {}
+
+Status BlendStage::connect(Bus& bus) {
+  auto s = bus.subscribe<MapWindowMsg>(topics::kSimilarity.name, topics::kSimilarity.kind,
+                                       Delivery::kQueue);
+  if (!s) return s.status();
+  similarity_ = *s;
+  auto o = bus.advertise<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind, name());
+  if (!o) return o.status();
+  out_ = *o;
+  return Status::ok();
+}
+
+void BlendStage::tick(const TickContext&) {
+  const std::uint64_t lost_before = similarity_.dropped();
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool any = false;
+  bool full = false;
+  MsgHeader header;
+  while (auto m = similarity_.take()) {
+    if (Status st = m->validate(); !st) {
+      reject("similarity window", st);
+      continue;
+    }
+    const bool other_query = m->query_id != query_id_ || m->layers != layers_ ||
+                             m->grid_size_x != size_x_ || m->grid_size_y != size_y_;
+    if (other_query) {
+      if (!m->full) continue;  // a new query (or a late start) begins with a full window
+      query_id_ = m->query_id;
+      layers_ = m->layers;
+      size_x_ = m->grid_size_x;
+      size_y_ = m->grid_size_y;
+      dense_.assign(static_cast<std::size_t>(layers_) * size_x_ * size_y_, 0.0f);
+      combined_.assign(static_cast<std::size_t>(size_x_) * size_y_, 0.0f);
+      layer_ptrs_.resize(layers_);
+      complete_ = true;
+      any = false;  // earlier windows of this tick belonged to the old query
+    }
+    applyWindow(*m, dense_);
+    const CellWindow& w = m->window;
+    if (!any) {
+      x0 = w.x_begin, y0 = w.y_begin, x1 = w.x_begin + w.size_x, y1 = w.y_begin + w.size_y;
+      full = false;
+    } else {
+      x0 = std::min(x0, w.x_begin), y0 = std::min(y0, w.y_begin);
+      x1 = std::max(x1, w.x_begin + w.size_x), y1 = std::max(y1, w.y_begin + w.size_y);
+    }
+    full = full || m->full;
+    any = true;
+    header = m->header;
+  }
+  lost("similarity windows", similarity_.dropped() - lost_before);
+  if (!any || !complete_) return;
+
+  const std::size_t cells = static_cast<std::size_t>(size_x_) * size_y_;
+  for (int l = 0; l < layers_; ++l) layer_ptrs_[l] = dense_.data() + l * cells;
+  Loan<MapWindowMsg> msg = out_.loan();
+  if (!msg) {
+    lost("combined-map buffers (pool exhausted)", 1);
+    return;
+  }
+  msg->header = header;
+  msg->query_id = query_id_;
+  msg->grid_size_x = size_x_;
+  msg->grid_size_y = size_y_;
+  msg->window = CellWindow{x0, y0, x1 - x0, y1 - y0};
+  msg->layers = 1;
+  msg->alpha = config_.alpha;
+  msg->full = full;
+  msg->values.resize(static_cast<std::size_t>(msg->window.cells()));
+  std::vector<const float*>& rows = layer_ptrs_;
+  float* dst = msg->values.data();
+  // Row by row over the window: the kernel blends contiguous runs.
+  std::vector<const float*>& row_ptrs = row_ptrs_;
+  row_ptrs.resize(layers_);
+  for (int iy = y0; iy < y1; ++iy) {
+    const std::size_t offset = static_cast<std::size_t>(iy) * size_x_ + x0;
+    for (int l = 0; l < layers_; ++l) row_ptrs[l] = rows[l] + offset;
+    blendMinMax(row_ptrs.data(), layers_, static_cast<std::size_t>(x1 - x0), config_.alpha,
+                combined_.data() + offset);
+    dst = std::copy(combined_.data() + offset, combined_.data() + offset + (x1 - x0), dst);
+  }
+  health().setLastSourceSeq(header.source_seq);
+  out_.publish(std::move(msg));
+}
+
+}  // namespace divnav::graph

@@ -1,0 +1,81 @@
+#include "divnav/graph/integrate_stage.hpp"
+
+#include "divnav/dataflow/topics.hpp"
+
+namespace divnav::graph {
+
+using namespace dataflow;
+
+IntegrateStage::IntegrateStage(std::string name, const IntegrateStageConfig& config)
+    : Stage(std::move(name)),
+      config_(config),
+      integrator_(config.map.grid, config.map.feature_dim, config.integration) {}
+
+Status IntegrateStage::connect(Bus& bus) {
+  auto obs = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                           Delivery::kLatest);
+  if (!obs) return obs.status();
+  observations_ = *obs;
+  auto patches = bus.subscribe<PatchEmbeddingsMsg>(
+      topics::kPatchEmbeddings.name, topics::kPatchEmbeddings.kind, Delivery::kLatest);
+  if (!patches) return patches.status();
+  patches_ = *patches;
+  auto out = bus.advertise<CellMeasurementsMsg>(topics::kCellMeasurements.name,
+                                                topics::kCellMeasurements.kind, name());
+  if (!out) return out.status();
+  out_ = *out;
+  return Status::ok();
+}
+
+void IntegrateStage::tick(const TickContext&) {
+  if (auto o = observations_.take()) {
+    if (Status s = o->validate(); !s) {
+      reject("observation " + std::to_string(o->header.source_seq), s);
+    } else {
+      held_observation_ = std::move(o);
+    }
+  }
+  if (auto p = patches_.take()) {
+    if (Status s = p->validate(); !s) {
+      reject("patch embeddings " + std::to_string(p->header.source_seq), s);
+    } else if (p->dim != config_.map.feature_dim) {
+      reject("patch embeddings " + std::to_string(p->header.source_seq),
+             Status(ErrorCode::kSizeMismatch, "dim " + std::to_string(p->dim) + " but the map has " +
+                                                  std::to_string(config_.map.feature_dim)));
+    } else {
+      held_patches_ = std::move(p);
+    }
+  }
+  if (!held_observation_ || !held_patches_) return;
+  const std::uint64_t so = held_observation_->header.source_seq;
+  const std::uint64_t sp = held_patches_->header.source_seq;
+  if (so != sp) {
+    // Keep the newer one and wait for its partner; the older can never be paired any more.
+    if (so < sp) {
+      held_observation_.reset();
+    } else {
+      held_patches_.reset();
+    }
+    return;
+  }
+  const ObservationMsg& obs = *held_observation_;
+  FrameInput frame{obs.depthView(), obs.intrinsics, obs.T_W_C, held_patches_->view()};
+  Loan<CellMeasurementsMsg> msg = out_.loan();
+  if (!msg) {
+    lost("measurement buffers (pool exhausted)", 1);
+  } else if (Status s = integrator_.integrate(frame, msg->cells); !s) {
+    reject("frame " + std::to_string(so), s);
+  } else {
+    msg->header = obs.header;
+    msg->grid_size_x = config_.map.grid.size_x;
+    msg->grid_size_y = config_.map.grid.size_y;
+    msg->cell_size_m = config_.map.grid.cell_size_m;
+    health().setLastSourceSeq(so);
+    ++frames_;
+    out_.publish(std::move(msg));
+  }
+  held_observation_.reset();
+  held_patches_.reset();
+}
+
+}  // namespace divnav::graph

@@ -1,0 +1,128 @@
+#include "divnav/graph/query_stage.hpp"
+
+#include <algorithm>
+
+#include "divnav/dataflow/topics.hpp"
+
+namespace divnav::graph {
+
+using namespace dataflow;
+
+QueryStage::QueryStage(std::string name, const QueryStageConfig& config, BeliefMap replica)
+    : Stage(std::move(name)), config_(config), replica_(std::move(replica)), engine_(config.map) {}
+
+Expected<std::unique_ptr<QueryStage>> QueryStage::create(std::string name,
+                                                         const QueryStageConfig& config) {
+  auto map = BeliefMap::create(config.map);
+  if (!map) return map.status();
+  return std::make_unique<QueryStage>(std::move(name), config, std::move(*map));
+}
+
+Status QueryStage::connect(Bus& bus) {
+  auto t = bus.subscribe<MapTileMsg>(topics::kMapTiles.name, topics::kMapTiles.kind,
+                                     Delivery::kQueue);
+  if (!t) return t.status();
+  tiles_ = *t;
+  auto q =
+      bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kLatest);
+  if (!q) return q.status();
+  queries_ = *q;
+  auto o = bus.advertise<MapWindowMsg>(topics::kSimilarity.name, topics::kSimilarity.kind, name());
+  if (!o) return o.status();
+  out_ = *o;
+  return Status::ok();
+}
+
+void QueryStage::tick(const TickContext&) {
+  const GridGeometry& g = replica_.grid();
+  const std::uint64_t lost_before = tiles_.dropped();
+  while (auto t = tiles_.take()) {
+    if (t->grid_size_x != g.size_x || t->grid_size_y != g.size_y ||
+        t->cell_size_m != g.cell_size_m || t->feature_dim != replica_.featureDim() ||
+        t->tile_index != t->tile.tile_y * replica_.tilesX() + t->tile.tile_x) {
+      reject("map tile " + std::to_string(t->tile_index),
+             Status(ErrorCode::kSizeMismatch, "tile made for another map configuration"));
+      continue;
+    }
+    if (Status s = replica_.putTile(t->tile); !s) {
+      reject("map tile " + std::to_string(t->tile_index), s);
+      continue;
+    }
+    ++tiles_applied_;
+    map_epoch_ = t->map_epoch;
+    if (t->header.source_seq >= last_header_.source_seq) last_header_ = t->header;
+  }
+  lost("map tiles", tiles_.dropped() - lost_before);
+
+  bool new_query = false;
+  if (auto q = queries_.take()) {
+    if (q->query_id != query_id_) {
+      Status s = q->validate();
+      if (s && q->embedding_dim != replica_.featureDim()) {
+        s = Status(ErrorCode::kSizeMismatch, "embedding dim differs from the map's");
+      }
+      if (s) s = engine_.setQueries(q->embeddings, static_cast<int>(q->texts.size()));
+      if (!s) {
+        reject("query set " + std::to_string(q->query_id), s);
+      } else {
+        query_id_ = q->query_id;
+        new_query = true;
+      }
+    }
+  }
+  if (engine_.queryCount() == 0) return;
+  const SimilarityUpdateStats stats = engine_.update(replica_);
+  ++ticks_since_full_;
+  const bool refresh =
+      config_.full_refresh_ticks > 0 &&
+      ticks_since_full_ >= static_cast<std::uint64_t>(config_.full_refresh_ticks);
+  if (new_query || stats.full_pass || refresh) {
+    publishWindow(0, 0, g.size_x, g.size_y, true);
+    return;
+  }
+  const auto& changed = engine_.lastChangedCells();
+  if (changed.empty()) return;
+  int x0 = g.size_x, y0 = g.size_y, x1 = 0, y1 = 0;
+  for (int linear : changed) {
+    const int ix = linear % g.size_x;
+    const int iy = linear / g.size_x;
+    x0 = std::min(x0, ix);
+    y0 = std::min(y0, iy);
+    x1 = std::max(x1, ix + 1);
+    y1 = std::max(y1, iy + 1);
+  }
+  publishWindow(x0, y0, x1, y1, false);
+}
+
+void QueryStage::publishWindow(int x0, int y0, int x1, int y1, bool full) {
+  Loan<MapWindowMsg> msg = out_.loan();
+  if (!msg) {
+    lost("similarity buffers (pool exhausted)", 1);
+    return;
+  }
+  const GridGeometry& g = replica_.grid();
+  const int n = engine_.queryCount();
+  msg->header = last_header_;
+  msg->query_id = query_id_;
+  msg->map_epoch = map_epoch_;
+  msg->grid_size_x = g.size_x;
+  msg->grid_size_y = g.size_y;
+  msg->window = CellWindow{x0, y0, x1 - x0, y1 - y0};
+  msg->layers = n;
+  msg->alpha = engine_.alpha();
+  msg->full = full;
+  msg->values.resize(static_cast<std::size_t>(msg->window.cells()) * n);
+  float* dst = msg->values.data();
+  for (int q = 0; q < n; ++q) {
+    const float* src = engine_.similarity(q).data();
+    for (int iy = y0; iy < y1; ++iy) {
+      dst = std::copy(src + static_cast<std::size_t>(iy) * g.size_x + x0,
+                      src + static_cast<std::size_t>(iy) * g.size_x + x1, dst);
+    }
+  }
+  if (full) ticks_since_full_ = 0;
+  health().setLastSourceSeq(last_header_.source_seq);
+  out_.publish(std::move(msg));
+}
+
+}  // namespace divnav::graph

@@ -1,0 +1,102 @@
+#include "divnav/graph/select_stage.hpp"
+
+#include "divnav/core/rigid_pose.hpp"
+#include "divnav/dataflow/topics.hpp"
+
+namespace divnav::graph {
+
+using namespace dataflow;
+
+SelectStage::SelectStage(std::string name, const SelectStageConfig& config)
+    : Stage(std::move(name)),
+      config_(config),
+      frontiers_(config.frontier),
+      clusters_(config.cluster),
+      selector_(config.goal) {}
+
+Status SelectStage::connect(Bus& bus) {
+  auto c = bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
+                                       Delivery::kQueue);
+  if (!c) return c.status();
+  combined_in_ = *c;
+  auto l = bus.subscribe<LayersMsg>(topics::kLayers.name, topics::kLayers.kind, Delivery::kLatest);
+  if (!l) return l.status();
+  layers_in_ = *l;
+  auto p = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                         Delivery::kLatest);
+  if (!p) return p.status();
+  pose_in_ = *p;
+  auto o = bus.advertise<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind, name());
+  if (!o) return o.status();
+  out_ = *o;
+  return Status::ok();
+}
+
+void SelectStage::tick(const TickContext&) {
+  const GridGeometry& g = config_.map.grid;
+  const std::uint64_t lost_before = combined_in_.dropped();
+  while (auto m = combined_in_.take()) {
+    if (Status s = m->validate(); !s || m->layers != 1 || m->grid_size_x != g.size_x ||
+                                  m->grid_size_y != g.size_y) {
+      reject("combined-map window", s ? Status(ErrorCode::kSizeMismatch, "another grid") : s);
+      continue;
+    }
+    if (m->query_id != query_id_) {
+      if (!m->full) continue;  // wait for the new query's first full map
+      query_id_ = m->query_id;
+      selector_.reset();
+      complete_ = true;
+    }
+    applyWindow(*m, combined_);
+    last_header_ = m->header;
+  }
+  lost("combined-map windows", combined_in_.dropped() - lost_before);
+  if (auto l = layers_in_.take()) {
+    if (l->layers.size_x != g.size_x || l->layers.size_y != g.size_y ||
+        l->layers.navigable.size() != static_cast<std::size_t>(g.cellCount())) {
+      reject("exploration layers", Status(ErrorCode::kSizeMismatch, "another grid"));
+    } else {
+      layers_ = std::move(l);
+    }
+  }
+  if (auto o = pose_in_.take()) {
+    if (Status s = validateRigidTransform(o->T_W_C); !s) {
+      reject("robot pose", s);
+    } else {
+      pose_ = nav::Pose2D{o->T_W_C(0, 3), o->T_W_C(1, 3), opticalAxisYaw(o->T_W_C)};
+    }
+  }
+  if (!complete_ || !layers_ || !pose_) return;
+
+  if (Status s = frontiers_.extract(g, layers_->layers, combined_, frontier_out_); !s) {
+    reject("frontier extraction input", s);
+    return;
+  }
+  if (Status s = clusters_.extract(g, layers_->layers, combined_, cluster_out_); !s) {
+    reject("cluster extraction input", s);
+    return;
+  }
+  all_.clear();
+  all_.insert(all_.end(), frontier_out_.begin(), frontier_out_.end());
+  all_.insert(all_.end(), cluster_out_.begin(), cluster_out_.end());
+  auto decision = selector_.select(all_, *pose_);
+  Loan<CandidatesMsg> msg = out_.loan();
+  if (!msg) return;
+  msg->header = last_header_;
+  msg->query_id = query_id_;
+  msg->items = all_;
+  msg->chosen_index = -1;
+  if (decision && decision->goal) {
+    for (std::size_t i = 0; i < all_.size(); ++i) {
+      if (all_[i].x_m == decision->goal->x_m && all_[i].y_m == decision->goal->y_m &&
+          all_[i].source == decision->goal->source) {
+        msg->chosen_index = static_cast<int>(i);
+        break;
+      }
+    }
+  }
+  health().setLastSourceSeq(last_header_.source_seq);
+  out_.publish(std::move(msg));
+}
+
+}  // namespace divnav::graph

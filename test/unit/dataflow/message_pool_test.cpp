@@ -1,0 +1,44 @@
+#include "divnav/dataflow/message_pool.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace divnav::dataflow {
+namespace {
+
+struct Payload {
+  std::vector<float> values;
+};
+
+TEST(MessagePool, RecyclesReleasedSlotsAndKeepsTheirCapacity) {
+  MessagePool<Payload> pool(4);
+  PoolSlot<Payload>* a = pool.acquire();
+  ASSERT_NE(a, nullptr);
+  a->value.values.resize(1000);
+  const float* storage = a->value.values.data();
+  { MessageRef<Payload> ref(a); }  // releases the only reference
+  PoolSlot<Payload>* b = pool.acquire();
+  EXPECT_EQ(b, a);
+  EXPECT_EQ(pool.slotCount(), 1u);
+  b->value.values.clear();
+  b->value.values.resize(1000);
+  EXPECT_EQ(b->value.values.data(), storage);  // no new allocation
+  MessageRef<Payload> keep(b);
+}
+
+TEST(MessagePool, GrowsToItsLimitThenRefuses) {
+  MessagePool<Payload> pool(3);
+  std::vector<MessageRef<Payload>> held;
+  for (int i = 0; i < 3; ++i) {
+    PoolSlot<Payload>* s = pool.acquire();
+    ASSERT_NE(s, nullptr);
+    held.emplace_back(s);
+  }
+  EXPECT_EQ(pool.acquire(), nullptr);
+  held.pop_back();
+  EXPECT_NE(pool.acquire(), nullptr);
+}
+
+}  // namespace
+}  // namespace divnav::dataflow
