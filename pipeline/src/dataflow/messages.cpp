@@ -121,7 +121,8 @@ void applyWindow(const MapWindowMsg& msg, std::vector<float>& dense) {
   const CellWindow& w = msg.window;
   for (int l = 0; l < msg.layers; ++l) {
     for (int wy = 0; wy < w.size_y; ++wy) {
-      const float* src = msg.values.data() + (static_cast<std::size_t>(l) * w.size_y + wy) * w.size_x;
+      const float* src =
+          msg.values.data() + (static_cast<std::size_t>(l) * w.size_y + wy) * w.size_x;
       float* dst = dense.data() + l * cells +
                    static_cast<std::size_t>(w.y_begin + wy) * msg.grid_size_x + w.x_begin;
       std::memcpy(dst, src, sizeof(float) * w.size_x);

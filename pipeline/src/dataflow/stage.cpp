@@ -17,12 +17,18 @@ std::int64_t monotonicNowNs() noexcept {
 
 std::string_view toString(TopicKind kind) noexcept {
   switch (kind) {
-    case TopicKind::kSensor: return "sensor";
-    case TopicKind::kStream: return "stream";
-    case TopicKind::kDurableStream: return "durable-stream";
-    case TopicKind::kKeyedState: return "keyed-state";
-    case TopicKind::kState: return "state";
-    case TopicKind::kEvent: return "event";
+    case TopicKind::kSensor:
+      return "sensor";
+    case TopicKind::kStream:
+      return "stream";
+    case TopicKind::kDurableStream:
+      return "durable-stream";
+    case TopicKind::kKeyedState:
+      return "keyed-state";
+    case TopicKind::kState:
+      return "state";
+    case TopicKind::kEvent:
+      return "event";
   }
   return "?";
 }

@@ -39,9 +39,10 @@ void IntegrateStage::tick(const TickContext&) {
     if (Status s = p->validate(); !s) {
       reject("patch embeddings " + std::to_string(p->header.source_seq), s);
     } else if (p->dim != config_.map.feature_dim) {
-      reject("patch embeddings " + std::to_string(p->header.source_seq),
-             Status(ErrorCode::kSizeMismatch, "dim " + std::to_string(p->dim) + " but the map has " +
-                                                  std::to_string(config_.map.feature_dim)));
+      reject(
+          "patch embeddings " + std::to_string(p->header.source_seq),
+          Status(ErrorCode::kSizeMismatch, "dim " + std::to_string(p->dim) + " but the map has " +
+                                               std::to_string(config_.map.feature_dim)));
     } else {
       held_patches_ = std::move(p);
     }

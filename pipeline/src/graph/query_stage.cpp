@@ -19,8 +19,8 @@ Expected<std::unique_ptr<QueryStage>> QueryStage::create(std::string name,
 }
 
 Status QueryStage::connect(Bus& bus) {
-  auto t = bus.subscribe<MapTileMsg>(topics::kMapTiles.name, topics::kMapTiles.kind,
-                                     Delivery::kQueue);
+  auto t =
+      bus.subscribe<MapTileMsg>(topics::kMapTiles.name, topics::kMapTiles.kind, Delivery::kQueue);
   if (!t) return t.status();
   tiles_ = *t;
   auto q =
@@ -73,9 +73,8 @@ void QueryStage::tick(const TickContext&) {
   if (engine_.queryCount() == 0) return;
   const SimilarityUpdateStats stats = engine_.update(replica_);
   ++ticks_since_full_;
-  const bool refresh =
-      config_.full_refresh_ticks > 0 &&
-      ticks_since_full_ >= static_cast<std::uint64_t>(config_.full_refresh_ticks);
+  const bool refresh = config_.full_refresh_ticks > 0 &&
+                       ticks_since_full_ >= static_cast<std::uint64_t>(config_.full_refresh_ticks);
   if (new_query || stats.full_pass || refresh) {
     publishWindow(0, 0, g.size_x, g.size_y, true);
     return;

@@ -15,8 +15,8 @@ SelectStage::SelectStage(std::string name, const SelectStageConfig& config)
       selector_(config.goal) {}
 
 Status SelectStage::connect(Bus& bus) {
-  auto c = bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
-                                       Delivery::kQueue);
+  auto c =
+      bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind, Delivery::kQueue);
   if (!c) return c.status();
   combined_in_ = *c;
   auto l = bus.subscribe<LayersMsg>(topics::kLayers.name, topics::kLayers.kind, Delivery::kLatest);
@@ -36,8 +36,8 @@ void SelectStage::tick(const TickContext&) {
   const GridGeometry& g = config_.map.grid;
   const std::uint64_t lost_before = combined_in_.dropped();
   while (auto m = combined_in_.take()) {
-    if (Status s = m->validate(); !s || m->layers != 1 || m->grid_size_x != g.size_x ||
-                                  m->grid_size_y != g.size_y) {
+    if (Status s = m->validate();
+        !s || m->layers != 1 || m->grid_size_x != g.size_x || m->grid_size_y != g.size_y) {
       reject("combined-map window", s ? Status(ErrorCode::kSizeMismatch, "another grid") : s);
       continue;
     }

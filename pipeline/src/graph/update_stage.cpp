@@ -24,8 +24,8 @@ Expected<std::unique_ptr<UpdateStage>> UpdateStage::create(std::string name,
 }
 
 Status UpdateStage::connect(Bus& bus) {
-  auto m = bus.subscribe<CellMeasurementsMsg>(
-      topics::kCellMeasurements.name, topics::kCellMeasurements.kind, Delivery::kQueue);
+  auto m = bus.subscribe<CellMeasurementsMsg>(topics::kCellMeasurements.name,
+                                              topics::kCellMeasurements.kind, Delivery::kQueue);
   if (!m) return m.status();
   measurements_ = *m;
   auto q =
@@ -104,7 +104,8 @@ void UpdateStage::tick(const TickContext&) {
   if (!config_.checkpoint_path.empty() && config_.checkpoint_every_ticks > 0 &&
       ticks_ % static_cast<std::uint64_t>(config_.checkpoint_every_ticks) == 0 &&
       map_.generation() != checkpointed_generation_) {
-    if (Status s = checkpoint(); !s) spdlog::error("[{}] checkpoint failed: {}", name(), s.message());
+    if (Status s = checkpoint(); !s)
+      spdlog::error("[{}] checkpoint failed: {}", name(), s.message());
   }
 }
 

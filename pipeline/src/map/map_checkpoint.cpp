@@ -67,7 +67,8 @@ class Reader {
 
 }  // namespace
 
-Status saveMapCheckpoint(const BeliefMap& map, const std::string& path, const CheckpointMeta& meta) {
+Status saveMapCheckpoint(const BeliefMap& map, const std::string& path,
+                         const CheckpointMeta& meta) {
   const auto& c = map.config();
   Writer w;
   for (char ch : kMagic) w.put(ch);

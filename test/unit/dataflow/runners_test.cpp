@@ -88,7 +88,8 @@ TEST(StageThread, TwoStagesOnTheirOwnThreadsExchangeEveryMessage) {
   {
     StageThread tc(c, clock);
     StageThread tp(p, clock);
-    while (p.health().snapshot().ticks < 20) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    while (p.health().snapshot().ticks < 20)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
     tp.stopAndJoin();
     std::this_thread::sleep_for(std::chrono::milliseconds(10));  // consumer drains
     tc.stopAndJoin();

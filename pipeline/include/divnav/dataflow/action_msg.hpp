@@ -17,7 +17,7 @@ enum class ActionKind : std::uint8_t {
 };
 
 struct ActionMsg {
-  MsgHeader header;  ///< source_seq: the observation the decision was made on.
+  MsgHeader header;             ///< source_seq: the observation the decision was made on.
   std::uint64_t action_id = 0;  ///< +1 per command.
   ActionKind kind = ActionKind::kStop;
   double linear_mps = 0.0;

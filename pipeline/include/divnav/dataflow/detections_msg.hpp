@@ -17,7 +17,7 @@ struct DetectionItem {
 };
 
 struct DetectionsMsg {
-  MsgHeader header;  ///< source_seq: the observation.
+  MsgHeader header;            ///< source_seq: the observation.
   std::uint64_t query_id = 0;  ///< The query whose primary target was searched for.
   std::vector<DetectionItem> items;
 };

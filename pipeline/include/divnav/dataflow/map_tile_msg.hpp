@@ -10,7 +10,7 @@
 namespace divnav::dataflow {
 
 struct MapTileMsg {
-  MsgHeader header;  ///< The measurement that last changed the tile.
+  MsgHeader header;    ///< The measurement that last changed the tile.
   int tile_index = 0;  ///< tile_y * tiles_x + tile_x.
   int grid_size_x = 0;
   int grid_size_y = 0;

@@ -1,6 +1,7 @@
 #pragma once
 /// @file observation_msg.hpp
-/// One posed RGB-D frame (idl Observation). header.source_seq / source_stamp_ns are the frame's own.
+/// One posed RGB-D frame (idl Observation). header.source_seq / source_stamp_ns are the frame's
+/// own.
 
 #include <Eigen/Core>
 #include <cstdint>

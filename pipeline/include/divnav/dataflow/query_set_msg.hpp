@@ -20,7 +20,7 @@ struct QuerySetMsg {
   std::vector<std::string> texts;  ///< Q, primary first.
   int embedding_dim = 0;
   std::vector<float> embeddings;  ///< texts.size() x embedding_dim, unit norm.
-  Decomposition decomposition;  ///< The full decomposition (validation needs it).
+  Decomposition decomposition;    ///< The full decomposition (validation needs it).
 
   /// 1..16 texts, embeddings sized and finite with unit norm (1e-3).
   Status validate() const;

@@ -25,8 +25,8 @@ namespace divnav::graph {
 
 struct UpdateStageConfig {
   BeliefMapConfig map = BeliefMapConfig::simulation();
-  std::string checkpoint_path;     ///< Empty: no checkpoints.
-  int checkpoint_every_ticks = 4;  ///< And on stop(), when the map changed since the last one.
+  std::string checkpoint_path;         ///< Empty: no checkpoints.
+  int checkpoint_every_ticks = 4;      ///< And on stop(), when the map changed since the last one.
   double footprint_half_size_m = 1.0;  ///< First frame: the robot's own 2 x 2 m counts as seen...
   float footprint_bonus = 10.0f;       ///< ...with this precision (OneMap).
 };

@@ -1,0 +1,375 @@
+// The five core stages co-located on one Bus, run in lockstep: the combined map they publish equals
+// the in-process library computation bitwise; a restarted update stage reproduces the no-fault map;
+// bad input is rejected and counted while the stages keep running.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "divnav/dataflow/lockstep_executor.hpp"
+#include "divnav/dataflow/topics.hpp"
+#include "divnav/graph/blend_stage.hpp"
+#include "divnav/graph/integrate_stage.hpp"
+#include "divnav/graph/query_stage.hpp"
+#include "divnav/graph/select_stage.hpp"
+#include "divnav/graph/update_stage.hpp"
+#include "divnav/query/similarity_engine.hpp"
+#include "synthetic_frames.hpp"
+
+namespace divnav::graph {
+namespace {
+
+using namespace dataflow;
+using divnav::testing::hashUniform;
+using divnav::testing::levelCameraPose;
+using divnav::testing::makeWallFrame;
+
+constexpr int kDim = 16;
+
+BeliefMapConfig smallMap() {
+  BeliefMapConfig c = BeliefMapConfig::simulation();
+  c.grid.size_x = 128;
+  c.grid.size_y = 128;
+  c.feature_dim = kDim;
+  return c;
+}
+
+// A loan the test needs (the pools here are never exhausted; throwing keeps GCC's null analysis
+// happy).
+template <typename T>
+T& must(Loan<T>& l) {
+  if (!l) throw std::runtime_error("pool exhausted");
+  return *l;
+}
+
+UpdateStageConfig updateConfig(const std::string& checkpoint) {
+  UpdateStageConfig c;
+  c.map = smallMap();
+  c.checkpoint_path = checkpoint;
+  c.checkpoint_every_ticks = 1;
+  return c;
+}
+
+// A camera walking and turning in front of walls: frames overlap, so cells are fused repeatedly.
+divnav::testing::SyntheticFrame frame(int k) {
+  const Eigen::Matrix4d T = levelCameraPose(0.3 * k, 0.1 * k, 1.2, 0.25 * k);
+  return makeWallFrame(64, 48, 2.0f + 0.2f * static_cast<float>(k % 3), T, 6, 8, kDim,
+                       static_cast<std::uint32_t>(100 + k));
+}
+
+std::vector<float> queryEmbeddings(int count) {
+  std::vector<float> q(static_cast<std::size_t>(count) * kDim);
+  for (int i = 0; i < count; ++i) {
+    double n2 = 0;
+    for (int k = 0; k < kDim; ++k) {
+      q[i * kDim + k] = hashUniform(7000 + i * kDim + k);
+      n2 += q[i * kDim + k] * q[i * kDim + k];
+    }
+    for (int k = 0; k < kDim; ++k) q[i * kDim + k] /= static_cast<float>(std::sqrt(n2));
+  }
+  return q;
+}
+
+void fillObservation(const divnav::testing::SyntheticFrame& f, std::uint64_t seq,
+                     ObservationMsg& o) {
+  o.header.source_seq = seq;
+  o.header.source_stamp_ns = static_cast<std::int64_t>(seq) * 625'000'000;
+  o.width_px = f.input.depth.width_px;
+  o.height_px = f.input.depth.height_px;
+  o.depth_m = f.depth_m;
+  o.rgb.assign(static_cast<std::size_t>(o.width_px) * o.height_px * 3, 128);
+  o.labels.clear();
+  o.intrinsics = f.input.intrinsics;
+  o.T_W_C = f.input.T_W_C;
+}
+
+void fillPatches(const divnav::testing::SyntheticFrame& f, std::uint64_t seq,
+                 PatchEmbeddingsMsg& p) {
+  p.header.source_seq = seq;
+  p.rows = f.input.patches.grid_rows;
+  p.cols = f.input.patches.grid_cols;
+  p.dim = f.input.patches.dim;
+  p.data = f.patches;
+}
+
+SelectStageConfig selectConfig() {
+  SelectStageConfig c;
+  c.map = smallMap();
+  return c;
+}
+
+// Sensor + decomposer stand-ins and a combined-map reader, around the five stages.
+struct Graph {
+  explicit Graph(int query_count)
+      : integrate("integrate", IntegrateStageConfig{smallMap(), IntegrationConfig::simulation()}),
+        update(std::move(*UpdateStage::create("update", updateConfig("")))),
+        query(std::move(*QueryStage::create("query", QueryStageConfig{smallMap(), 0}))),
+        blend("blend", BlendStageConfig{}),
+        select("select", selectConfig()),
+        exec(clock, 625'000'000),
+        queries(queryEmbeddings(query_count)) {
+    obs = *bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                         "test");
+    patches = *bus.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
+                                                 topics::kPatchEmbeddings.kind, "test");
+    qset = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "test");
+    combined = *bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
+                                            Delivery::kQueue);
+    candidates = *bus.subscribe<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind,
+                                               Delivery::kLatest);
+    for (Stage* s :
+         std::initializer_list<Stage*>{&integrate, update.get(), query.get(), &blend, &select}) {
+      EXPECT_TRUE(s->connect(bus).isOk()) << s->name();
+      exec.add(*s);
+    }
+    bus.freeze();
+    EXPECT_TRUE(exec.start().isOk());
+  }
+
+  void publishQuery(int count) {
+    Loan<QuerySetMsg> q = qset.loan();
+    QuerySetMsg& m = must(q);
+    m.query_id = 1;
+    m.texts.assign(count, "thing");
+    m.embedding_dim = kDim;
+    m.embeddings = queries;
+    qset.publish(std::move(q));
+  }
+
+  void publishFrame(int k) {
+    const auto f = frame(k);
+    Loan<ObservationMsg> o = obs.loan();
+    fillObservation(f, static_cast<std::uint64_t>(k) + 1, must(o));
+    obs.publish(std::move(o));
+    Loan<PatchEmbeddingsMsg> p = patches.loan();
+    fillPatches(f, static_cast<std::uint64_t>(k) + 1, must(p));
+    patches.publish(std::move(p));
+  }
+
+  void step() {
+    exec.step();
+    while (auto m = combined.take()) {
+      ASSERT_TRUE(m->validate().isOk());
+      applyWindow(*m, s_comb);
+      last_source_seq = m->header.source_seq;
+    }
+  }
+
+  runtime::SimulatedClock clock{0};
+  Bus bus;
+  IntegrateStage integrate;
+  std::unique_ptr<UpdateStage> update;
+  std::unique_ptr<QueryStage> query;
+  BlendStage blend;
+  SelectStage select;
+  LockstepExecutor exec;
+  std::vector<float> queries;
+  Publisher<ObservationMsg> obs;
+  Publisher<PatchEmbeddingsMsg> patches;
+  Publisher<QuerySetMsg> qset;
+  Subscription<MapWindowMsg> combined;
+  Subscription<CandidatesMsg> candidates;
+  std::vector<float> s_comb;
+  std::uint64_t last_source_seq = 0;
+};
+
+// The library path the stages must reproduce.
+std::vector<float> referenceCombined(int frames, int query_count, BeliefMap* out_map = nullptr) {
+  const BeliefMapConfig cfg = smallMap();
+  FeatureIntegrator integrator(cfg.grid, kDim, IntegrationConfig::simulation());
+  BeliefMap map = std::move(*BeliefMap::create(cfg));
+  CellMeasurements m;
+  for (int k = 0; k < frames; ++k) {
+    const auto f = frame(k);
+    EXPECT_TRUE(integrator.integrate(f.input, m).isOk());
+    EXPECT_TRUE(map.integrate(m).isOk());
+    if (k == 0) {
+      EXPECT_TRUE(map.addPrecisionBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
+    }
+  }
+  SimilarityEngine engine(cfg);
+  const auto q = queryEmbeddings(query_count);
+  EXPECT_TRUE(engine.setQueries(q, query_count).isOk());
+  engine.update(map);
+  if (out_map != nullptr) *out_map = std::move(map);
+  return engine.combined();
+}
+
+TEST(CoreStages, CombinedMapEqualsTheLibraryBitwise) {
+  for (int query_count : {1, 3}) {
+    Graph g(query_count);
+    g.publishQuery(query_count);
+    constexpr int kFrames = 8;
+    for (int k = 0; k < kFrames; ++k) {
+      g.publishFrame(k);
+      g.step();
+      EXPECT_EQ(g.last_source_seq, static_cast<std::uint64_t>(k) + 1);  // through in one tick
+    }
+    const std::vector<float> ref = referenceCombined(kFrames, query_count);
+    ASSERT_EQ(g.s_comb.size(), ref.size());
+    int nonzero = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      ASSERT_EQ(g.s_comb[i], ref[i]) << "cell " << i;
+      nonzero += ref[i] != 0.0f;
+    }
+    EXPECT_GT(nonzero, 100);  // the frames really observed part of the map
+    EXPECT_EQ(g.blend.combined(), ref);
+    EXPECT_EQ(g.update->framesFused(), static_cast<std::uint64_t>(kFrames));
+    EXPECT_EQ(g.select.combined(), ref);
+    auto cands = g.candidates.take();
+    ASSERT_TRUE(cands);  // select ran on layers + S_comb + pose
+    EXPECT_EQ(cands->query_id, 1u);
+    for (const Stage* s : std::initializer_list<const Stage*>{&g.integrate, g.update.get(),
+                                                              g.query.get(), &g.blend}) {
+      EXPECT_EQ(s->health().snapshot().rejected, 0u) << s->name();
+      EXPECT_EQ(s->health().snapshot().dropped, 0u) << s->name();
+    }
+  }
+}
+
+TEST(CoreStages, BadInputIsRejectedCountedAndTheGraphKeepsRunning) {
+  Graph g(2);
+  g.publishQuery(2);
+  g.publishFrame(0);
+  g.step();
+  // Wrong depth size, a non-rigid pose, NaN patches, wrong patch dim, a non-unit query.
+  {
+    Loan<ObservationMsg> o = g.obs.loan();
+    fillObservation(frame(1), 2, must(o));
+    o->depth_m.pop_back();
+    g.obs.publish(std::move(o));
+    g.step();
+  }
+  {
+    Loan<ObservationMsg> o = g.obs.loan();
+    fillObservation(frame(1), 3, must(o));
+    o->T_W_C(0, 0) = 2.0;
+    g.obs.publish(std::move(o));
+    g.step();
+  }
+  {
+    Loan<PatchEmbeddingsMsg> p = g.patches.loan();
+    fillPatches(frame(1), 4, must(p));
+    p->data[5] = NAN;
+    g.patches.publish(std::move(p));
+    g.step();
+  }
+  {
+    Loan<PatchEmbeddingsMsg> p = g.patches.loan();
+    fillPatches(frame(1), 5, must(p));
+    p->dim = 8;
+    p->data.resize(static_cast<std::size_t>(p->rows) * p->cols * 8);
+    g.patches.publish(std::move(p));
+    g.step();
+  }
+  {
+    Loan<QuerySetMsg> q = g.qset.loan();
+    must(q).query_id = 2;
+    q->texts = {"a"};
+    q->embedding_dim = kDim;
+    q->embeddings.assign(kDim, 1.0f);  // norm 4
+    g.qset.publish(std::move(q));
+    g.step();
+  }
+  EXPECT_EQ(g.integrate.health().snapshot().rejected, 4u);
+  EXPECT_EQ(g.query->health().snapshot().rejected, 1u);
+  EXPECT_EQ(g.update->framesFused(), 1u);  // nothing bad reached the map
+  // Still running: a good frame goes through.
+  g.publishFrame(1);
+  g.step();
+  EXPECT_EQ(g.update->framesFused(), 2u);
+  EXPECT_EQ(g.last_source_seq, 2u);
+}
+
+// Measurements as the integrate stage would have published them (the durable stream's content).
+std::vector<CellMeasurementsMsg> measurementStream(int frames) {
+  const BeliefMapConfig cfg = smallMap();
+  FeatureIntegrator integrator(cfg.grid, kDim, IntegrationConfig::simulation());
+  std::vector<CellMeasurementsMsg> out(frames);
+  for (int k = 0; k < frames; ++k) {
+    EXPECT_TRUE(integrator.integrate(frame(k).input, out[k].cells).isOk());
+    out[k].header.source_seq = static_cast<std::uint64_t>(k) + 1;
+    out[k].grid_size_x = cfg.grid.size_x;
+    out[k].grid_size_y = cfg.grid.size_y;
+    out[k].cell_size_m = cfg.grid.cell_size_m;
+  }
+  return out;
+}
+
+struct UpdateHarness {
+  explicit UpdateHarness(const std::string& checkpoint) {
+    stage = std::move(*UpdateStage::create("update", updateConfig(checkpoint)));
+    in = *bus.advertise<CellMeasurementsMsg>(topics::kCellMeasurements.name,
+                                             topics::kCellMeasurements.kind, "test");
+    EXPECT_TRUE(stage->connect(bus).isOk());
+    EXPECT_TRUE(stage->start().isOk());
+  }
+  void feed(const CellMeasurementsMsg& m) {
+    Loan<CellMeasurementsMsg> l = in.loan();
+    must(l) = m;
+    in.publish(std::move(l));
+    stage->tick(TickContext{});
+  }
+  Bus bus;
+  Publisher<CellMeasurementsMsg> in;
+  std::unique_ptr<UpdateStage> stage;
+};
+
+void expectSameMap(const BeliefMap& a, const BeliefMap& b) {
+  std::vector<float> va, vb;
+  a.densePrecision(va);
+  b.densePrecision(vb);
+  EXPECT_EQ(va, vb);
+  a.denseObstacle(va);
+  b.denseObstacle(vb);
+  EXPECT_EQ(va, vb);
+  std::vector<float> fa(kDim), fb(kDim);
+  for (int i = 0; i < a.grid().cellCount(); ++i) {
+    a.feature(a.grid().fromLinear(i), fa);
+    b.feature(b.grid().fromLinear(i), fb);
+    ASSERT_EQ(fa, fb) << "cell " << i;
+  }
+}
+
+TEST(UpdateStage, CrashAndRestartReproducesTheNoFaultMap) {
+  const auto stream = measurementStream(8);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("divnav_update_restart_" + std::to_string(::getpid()) + ".ckpt"))
+                               .string();
+  std::filesystem::remove(path);
+  UpdateHarness reference("");
+  for (const auto& m : stream) reference.feed(m);
+
+  {
+    UpdateHarness first(path);
+    for (int k = 0; k < 5; ++k) first.feed(stream[k]);
+    // Crash: destroyed without stop(); the checkpoint of the last tick is on disk.
+  }
+  UpdateHarness second(path);
+  EXPECT_EQ(second.stage->lastSourceSeq(), 5u);
+  // The durable stream replays what it still holds (frames 3..8); 3..5 are already in the map.
+  for (int k = 2; k < 8; ++k) second.feed(stream[k]);
+  EXPECT_EQ(second.stage->replayedSkipped(), 3u);
+  EXPECT_EQ(second.stage->framesFused(), 3u);
+  expectSameMap(second.stage->map(), reference.stage->map());
+  std::filesystem::remove(path);
+
+  // Without skipping (no stream position) the replay would fuse frames twice: the check is real.
+  UpdateHarness doubled("");
+  for (int k = 0; k < 5; ++k) doubled.feed(stream[k]);
+  std::vector<float> a, b;
+  doubled.stage->map().densePrecision(a);
+  for (int k = 2; k < 8; ++k) {
+    CellMeasurementsMsg m = stream[k];
+    m.header.source_seq += 100;  // look new
+    doubled.feed(m);
+  }
+  doubled.stage->map().densePrecision(a);
+  reference.stage->map().densePrecision(b);
+  EXPECT_NE(a, b);
+}
+
+}  // namespace
+}  // namespace divnav::graph
