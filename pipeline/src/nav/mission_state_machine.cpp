@@ -184,7 +184,7 @@ Expected<MissionOutput> MissionStateMachine::step(const MissionInput& in) noexce
   // Approaching (also right after a detection in this step): arrive, or give up on the target.
   if (state_ == MissionState::kApproaching) {
     const double d = distanceM(in.pose.x_m, in.pose.y_m, target_.x_m, target_.y_m);
-    if (d <= config_.approach_radius_m) {
+    if (d <= config_.approach_radius_m || in.arrived) {
       state_ = MissionState::kValidating;
       phase_steps_ = 0;
       ++request_id_;

@@ -70,6 +70,9 @@ struct MissionInput {
   std::span<const MapDetection> detections;
   std::optional<float> consensus_threshold;  ///< From ConsensusFilter; none: nothing passes.
   bool approach_blocked = false;             ///< The planner cannot reach the approach target.
+  /// The driver reached the closest reachable point to the approach target (e.g. the end of a
+  /// path to an object in the middle of a table): counts as arrival like approach_radius_m.
+  bool arrived = false;
   std::optional<ValidationVerdict> verdict;  ///< The validator's answer, when it arrives.
 };
 

@@ -1,0 +1,179 @@
+#pragma once
+/// @file mission_stage.hpp
+/// The multi-object mission (method.md sections 8-9, docs/navigation.md "Driver loop"): owns the
+/// episode's instructions in order, asks for each one's decomposition, and drives the agent one
+/// step per observation: plans with A* to the select stage's goal (or to a detected object),
+/// follows the path with discrete actions, gates detections with the consensus filter on S_comb,
+/// approaches, faces the object, asks for validation, calls FOUND on confirmation, otherwise
+/// rejects the place and keeps searching; gives up on a target when no candidate is left or the
+/// per-target step budget is spent.
+///
+/// Inputs: query_set, candidates, exploration_layers (N and occupied for planning), combined_map
+/// windows (S_comb, for the consensus threshold), detections, observation (pose and the frame for
+/// validation), validation_result. Outputs: instruction, action (exactly one per observation),
+/// validation_request, path, mission_status (one per observation).
+///
+/// Methods:
+/// - kDivNav: the full query set Q of the decomposition, and LVLM validation before FOUND.
+/// - kOneMap (the paper's baseline, "OneMap provided with the primary target via our
+///   decomposition module"): the instruction is decomposed, then the primary target's text alone
+///   is sent as a second instruction (query_id + 1), so the map is queried with {T_hat} only
+///   (S_comb = S_T_hat); no validation (OneMap has none): FOUND once a detection that passed the
+///   consensus filter has been approached.
+///
+/// Rejected places are not written into the map's searched layer C (the update stage owns it):
+/// the mission keeps them, ignores candidates within the rejection radius and chooses the best
+/// remaining candidate when the select stage's choice is one of them.
+///
+/// No ground truth: the stage never reads sim_ground_truth. Whether a FOUND was right is decided
+/// by the evaluation, which under the MultiON protocol stops the episode.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "divnav/dataflow/action_msg.hpp"
+#include "divnav/dataflow/candidates_msg.hpp"
+#include "divnav/dataflow/detections_msg.hpp"
+#include "divnav/dataflow/instruction_msg.hpp"
+#include "divnav/dataflow/layers_msg.hpp"
+#include "divnav/dataflow/map_window_msg.hpp"
+#include "divnav/dataflow/mission_status_msg.hpp"
+#include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/path_msg.hpp"
+#include "divnav/dataflow/query_set_msg.hpp"
+#include "divnav/dataflow/stage.hpp"
+#include "divnav/dataflow/validation_msgs.hpp"
+#include "divnav/map/map_config.hpp"
+#include "divnav/nav/a_star_planner.hpp"
+#include "divnav/nav/consensus_filter.hpp"
+#include "divnav/nav/mission_state_machine.hpp"
+#include "divnav/nav/path_follower.hpp"
+
+namespace divnav::graph {
+
+enum class MissionMethod { kDivNav, kOneMap };
+const char* missionMethodName(MissionMethod method) noexcept;
+std::optional<MissionMethod> missionMethodFromName(std::string_view name) noexcept;
+
+struct MissionStageConfig {
+  BeliefMapConfig map = BeliefMapConfig::simulation();
+  std::vector<std::string> instructions;  ///< The episode's targets, in order (1..16).
+  MissionMethod method = MissionMethod::kDivNav;
+  nav::MissionConfig mission;
+  nav::PlannerConfig planner;
+  nav::FollowerConfig follower;
+  double consensus_top_percent = 5.0;  ///< The paper (OneMap: 1).
+  /// Snap radius for plans to a detected object (objects stand on or in occupied cells).
+  double object_snap_radius_m = 1.2;
+  /// Approaching: reaching the end of the path to the object counts as arrival when it is within
+  /// this distance of the object (the nearest navigable point may be further than 0.5 m from the
+  /// centre of an object in the middle of a table).
+  double object_reach_m = 1.0;
+  double face_tolerance_deg = 20.0;  ///< Before validating, turn until the object is this close
+                                     ///< to the optical axis.
+  double box_half_size_m = 0.2;  ///< Projected box around the object when no detection box fits.
+  int idle_turn_after_goal = 1;  ///< At a reached goal while searching: turn (look around).
+
+  Status validate() const;
+};
+
+class MissionStage final : public dataflow::Stage {
+ public:
+  MissionStage(std::string name, const MissionStageConfig& config);
+  Status connect(dataflow::Bus& bus) override;
+  Status start() override;
+  void tick(const dataflow::TickContext& ctx) override;
+
+  const nav::MissionStateMachine& machine() const noexcept { return machine_; }
+  bool finished() const noexcept { return finished_; }
+  int targetIndex() const noexcept { return target_index_; }
+  std::uint64_t queryId() const noexcept { return query_id_; }
+  std::uint64_t validationsSent() const noexcept { return validations_sent_; }
+  std::uint64_t rejections() const noexcept { return rejections_; }
+  const std::vector<float>& combined() const noexcept { return s_comb_; }
+
+ private:
+  struct Rejected {
+    nav::Waypoint place;
+    double radius_m = 0.0;
+  };
+
+  void drainInputs();
+  void onObservation(const dataflow::ObservationMsg& obs);
+  void sendInstruction(const std::string& text);
+  void startTarget(int index);
+  void publishAction(dataflow::ActionKind kind, const dataflow::MsgHeader& h);
+  void publishStatus(const dataflow::MsgHeader& h, const std::string& state, double distance);
+  void publishPath(const dataflow::MsgHeader& h, const std::optional<nav::Waypoint>& goal,
+                   bool is_object, const nav::PlanResult* plan);
+  bool nearRejected(double x_m, double y_m) const noexcept;
+  void sendValidation(const dataflow::ObservationMsg& obs);
+  dataflow::ActionKind followTo(const nav::Waypoint& goal, bool is_object,
+                                const dataflow::MsgHeader& h, bool& blocked, bool& arrived);
+
+  MissionStageConfig config_;
+  nav::MissionStateMachine machine_;
+  nav::AStarPlanner planner_;  ///< Snap radius: max(planner, object_snap_radius_m).
+  nav::PathFollower follower_;
+  nav::ConsensusFilter consensus_;
+
+  dataflow::Subscription<dataflow::QuerySetMsg> query_in_;
+  dataflow::Subscription<dataflow::CandidatesMsg> candidates_in_;
+  dataflow::Subscription<dataflow::LayersMsg> layers_in_;
+  dataflow::Subscription<dataflow::MapWindowMsg> combined_in_;
+  dataflow::Subscription<dataflow::DetectionsMsg> detections_in_;
+  dataflow::Subscription<dataflow::ObservationMsg> observation_in_;
+  dataflow::Subscription<dataflow::ValidationResultMsg> verdict_in_;
+  dataflow::Publisher<dataflow::InstructionMsg> instruction_out_;
+  dataflow::Publisher<dataflow::ActionMsg> action_out_;
+  dataflow::Publisher<dataflow::ValidationRequestMsg> validation_out_;
+  dataflow::Publisher<dataflow::PathMsg> path_out_;
+  dataflow::Publisher<dataflow::MissionStatusMsg> status_out_;
+
+  // Per episode.
+  bool started_ = false;
+  bool finished_ = false;
+  int target_index_ = -1;
+  int found_ = 0;
+  std::uint64_t query_id_ = 0;  ///< Last instruction sent.
+  std::uint64_t action_id_ = 0;
+  std::uint64_t global_step_ = 0;
+  bool next_pending_ = false;  ///< FOUND / TNF reported: move on at the next observation.
+  std::uint64_t validations_sent_ = 0;
+  std::uint64_t rejections_ = 0;
+
+  // Per query.
+  bool query_ready_ = false;  ///< The query set of query_id_ arrived (the final one for OneMap).
+  bool requery_pending_ = false;  ///< OneMap: waiting for the full decomposition first.
+  Decomposition decomposition_;
+  std::string instruction_;
+  bool s_comb_complete_ = false;
+  bool consensus_dirty_ = false;
+  std::vector<float> s_comb_;
+  dataflow::MessageRef<dataflow::LayersMsg> layers_;
+  bool have_map_ = false;
+  dataflow::MessageRef<dataflow::CandidatesMsg> candidates_;
+  dataflow::MessageRef<dataflow::DetectionsMsg> detections_;
+  std::vector<nav::MapDetection> map_detections_;
+  std::vector<double> detection_z_;
+  std::vector<Rejected> rejected_;
+  std::optional<nav::ValidationVerdict> verdict_;
+  bool request_open_ = false;  ///< Validating: the request is still to be sent (after facing).
+  std::uint32_t request_id_ = 0;
+  double target_z_ = 0.5;
+  bool approach_blocked_ = false;
+  bool arrived_ = false;
+  nav::Pose2D pose_;
+  nav::Waypoint target_;
+
+  // Planning state.
+  std::optional<nav::Waypoint> planned_goal_;
+  bool planned_is_object_ = false;
+  nav::Path path_;
+  std::vector<nav::Waypoint> waypoints_;
+  std::uint64_t planned_map_seq_ = 0;
+  std::uint64_t map_seq_ = 0;
+};
+
+}  // namespace divnav::graph

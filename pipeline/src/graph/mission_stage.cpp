@@ -1,0 +1,625 @@
+#include "divnav/graph/mission_stage.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "divnav/core/rigid_pose.hpp"
+#include "divnav/dataflow/topics.hpp"
+
+namespace divnav::graph {
+
+using namespace dataflow;
+
+const char* missionMethodName(MissionMethod method) noexcept {
+  switch (method) {
+    case MissionMethod::kDivNav:
+      return "divnav";
+    case MissionMethod::kOneMap:
+      return "onemap";
+  }
+  return "unknown";
+}
+
+std::optional<MissionMethod> missionMethodFromName(std::string_view name) noexcept {
+  if (name == "divnav") return MissionMethod::kDivNav;
+  if (name == "onemap") return MissionMethod::kOneMap;
+  return std::nullopt;
+}
+
+Status MissionStageConfig::validate() const {
+  if (instructions.empty() || instructions.size() > 16) {
+    return {ErrorCode::kInvalidArgument, "mission: 1..16 instructions required"};
+  }
+  for (const auto& i : instructions) {
+    if (i.empty()) return {ErrorCode::kInvalidArgument, "mission: empty instruction"};
+  }
+  if (Status s = mission.validate(); !s) return s;
+  if (Status s = planner.validate(); !s) return s;
+  if (Status s = follower.validate(); !s) return s;
+  if (!(consensus_top_percent > 0.0 && consensus_top_percent <= 100.0)) {
+    return {ErrorCode::kInvalidArgument, "mission: consensus_top_percent must be in (0, 100]"};
+  }
+  if (!(object_snap_radius_m >= 0.0) || !(object_reach_m > 0.0) ||
+      !(face_tolerance_deg > 0.0 && face_tolerance_deg < 180.0) || !(box_half_size_m > 0.0)) {
+    return {ErrorCode::kInvalidArgument,
+            "mission: object_snap_radius_m >= 0, object_reach_m > 0, face_tolerance_deg in "
+            "(0, 180), box_half_size_m > 0"};
+  }
+  return Status::ok();
+}
+
+namespace {
+
+nav::PlannerConfig objectPlannerConfig(const MissionStageConfig& c) {
+  nav::PlannerConfig p = c.planner;
+  p.snap_radius_m = std::max(p.snap_radius_m, c.object_snap_radius_m);
+  return p;
+}
+
+nav::Pose2D poseOf(const ObservationMsg& o) {
+  return {o.T_W_C(0, 3), o.T_W_C(1, 3), opticalAxisYaw(o.T_W_C)};
+}
+
+}  // namespace
+
+MissionStage::MissionStage(std::string name, const MissionStageConfig& config)
+    : Stage(std::move(name)),
+      config_(config),
+      machine_(config.mission),
+      planner_(objectPlannerConfig(config)),
+      follower_(config.follower),
+      consensus_(config.consensus_top_percent,
+                 static_cast<std::size_t>(config.map.grid.cellCount())) {
+  path_.cells.reserve(4096);
+  waypoints_.reserve(4096);
+}
+
+Status MissionStage::connect(Bus& bus) {
+  if (Status s = config_.validate(); !s) return s;
+  auto q =
+      bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kLatest);
+  if (!q) return q.status();
+  query_in_ = *q;
+  auto c = bus.subscribe<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind,
+                                        Delivery::kLatest);
+  if (!c) return c.status();
+  candidates_in_ = *c;
+  auto l = bus.subscribe<LayersMsg>(topics::kLayers.name, topics::kLayers.kind, Delivery::kLatest);
+  if (!l) return l.status();
+  layers_in_ = *l;
+  auto w =
+      bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind, Delivery::kQueue);
+  if (!w) return w.status();
+  combined_in_ = *w;
+  auto d = bus.subscribe<DetectionsMsg>(topics::kDetections.name, topics::kDetections.kind,
+                                        Delivery::kLatest);
+  if (!d) return d.status();
+  detections_in_ = *d;
+  auto o = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                         Delivery::kLatest);
+  if (!o) return o.status();
+  observation_in_ = *o;
+  auto v = bus.subscribe<ValidationResultMsg>(topics::kValidationResult.name,
+                                              topics::kValidationResult.kind, Delivery::kQueue);
+  if (!v) return v.status();
+  verdict_in_ = *v;
+  auto i = bus.advertise<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind,
+                                         name(), 8);
+  if (!i) return i.status();
+  instruction_out_ = *i;
+  auto a = bus.advertise<ActionMsg>(topics::kAction.name, topics::kAction.kind, name());
+  if (!a) return a.status();
+  action_out_ = *a;
+  auto r = bus.advertise<ValidationRequestMsg>(topics::kValidationRequest.name,
+                                               topics::kValidationRequest.kind, name(), 8);
+  if (!r) return r.status();
+  validation_out_ = *r;
+  auto p = bus.advertise<PathMsg>(topics::kPath.name, topics::kPath.kind, name(), 8);
+  if (!p) return p.status();
+  path_out_ = *p;
+  auto st = bus.advertise<MissionStatusMsg>(topics::kMissionStatus.name,
+                                            topics::kMissionStatus.kind, name());
+  if (!st) return st.status();
+  status_out_ = *st;
+  return Status::ok();
+}
+
+Status MissionStage::start() {
+  if (Status s = config_.validate(); !s) return s;
+  if (Status s = machine_.begin(static_cast<int>(config_.instructions.size())); !s) return s;
+  started_ = true;
+  startTarget(0);
+  return Status::ok();
+}
+
+void MissionStage::sendInstruction(const std::string& text) {
+  Loan<InstructionMsg> m = instruction_out_.loan();
+  ++query_id_;
+  if (!m) {
+    lost("instruction (pool exhausted)", 1);
+    return;
+  }
+  m->query_id = query_id_;
+  m->text = text;
+  instruction_out_.publish(std::move(m));
+}
+
+void MissionStage::startTarget(int index) {
+  target_index_ = index;
+  instruction_ = config_.instructions[static_cast<std::size_t>(index)];
+  query_ready_ = false;
+  requery_pending_ = config_.method == MissionMethod::kOneMap;
+  s_comb_complete_ = false;
+  consensus_dirty_ = false;
+  candidates_ = {};
+  detections_ = {};
+  rejected_.clear();
+  verdict_.reset();
+  request_open_ = false;
+  approach_blocked_ = false;
+  planned_goal_.reset();
+  follower_.clearPath();
+  sendInstruction(instruction_);
+  spdlog::info("{}: target {}/{} \"{}\" (query {}, method {})", name(), index + 1,
+               config_.instructions.size(), instruction_, query_id_,
+               missionMethodName(config_.method));
+}
+
+bool MissionStage::nearRejected(double x_m, double y_m) const noexcept {
+  for (const Rejected& r : rejected_) {
+    if (nav::distanceM(x_m, y_m, r.place.x_m, r.place.y_m) <= r.radius_m) return true;
+  }
+  return false;
+}
+
+void MissionStage::drainInputs() {
+  const GridGeometry& g = config_.map.grid;
+  // Query set: the answer to the instruction just sent.
+  if (auto q = query_in_.take()) {
+    if (Status s = q->validate(); !s) {
+      reject("query set", s);
+    } else if (q->query_id == query_id_ && !query_ready_) {
+      if (requery_pending_) {
+        // OneMap baseline: only the primary target goes to the map.
+        requery_pending_ = false;
+        decomposition_ = q->decomposition;
+        const std::string primary = q->texts.front();
+        spdlog::info("{}: onemap baseline: primary target \"{}\" of \"{}\"", name(), primary,
+                     instruction_);
+        sendInstruction(primary);
+      } else {
+        if (config_.method == MissionMethod::kDivNav) decomposition_ = q->decomposition;
+        query_ready_ = true;
+      }
+    }
+  }
+  // S_comb windows of the current query (from its first full window on).
+  const std::uint64_t lost_before = combined_in_.dropped();
+  while (auto w = combined_in_.take()) {
+    if (Status s = w->validate();
+        !s || w->layers != 1 || w->grid_size_x != g.size_x || w->grid_size_y != g.size_y) {
+      reject("combined-map window", s ? Status(ErrorCode::kSizeMismatch, "another grid") : s);
+      continue;
+    }
+    if (!query_ready_ || w->query_id != query_id_) continue;
+    if (!s_comb_complete_) {
+      if (!w->full) continue;
+      s_comb_complete_ = true;
+    }
+    applyWindow(*w, s_comb_);
+    consensus_dirty_ = true;
+  }
+  lost("combined-map windows", combined_in_.dropped() - lost_before);
+  if (auto l = layers_in_.take()) {
+    const auto n = static_cast<std::size_t>(g.cellCount());
+    if (l->layers.size_x != g.size_x || l->layers.size_y != g.size_y ||
+        l->layers.navigable.size() != n || l->layers.occupied.size() != n ||
+        l->layers.observed.size() != n) {
+      reject("exploration layers", Status(ErrorCode::kSizeMismatch, "another grid"));
+    } else {
+      layers_ = std::move(l);
+      ++map_seq_;
+      consensus_dirty_ = true;
+      const auto& L = layers_->layers;
+      if (Status b = planner_.setMap(g, L.navigable, L.occupied); !b) {
+        reject("exploration layers (planner)", b);
+      } else {
+        have_map_ = true;
+      }
+    }
+  }
+  if (auto c = candidates_in_.take()) {
+    if (query_ready_ && c->query_id == query_id_) candidates_ = std::move(c);
+  }
+  if (auto d = detections_in_.take()) {
+    if (query_ready_ && d->query_id == query_id_) detections_ = std::move(d);
+  }
+  while (auto v = verdict_in_.take()) {
+    if (v->query_id != query_id_) continue;  // stale: another query
+    verdict_ = nav::ValidationVerdict{static_cast<std::uint32_t>(v->request_id), v->confirmed()};
+    spdlog::info("{}: validation {} of \"{}\": {} ({})", name(), v->request_id, instruction_,
+                 v->confirmed() ? "confirmed" : "rejected", v->reason);
+  }
+}
+
+void MissionStage::publishAction(ActionKind kind, const MsgHeader& h) {
+  Loan<ActionMsg> a = action_out_.loan();
+  if (!a) {
+    lost("action (pool exhausted)", 1);
+    return;
+  }
+  a->header = h;
+  a->action_id = ++action_id_;
+  a->kind = kind;
+  action_out_.publish(std::move(a));
+}
+
+void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, double distance) {
+  Loan<MissionStatusMsg> m = status_out_.loan();
+  if (!m) {
+    lost("mission status (pool exhausted)", 1);
+    return;
+  }
+  m->header = h;
+  m->query_id = query_id_;
+  m->target_index = target_index_;
+  m->target_count = static_cast<int>(config_.instructions.size());
+  m->instruction = instruction_;
+  m->state = state;
+  m->step = static_cast<std::uint64_t>(std::max(0, machine_.stepsInQuery()));
+  m->distance_to_goal_m = distance;
+  m->found = found_;
+  m->finished = finished_;
+  status_out_.publish(std::move(m));
+}
+
+void MissionStage::publishPath(const MsgHeader& h, const std::optional<nav::Waypoint>& goal,
+                               bool is_object, const nav::PlanResult* plan) {
+  Loan<PathMsg> m = path_out_.loan();
+  if (!m) return;  // display only
+  m->header = h;
+  m->query_id = query_id_;
+  m->has_goal = goal.has_value();
+  m->goal_is_object = is_object;
+  if (goal) m->goal = *goal;
+  m->waypoints.clear();
+  m->cost = 0.0;
+  m->length_m = 0.0;
+  m->plan_error = "none";
+  if (plan != nullptr) {
+    m->plan_error = nav::planErrorName(plan->error);
+    if (plan->ok()) {
+      m->waypoints = waypoints_;
+      m->cost = path_.cost;
+      m->length_m = path_.length_m;
+    }
+  }
+  path_out_.publish(std::move(m));
+}
+
+ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, const MsgHeader& h,
+                                  bool& blocked, bool& arrived) {
+  blocked = false;
+  arrived = false;
+  const bool new_goal =
+      !planned_goal_ || planned_is_object_ != is_object ||
+      nav::distanceM(goal.x_m, goal.y_m, planned_goal_->x_m, planned_goal_->y_m) > 0.05;
+  nav::PlanResult plan;
+  if (new_goal || planned_map_seq_ != map_seq_ || !follower_.hasPath()) {
+    nav::AStarPlanner& p = planner_;
+    plan = p.planWorld(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m, path_);
+    planned_goal_ = goal;
+    planned_is_object_ = is_object;
+    planned_map_seq_ = map_seq_;
+    if (plan.ok()) {
+      nav::pathToWaypoints(p.grid(), path_, waypoints_);
+      if (Status s = follower_.setPath(waypoints_); !s) {
+        follower_.clearPath();
+        blocked = true;
+      }
+    } else {
+      follower_.clearPath();
+      blocked = true;
+    }
+    publishPath(h, goal, is_object, &plan);
+  }
+  if (!follower_.hasPath()) {
+    blocked = true;
+    return ActionKind::kTurnLeft;  // look around: the map may open a way
+  }
+  if (is_object && !waypoints_.empty()) {
+    const nav::Waypoint& end = waypoints_.back();
+    const double to_end = nav::distanceM(pose_.x_m, pose_.y_m, end.x_m, end.y_m);
+    const double end_to_object = nav::distanceM(end.x_m, end.y_m, goal.x_m, goal.y_m);
+    if (to_end <= 0.15 && end_to_object <= config_.object_reach_m) arrived = true;
+  }
+  auto act = follower_.nextAction(pose_);
+  if (!act) return ActionKind::kStop;
+  switch (*act) {
+    case nav::FollowerAction::kForward:
+      return ActionKind::kMoveForward;
+    case nav::FollowerAction::kTurnLeft:
+      return ActionKind::kTurnLeft;
+    case nav::FollowerAction::kTurnRight:
+      return ActionKind::kTurnRight;
+    case nav::FollowerAction::kStop:
+      break;
+  }
+  if (is_object && !waypoints_.empty()) {
+    // Within the follower's tolerance of the path end but not yet close: creep to the end.
+    const nav::Waypoint& end = waypoints_.back();
+    const double err =
+        nav::wrapAngleRad(std::atan2(end.y_m - pose_.y_m, end.x_m - pose_.x_m) - pose_.yaw_rad);
+    const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
+    if (nav::distanceM(pose_.x_m, pose_.y_m, end.x_m, end.y_m) > 0.15) {
+      if (err > half_turn) return ActionKind::kTurnLeft;
+      if (err < -half_turn) return ActionKind::kTurnRight;
+      return ActionKind::kMoveForward;
+    }
+    return ActionKind::kStop;
+  }
+  return config_.idle_turn_after_goal != 0 ? ActionKind::kTurnLeft : ActionKind::kStop;
+}
+
+void MissionStage::sendValidation(const ObservationMsg& obs) {
+  Loan<ValidationRequestMsg> r = validation_out_.loan();
+  if (!r) {
+    lost("validation request (pool exhausted)", 1);
+    return;
+  }
+  r->header = obs.header;
+  r->request_id = request_id_;
+  r->query_id = query_id_;
+  r->instruction = instruction_;
+  r->decomposition = decomposition_;
+  r->width_px = obs.width_px;
+  r->height_px = obs.height_px;
+  r->rgb = obs.rgb;
+  r->labels = obs.labels;
+  r->candidate_W[0] = target_.x_m;
+  r->candidate_W[1] = target_.y_m;
+  r->candidate_W[2] = target_z_;
+  // The box: this frame's detection nearest to the target if one is close, else the projection
+  // of a cube around the target point.
+  bool have_box = false;
+  if (detections_ && detections_->header.source_seq == obs.header.source_seq) {
+    double best = 0.75;
+    for (const DetectionItem& d : detections_->items) {
+      if (!d.has_position) continue;
+      const double dist =
+          nav::distanceM(d.position_W[0], d.position_W[1], target_.x_m, target_.y_m);
+      if (dist <= best) {
+        best = dist;
+        r->box = d.detection.box;
+        have_box = true;
+      }
+    }
+  }
+  if (!have_box) {
+    const Eigen::Matrix4d T_C_W = obs.T_W_C.inverse();
+    const CameraIntrinsics& K = obs.intrinsics;
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    bool any = false;
+    const double hs = config_.box_half_size_m;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector4d p_W(target_.x_m + ((k & 1) ? hs : -hs),
+                                target_.y_m + ((k & 2) ? hs : -hs),
+                                target_z_ + ((k & 4) ? hs : -hs), 1.0);
+      const Eigen::Vector4d p_C = T_C_W * p_W;
+      if (p_C.z() <= 0.05) continue;
+      const double u = K.fx_px * p_C.x() / p_C.z() + K.cx_px;
+      const double v = K.fy_px * p_C.y() / p_C.z() + K.cy_px;
+      u0 = std::min(u0, u);
+      v0 = std::min(v0, v);
+      u1 = std::max(u1, u);
+      v1 = std::max(v1, v);
+      any = true;
+    }
+    PixelBox b;
+    if (any) {
+      b.x_min_px = std::clamp(static_cast<int>(std::floor(u0)), 0, obs.width_px - 1);
+      b.y_min_px = std::clamp(static_cast<int>(std::floor(v0)), 0, obs.height_px - 1);
+      b.x_max_px = std::clamp(static_cast<int>(std::ceil(u1)) + 1, b.x_min_px + 1, obs.width_px);
+      b.y_max_px = std::clamp(static_cast<int>(std::ceil(v1)) + 1, b.y_min_px + 1, obs.height_px);
+    } else {
+      b = {0, 0, obs.width_px, obs.height_px};
+    }
+    r->box = b;
+  }
+  validation_out_.publish(std::move(r));
+  ++validations_sent_;
+}
+
+void MissionStage::onObservation(const ObservationMsg& obs) {
+  const MsgHeader& h = obs.header;
+  ++global_step_;
+  if (finished_) {
+    publishAction(ActionKind::kStop, h);
+    publishStatus(h, nav::missionStateName(nav::MissionState::kComplete), -1.0);
+    return;
+  }
+  if (next_pending_) {
+    next_pending_ = false;
+    if (Status s = machine_.nextQuery(); !s || machine_.state() == nav::MissionState::kComplete) {
+      finished_ = true;
+      publishAction(ActionKind::kStop, h);
+      publishStatus(h, nav::missionStateName(nav::MissionState::kComplete), -1.0);
+      return;
+    }
+    startTarget(machine_.queryIndex());
+  }
+  if (!query_ready_ || !candidates_ || !have_map_ || !s_comb_complete_) {
+    // Waiting for the decomposition and the first map products of this query: look around.
+    publishAction(query_ready_ ? ActionKind::kTurnLeft : ActionKind::kStop, h);
+    publishStatus(h, "waiting", -1.0);
+    return;
+  }
+  if (consensus_dirty_ && layers_) {
+    if (Status s = consensus_.update(s_comb_, layers_->layers.observed); !s) {
+      reject("consensus input", s);
+    }
+    consensus_dirty_ = false;
+  }
+  // Detections of the primary target, projected into the map.
+  const GridGeometry& g = config_.map.grid;
+  map_detections_.clear();
+  detection_z_.clear();
+  if (detections_ && detections_->header.source_seq == h.source_seq) {
+    for (const DetectionItem& d : detections_->items) {
+      if (!d.has_position || !std::isfinite(d.position_W[0]) || !std::isfinite(d.position_W[1])) {
+        continue;
+      }
+      auto cell = g.cellAt(d.position_W[0], d.position_W[1]);
+      if (!cell) continue;
+      nav::MapDetection md;
+      md.cell = *cell;
+      md.x_m = d.position_W[0];
+      md.y_m = d.position_W[1];
+      md.detector_score = d.detection.score;
+      md.s_comb = s_comb_[static_cast<std::size_t>(g.linear(*cell))];
+      map_detections_.push_back(md);
+      detection_z_.push_back(d.position_W[2]);
+    }
+  }
+  // Eligible candidates: the select stage's, minus those at rejected places.
+  int eligible = 0;
+  int best = -1;
+  const auto& items = candidates_->items;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (nearRejected(items[i].x_m, items[i].y_m)) continue;
+    ++eligible;
+    if (best < 0 || items[i].score > items[static_cast<std::size_t>(best)].score) {
+      best = static_cast<int>(i);
+    }
+  }
+  std::optional<nav::Waypoint> search_goal;
+  const int chosen = candidates_->chosen_index;
+  if (chosen >= 0 && static_cast<std::size_t>(chosen) < items.size() &&
+      !nearRejected(items[static_cast<std::size_t>(chosen)].x_m,
+                    items[static_cast<std::size_t>(chosen)].y_m)) {
+    search_goal = nav::Waypoint{items[static_cast<std::size_t>(chosen)].x_m,
+                                items[static_cast<std::size_t>(chosen)].y_m};
+  } else if (best >= 0) {
+    search_goal = nav::Waypoint{items[static_cast<std::size_t>(best)].x_m,
+                                items[static_cast<std::size_t>(best)].y_m};
+  }
+
+  const nav::MissionState before = machine_.state();
+  nav::MissionInput in;
+  in.pose = pose_;
+  in.candidate_count = eligible;
+  in.detections = map_detections_;
+  in.consensus_threshold = consensus_.threshold();
+  in.approach_blocked = approach_blocked_ && before == nav::MissionState::kApproaching;
+  in.arrived = arrived_ && before == nav::MissionState::kApproaching;
+  in.verdict = verdict_;
+  verdict_.reset();
+  auto out = machine_.step(in);
+  if (!out) {
+    reject("mission step input", out.status());
+    publishAction(ActionKind::kStop, h);
+    return;
+  }
+  approach_blocked_ = false;
+  arrived_ = false;
+  if (before == nav::MissionState::kSearching && out->state != nav::MissionState::kSearching &&
+      out->has_target) {
+    target_ = out->target;
+    for (std::size_t i = 0; i < map_detections_.size(); ++i) {
+      if (map_detections_[i].x_m == target_.x_m && map_detections_[i].y_m == target_.y_m) {
+        target_z_ = detection_z_[i];
+      }
+    }
+    spdlog::info("{}: \"{}\": detection at ({:.2f}, {:.2f}) passed the consensus filter", name(),
+                 instruction_, target_.x_m, target_.y_m);
+  }
+  if (out->mark_searched) {
+    rejected_.push_back({out->searched_place, std::max(out->searched_radius_m, 0.5)});
+    ++rejections_;
+    planned_goal_.reset();
+  }
+  if (out->request_validation) {
+    request_id_ = out->validation_request_id;
+    if (config_.method == MissionMethod::kOneMap) {
+      verdict_ = nav::ValidationVerdict{request_id_, true};  // no validation: FOUND on consensus
+    } else {
+      request_open_ = true;
+    }
+  }
+  double distance = -1.0;
+  ActionKind action = ActionKind::kStop;
+  std::string state = nav::missionStateName(out->state);
+  switch (out->state) {
+    case nav::MissionState::kFound:
+      ++found_;
+      next_pending_ = true;
+      distance = nav::distanceM(pose_.x_m, pose_.y_m, target_.x_m, target_.y_m);
+      spdlog::info("{}: FOUND \"{}\" at ({:.2f}, {:.2f}) after {} steps", name(), instruction_,
+                   pose_.x_m, pose_.y_m, machine_.stepsInQuery());
+      break;
+    case nav::MissionState::kTerminatedNotFound:
+      spdlog::info("{}: gave up on \"{}\" ({}) after {} steps", name(), instruction_,
+                   nav::terminationReasonName(out->termination), machine_.stepsInQuery());
+      if (config_.mission.continue_after_not_found) {
+        next_pending_ = true;
+      } else {
+        finished_ = true;
+      }
+      break;
+    case nav::MissionState::kValidating: {
+      distance = nav::distanceM(pose_.x_m, pose_.y_m, target_.x_m, target_.y_m);
+      const double err = nav::wrapAngleRad(
+          std::atan2(target_.y_m - pose_.y_m, target_.x_m - pose_.x_m) - pose_.yaw_rad);
+      const double tol = config_.face_tolerance_deg * M_PI / 180.0;
+      if (request_open_ && std::abs(err) > tol) {
+        action = err > 0 ? ActionKind::kTurnLeft : ActionKind::kTurnRight;
+      } else if (request_open_) {
+        sendValidation(obs);
+        request_open_ = false;
+      }
+      break;
+    }
+    case nav::MissionState::kApproaching: {
+      distance = nav::distanceM(pose_.x_m, pose_.y_m, target_.x_m, target_.y_m);
+      bool blocked = false, arrived = false;
+      action = followTo(target_, true, h, blocked, arrived);
+      approach_blocked_ = blocked;
+      arrived_ = arrived;
+      break;
+    }
+    case nav::MissionState::kSearching: {
+      if (search_goal) {
+        distance = nav::distanceM(pose_.x_m, pose_.y_m, search_goal->x_m, search_goal->y_m);
+        bool blocked = false, arrived = false;
+        action = followTo(*search_goal, false, h, blocked, arrived);
+      } else {
+        action = ActionKind::kTurnLeft;  // no candidate this step: look around
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  publishAction(action, h);
+  publishStatus(h, state, distance);
+}
+
+void MissionStage::tick(const TickContext&) {
+  if (!started_) return;
+  drainInputs();
+  auto o = observation_in_.take();
+  if (!o) return;
+  if (Status s = validateRigidTransform(o->T_W_C); !s) {
+    reject("observation pose", s);
+    return;
+  }
+  pose_ = poseOf(*o);
+  health().setLastSourceSeq(o->header.source_seq);
+  onObservation(*o);
+}
+
+}  // namespace divnav::graph
