@@ -19,6 +19,10 @@ DIVNAV_DDS_TOPIC_TYPE(divnav_msg_Path);
 DIVNAV_DDS_TOPIC_TYPE(divnav_msg_ValidationRequest);
 DIVNAV_DDS_TOPIC_TYPE(divnav_msg_ValidationResult);
 DIVNAV_DDS_TOPIC_TYPE(divnav_msg_StageHealth);
+DIVNAV_DDS_TOPIC_TYPE(divnav_msg_Action);
+DIVNAV_DDS_TOPIC_TYPE(divnav_msg_Instruction);
+DIVNAV_DDS_TOPIC_TYPE(divnav_msg_MissionStatus);
+DIVNAV_DDS_TOPIC_TYPE(divnav_msg_SimGroundTruth);
 
 namespace divnav::dds::topic_names {
 inline constexpr const char* kObservation = "divnav/observation";

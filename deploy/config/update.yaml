@@ -1,0 +1,7 @@
+# One stage for `divnav stage update --config deploy/config/update.yaml` (stage keys + dds/bridge).
+dds: {domain: 0, config: deploy/cyclone/loopback.xml}
+period_ms: 625
+phase_ms: 100
+map: {preset: sim}
+checkpoint_path: /tmp/divnav-map.ckpt
+checkpoint_every_ticks: 4

@@ -1,0 +1,118 @@
+#pragma once
+/// @file bridge.hpp
+/// Carries a process's in-process topics (dataflow::Bus) over Cyclone DDS. After every stage of
+/// the process has connect()ed, attach() looks at each topic of the bus:
+///   - a local producer exists: a sink writes each published message to DDS topic
+///     "divnav/<name>" (on the producer's thread, right after the local subscribers got it);
+///   - local subscribers but no local producer: a DDS reader (ignore-local) is created and the
+///     bridge becomes the topic's producer; one receive thread per process (a waitset over all
+///     readers) validates each sample, converts it into a pooled message and publishes it.
+/// Stage code never sees DDS. QoS comes from the topic's TopicKind (qosFor()).
+///
+/// Why a receive thread and not the reader listener: Cyclone calls a listener for remote data on
+/// its receive thread, so converting multi-MB samples there would stall every other reader of the
+/// process (and its acks/heartbeats); one thread of our own is also unambiguously the single
+/// producer of every bridged topic, with no locks between it and the stage threads.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "divnav/core/status.hpp"
+#include "divnav/dataflow/bus.hpp"
+#include "divnav/dataflow/topic_kind.hpp"
+#include "divnav/dds/participant.hpp"
+#include "divnav/dds/qos.hpp"
+#include "divnav/runtime/stage_health.hpp"
+
+namespace divnav::bridge {
+
+struct BridgeOptions {
+  /// History depth (samples, i.e. chunks for cell_measurements) kept for late or restarted
+  /// readers of durable streams.
+  std::int32_t durable_depth = 256;
+  /// Cells per CellMeasurements chunk (<= kMaxChunkCells).
+  std::uint32_t chunk_cells = 1024;
+  /// How long a reliable write may block when the readers' buffers are full.
+  std::int64_t max_blocking_ms = 1000;
+};
+
+/// The QoS a topic of `kind` uses (writer and reader alike; readers add ignore-local).
+dds::QosBuilder qosFor(dataflow::TopicKind kind, const BridgeOptions& options);
+
+/// Counters of one bridged topic (relaxed atomics: statistics).
+struct TopicBridgeStats {
+  std::atomic<std::uint64_t> written{0};         ///< Local messages sent (whole messages).
+  std::atomic<std::uint64_t> write_failed{0};    ///< Not sent (over a bound, DDS error).
+  std::atomic<std::uint64_t> received{0};        ///< Messages published into the local topic.
+  std::atomic<std::uint64_t> rejected{0};        ///< Samples refused by validation.
+  std::atomic<std::uint64_t> pool_exhausted{0};  ///< Received but no local buffer free.
+};
+
+/// One bridged topic (a writer or a reader).
+class TopicBridge {
+ public:
+  virtual ~TopicBridge() = default;
+  const std::string& topic() const noexcept { return topic_; }
+  bool isWriter() const noexcept { return writer_; }
+  const TopicBridgeStats& stats() const noexcept { return stats_; }
+  /// Remote endpoints matched right now (readers for a writer, writers for a reader).
+  virtual std::uint32_t matched() const noexcept { return 0; }
+  /// Receive side: the reader entity (for the waitset); 0 for writers.
+  virtual dds_entity_t readerHandle() const noexcept { return 0; }
+  /// Receive thread: takes everything in the reader's cache.
+  virtual void drain() {}
+  /// Writer side: waits until matched readers acknowledged everything (shutdown).
+  virtual Status flush(std::int64_t /*timeout_ms*/) { return Status::ok(); }
+
+ protected:
+  TopicBridge(std::string topic, bool writer) : topic_(std::move(topic)), writer_(writer) {}
+  std::string topic_;
+  bool writer_;
+  TopicBridgeStats stats_;
+};
+
+/// The bridges of one process.
+class BridgeSet {
+ public:
+  /// Attaches bridges to every topic of `bus` (before bus.freeze()). `health` (may be null) gets
+  /// the rejected / lost counts of all bridges, so they show on the StageHealth topic. Topics the
+  /// registry has no codec for, or whose type differs from the registered one, are an error.
+  static Expected<std::unique_ptr<BridgeSet>> attach(dataflow::Bus& bus,
+                                                     const dds::Participant& participant,
+                                                     const BridgeOptions& options,
+                                                     runtime::StageHealth* health);
+  ~BridgeSet();
+  BridgeSet(const BridgeSet&) = delete;
+  BridgeSet& operator=(const BridgeSet&) = delete;
+
+  /// Starts the receive thread (if any topic is read). After bus.freeze().
+  Status start();
+  /// Stops the receive thread, then waits up to timeout_ms for the writers' last samples to be
+  /// acknowledged.
+  void stop(std::int64_t flush_timeout_ms = 500);
+
+  const std::vector<std::unique_ptr<TopicBridge>>& bridges() const noexcept { return bridges_; }
+  std::uint64_t totalRejected() const noexcept;
+  /// The bridge of `topic` (nullptr if the topic is not bridged in this process).
+  const TopicBridge* find(const std::string& topic) const noexcept;
+
+ private:
+  BridgeSet() = default;
+  void run();
+
+  const dds::Participant* participant_ = nullptr;
+  std::vector<std::unique_ptr<TopicBridge>> bridges_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  dds_entity_t waitset_ = 0;
+  dds_entity_t guard_ = 0;
+};
+
+/// Topic names the registry can bridge (every dataflow message type; "divnav/" + name on DDS).
+std::vector<std::string> bridgeableTopics();
+
+}  // namespace divnav::bridge

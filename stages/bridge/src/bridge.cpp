@@ -1,0 +1,365 @@
+#include "divnav/bridge/bridge.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <functional>
+#include <map>
+#include <typeindex>
+
+#include "divnav/bridge/codecs.hpp"
+#include "divnav/dataflow/topics.hpp"
+#include "divnav/dds/msg_types.hpp"
+#include "divnav/dds/reader.hpp"
+#include "divnav/dds/sample.hpp"
+#include "divnav/dds/topic.hpp"
+#include "divnav/dds/waitset.hpp"
+#include "divnav/dds/writer.hpp"
+
+namespace divnav::bridge {
+
+using dataflow::TopicKind;
+
+dds::QosBuilder qosFor(TopicKind kind, const BridgeOptions& o) {
+  dds::QosBuilder q;
+  switch (kind) {
+    case TopicKind::kSensor:
+      q.reliable(o.max_blocking_ms).keepLast(1).volatileDurability();
+      break;
+    case TopicKind::kStream:
+    case TopicKind::kEvent:
+      q.reliable(o.max_blocking_ms).keepAll().volatileDurability();
+      break;
+    case TopicKind::kDurableStream:
+      q.reliable(o.max_blocking_ms)
+          .keepLast(o.durable_depth)
+          .transientLocal(o.durable_depth)
+          .autodispose(false);
+      break;
+    case TopicKind::kKeyedState:
+    case TopicKind::kState:
+      q.reliable(o.max_blocking_ms).keepLast(1).transientLocal(1).autodispose(false);
+      break;
+  }
+  return q;
+}
+
+namespace {
+
+std::string ddsName(const std::string& topic) { return "divnav/" + topic; }
+
+/// First 5, then every 100th.
+bool shouldLog(std::uint64_t n) { return n <= 5 || n % 100 == 0; }
+
+template <typename Codec>
+Codec makeCodec(const BridgeOptions&) {
+  return Codec();
+}
+template <>
+CellMeasurementsCodec makeCodec<CellMeasurementsCodec>(const BridgeOptions& o) {
+  return CellMeasurementsCodec(o.chunk_cells);
+}
+
+template <typename Codec>
+class WriterBridge final : public TopicBridge {
+ public:
+  using Msg = typename Codec::Msg;
+  using Idl = typename Codec::Idl;
+
+  WriterBridge(std::string topic, Codec codec, runtime::StageHealth* health)
+      : TopicBridge(std::move(topic), true), codec_(std::move(codec)), health_(health) {
+    write_ = [this](const Idl& s) { return writer_.write(s); };
+  }
+
+  Status init(dataflow::LocalTopic<Msg>& local, const dds::Participant& p,
+              const BridgeOptions& options) {
+    auto t = dds::Topic<Idl>::create(p, ddsName(topic_));
+    if (!t) return t.status();
+    dds_topic_ = std::move(*t);
+    const dds::QosBuilder qos = qosFor(local.kind(), options);
+    auto w = dds::Writer<Idl>::create(p, dds_topic_, qos.get());
+    if (!w) return w.status();
+    writer_ = std::move(*w);
+    local.addSink([this](const Msg& m) { send(m); });
+    return Status::ok();
+  }
+
+  Status flush(std::int64_t timeout_ms) override { return writer_.waitForAcks(timeout_ms); }
+  std::uint32_t matched() const noexcept override {
+    dds_publication_matched_status_t st{};
+    if (dds_get_publication_matched_status(writer_.handle(), &st) < 0) return 0;
+    return st.current_count;
+  }
+
+ private:
+  void send(const Msg& m) {
+    if (Status s = codec_.encode(m, write_); !s) {
+      const auto n = stats_.write_failed.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (health_ != nullptr) health_->addDropped(1);
+      if (shouldLog(n)) {
+        spdlog::warn("[bridge {}] not sent ({} so far): {}", topic_, n, s.toString());
+      }
+      return;
+    }
+    stats_.written.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  Codec codec_;
+  runtime::StageHealth* health_;
+  SampleWriter<Idl> write_;
+  dds::Topic<Idl> dds_topic_;
+  dds::Writer<Idl> writer_;
+};
+
+template <typename Codec>
+class ReaderBridge final : public TopicBridge {
+ public:
+  using Msg = typename Codec::Msg;
+  using Idl = typename Codec::Idl;
+
+  ReaderBridge(std::string topic, Codec codec, runtime::StageHealth* health)
+      : TopicBridge(std::move(topic), false), codec_(std::move(codec)), health_(health) {}
+
+  Status init(dataflow::LocalTopic<Msg>& local, const dds::Participant& p,
+              const BridgeOptions& options) {
+    local_ = &local;
+    auto t = dds::Topic<Idl>::create(p, ddsName(topic_));
+    if (!t) return t.status();
+    dds_topic_ = std::move(*t);
+    dds::QosBuilder qos = qosFor(local.kind(), options);
+    dds_qset_ignorelocal(const_cast<dds_qos_t*>(qos.get()), DDS_IGNORELOCAL_PROCESS);
+    auto r = dds::Reader<Idl>::create(p, dds_topic_, qos.get());
+    if (!r) return r.status();
+    reader_ = std::move(*r);
+    local.setProducer("dds");
+    return Status::ok();
+  }
+
+  dds_entity_t readerHandle() const noexcept override { return reader_.handle(); }
+  std::uint32_t matched() const noexcept override {
+    dds_subscription_matched_status_t st{};
+    if (dds_get_subscription_matched_status(reader_.handle(), &st) < 0) return 0;
+    return st.current_count;
+  }
+
+  void drain() override {
+    dds_sample_info_t info{};
+    for (;;) {
+      Expected<bool> got = reader_.takeNext(in_, info);
+      if (!got) {
+        spdlog::error("[bridge {}] take failed: {}", topic_, got.status().toString());
+        return;
+      }
+      if (!*got) return;
+      if (!pending_) {
+        pending_ = local_->loan();
+        if (!pending_) {
+          stats_.pool_exhausted.fetch_add(1, std::memory_order_relaxed);
+          if (health_ != nullptr) health_->addDropped(1);
+          continue;
+        }
+      }
+      Expected<bool> done = codec_.decode(in_.get(), *pending_);
+      if (!done) {
+        const auto n = stats_.rejected.fetch_add(1, std::memory_order_relaxed) + 1;
+        if (health_ != nullptr) health_->addRejected(1);
+        if (shouldLog(n)) {
+          spdlog::warn("[bridge {}] rejected sample ({} so far): {}", topic_, n,
+                       done.status().toString());
+        }
+        pending_ = dataflow::Loan<Msg>();
+        continue;
+      }
+      if (*done) {
+        local_->publish(std::move(pending_));
+        stats_.received.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+  }
+
+ private:
+  Codec codec_;
+  runtime::StageHealth* health_;
+  dataflow::LocalTopic<Msg>* local_ = nullptr;
+  dataflow::Loan<Msg> pending_;
+  dds::Sample<Idl> in_;
+  dds::Topic<Idl> dds_topic_;
+  dds::Reader<Idl> reader_;  // last: deleted first
+};
+
+using Factory = std::function<Expected<std::unique_ptr<TopicBridge>>(
+    dataflow::TopicBase&, const dds::Participant&, const BridgeOptions&, runtime::StageHealth*)>;
+
+struct Entry {
+  std::type_index type;
+  Factory make;
+};
+
+template <typename Codec>
+Entry entry() {
+  using Msg = typename Codec::Msg;
+  Factory f = [](dataflow::TopicBase& base, const dds::Participant& p, const BridgeOptions& o,
+                 runtime::StageHealth* h) -> Expected<std::unique_ptr<TopicBridge>> {
+    auto& local = static_cast<dataflow::LocalTopic<Msg>&>(base);
+    if (base.hasProducer()) {
+      auto b = std::make_unique<WriterBridge<Codec>>(base.name(), makeCodec<Codec>(o), h);
+      if (Status s = b->init(local, p, o); !s) return s;
+      return std::unique_ptr<TopicBridge>(std::move(b));
+    }
+    auto b = std::make_unique<ReaderBridge<Codec>>(base.name(), makeCodec<Codec>(o), h);
+    if (Status s = b->init(local, p, o); !s) return s;
+    return std::unique_ptr<TopicBridge>(std::move(b));
+  };
+  return Entry{std::type_index(typeid(Msg)), std::move(f)};
+}
+
+/// The bridge registry: topic name -> message type + codec.
+const std::map<std::string, Entry>& registry() {
+  namespace t = dataflow::topics;
+  static const std::map<std::string, Entry> r = [] {
+    std::map<std::string, Entry> m;
+    m.emplace(t::kObservation.name, entry<ObservationCodec>());
+    m.emplace(t::kPatchEmbeddings.name, entry<PatchEmbeddingsCodec>());
+    m.emplace(t::kCellMeasurements.name, entry<CellMeasurementsCodec>());
+    m.emplace(t::kMapTiles.name, entry<MapTileCodec>());
+    m.emplace(t::kLayers.name, entry<LayersCodec>());
+    m.emplace(t::kQuerySet.name, entry<QuerySetCodec>());
+    m.emplace(t::kSimilarity.name, entry<SimilarityCodec>());
+    m.emplace(t::kCombined.name, entry<CombinedCodec>());
+    m.emplace(t::kCandidates.name, entry<CandidatesCodec>());
+    m.emplace(t::kAction.name, entry<ActionCodec>());
+    m.emplace(t::kDetections.name, entry<DetectionsCodec>());
+    m.emplace(t::kInstruction.name, entry<InstructionCodec>());
+    m.emplace(t::kValidationRequest.name, entry<ValidationRequestCodec>());
+    m.emplace(t::kValidationResult.name, entry<ValidationResultCodec>());
+    m.emplace(t::kMissionStatus.name, entry<MissionStatusCodec>());
+    m.emplace(t::kGroundTruth.name, entry<GroundTruthCodec>());
+    return m;
+  }();
+  return r;
+}
+
+}  // namespace
+
+std::vector<std::string> bridgeableTopics() {
+  std::vector<std::string> out;
+  for (const auto& kv : registry()) out.push_back(kv.first);
+  return out;
+}
+
+Expected<std::unique_ptr<BridgeSet>> BridgeSet::attach(dataflow::Bus& bus,
+                                                       const dds::Participant& participant,
+                                                       const BridgeOptions& options,
+                                                       runtime::StageHealth* health) {
+  if (bus.frozen()) {
+    return Status(ErrorCode::kInvalidArgument, "bridges must be attached before bus.freeze()");
+  }
+  if (options.chunk_cells == 0 || options.chunk_cells > divnav_msg_kMaxChunkCells ||
+      options.durable_depth <= 0) {
+    return Status(ErrorCode::kInvalidArgument,
+                  "bridge options: chunk_cells must be 1..1024 and durable_depth > 0");
+  }
+  std::unique_ptr<BridgeSet> set(new BridgeSet());
+  set->participant_ = &participant;
+  for (const auto& [name, topic] : bus.topics()) {
+    const bool produced = topic->hasProducer();
+    if (!produced && topic->subscriberCount() == 0) continue;
+    auto it = registry().find(name);
+    if (it == registry().end()) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "topic '" + name + "' has no DDS bridge (no codec registered)");
+    }
+    if (it->second.type != topic->type()) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "topic '" + name + "' has a message type the bridge does not know");
+    }
+    auto b = it->second.make(*topic, participant, options, health);
+    if (!b) return b.status();
+    spdlog::info("[bridge] {} divnav/{} ({})", (*b)->isWriter() ? "writes" : "reads", name,
+                 dataflow::toString(topic->kind()));
+    set->bridges_.push_back(std::move(*b));
+  }
+  return set;
+}
+
+BridgeSet::~BridgeSet() { stop(0); }
+
+Status BridgeSet::start() {
+  bool any_reader = false;
+  for (const auto& b : bridges_) any_reader = any_reader || !b->isWriter();
+  if (!any_reader || thread_.joinable()) return Status::ok();
+  const dds_entity_t ws = dds_create_waitset(participant_->handle());
+  if (ws < 0) return dds::statusFromDds(ws, "dds_create_waitset");
+  waitset_ = ws;
+  const dds_entity_t guard = dds_create_guardcondition(participant_->handle());
+  if (guard < 0) return dds::statusFromDds(guard, "dds_create_guardcondition");
+  guard_ = guard;
+  if (Status s = dds::statusFromDds(dds_waitset_attach(ws, guard, 0), "dds_waitset_attach"); !s) {
+    return s;
+  }
+  for (std::size_t i = 0; i < bridges_.size(); ++i) {
+    const dds_entity_t reader = bridges_[i]->readerHandle();
+    if (reader <= 0) continue;
+    const dds_entity_t rc = dds_create_readcondition(reader, DDS_ANY_STATE);
+    if (rc < 0) return dds::statusFromDds(rc, "dds_create_readcondition");
+    if (Status s = dds::statusFromDds(dds_waitset_attach(ws, rc, static_cast<dds_attach_t>(i + 1)),
+                                      "dds_waitset_attach");
+        !s) {
+      return s;
+    }
+  }
+  stop_.store(false);
+  thread_ = std::thread([this] { run(); });
+  return Status::ok();
+}
+
+void BridgeSet::run() {
+  dds_attach_t triggered[32];
+  while (!stop_.load(std::memory_order_acquire)) {
+    const dds_return_t n = dds_waitset_wait(waitset_, triggered, 32, DDS_MSECS(200));
+    if (n < 0) {
+      spdlog::error("[bridge] waitset failed: {}", dds::statusFromDds(n, "wait").toString());
+      return;
+    }
+    if (stop_.load(std::memory_order_acquire)) break;
+    // Drain every reader: cheap when empty, and no sample waits for its own wake-up.
+    for (const auto& b : bridges_) {
+      if (!b->isWriter()) b->drain();
+    }
+  }
+}
+
+void BridgeSet::stop(std::int64_t flush_timeout_ms) {
+  if (thread_.joinable()) {
+    stop_.store(true, std::memory_order_release);
+    if (guard_ > 0) (void)dds_set_guardcondition(guard_, true);
+    thread_.join();
+  }
+  if (waitset_ > 0) {
+    (void)dds_delete(waitset_);
+    waitset_ = 0;
+  }
+  if (guard_ > 0) {
+    (void)dds_delete(guard_);
+    guard_ = 0;
+  }
+  if (flush_timeout_ms > 0) {
+    for (const auto& b : bridges_) {
+      if (b->isWriter()) (void)b->flush(flush_timeout_ms);
+    }
+  }
+}
+
+const TopicBridge* BridgeSet::find(const std::string& topic) const noexcept {
+  for (const auto& b : bridges_) {
+    if (b->topic() == topic) return b.get();
+  }
+  return nullptr;
+}
+
+std::uint64_t BridgeSet::totalRejected() const noexcept {
+  std::uint64_t n = 0;
+  for (const auto& b : bridges_) n += b->stats().rejected.load(std::memory_order_relaxed);
+  return n;
+}
+
+}  // namespace divnav::bridge

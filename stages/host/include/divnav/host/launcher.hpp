@@ -1,0 +1,36 @@
+#pragma once
+/// @file launcher.hpp
+/// `divnav launch LAYOUT`: starts one `divnav process` child per process of a layout, forwards
+/// their output line by line with a "[process] " prefix, restarts a child that dies (crash or
+/// signal) up to restart_limit times, and on SIGINT/SIGTERM stops every child (SIGTERM, then
+/// SIGKILL after stop_timeout_ms).
+///
+/// Layout (YAML map):
+///   name: robot-offboard
+///   restart_limit: 3            # per process (default 3)
+///   stop_timeout_ms: 10000
+///   dds: {domain: 0, config: deploy/cyclone/loopback.xml}   # copied into every process
+///   bridge: {durable_depth: 256}                            # likewise
+///   processes:
+///     - name: robot
+///       host: localhost         # optional; only this host is supported (else an error)
+///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt}]
+
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "divnav/core/status.hpp"
+
+namespace divnav::host {
+
+struct LaunchOptions {
+  std::string executable;  ///< The `divnav` binary to run (default: /proc/self/exe).
+  std::string work_dir;    ///< Where process configs are written (default: a temp folder).
+};
+
+/// Runs the layout until shutdown is requested or every process has exited for good. Returns ok if
+/// every child finally exited with status 0.
+Status runLayout(const YAML::Node& layout, const LaunchOptions& options);
+
+}  // namespace divnav::host

@@ -1,0 +1,239 @@
+#include "divnav/host/launcher.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+#include <vector>
+
+#include "divnav/graph/stage_registry.hpp"
+#include "divnav/runtime/shutdown.hpp"
+
+extern char** environ;
+
+namespace divnav::host {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct ChildProc {
+  std::string name;
+  std::string config_path;
+  pid_t pid = -1;
+  int out_fd = -1;
+  std::string partial;  ///< Output after the last newline.
+  int restarts = 0;
+  bool done = false;  ///< Exited for good (clean exit or restart limit reached).
+  int last_status = 0;
+};
+
+Status bad(const std::string& what) { return Status(ErrorCode::kInvalidArgument, what); }
+
+bool isLocalHost(const std::string& host) {
+  if (host.empty() || host == "localhost" || host == "127.0.0.1") return true;
+  char name[256] = {};
+  return gethostname(name, sizeof(name) - 1) == 0 && host == name;
+}
+
+Status spawnChild(ChildProc& c, const std::string& exe) {
+  int fds[2];
+  if (pipe(fds) != 0) return Status(ErrorCode::kIo, "pipe: " + std::string(strerror(errno)));
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
+  posix_spawn_file_actions_addclose(&fa, fds[0]);
+  std::vector<std::string> args = {exe, "process", "--config", c.config_path};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  close(fds[1]);
+  if (rc != 0) {
+    close(fds[0]);
+    return Status(ErrorCode::kIo, "cannot start " + exe + ": " + strerror(rc));
+  }
+  fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
+  c.pid = pid;
+  c.out_fd = fds[0];
+  spdlog::info("[launch] started {} (pid {})", c.name, pid);
+  return Status::ok();
+}
+
+/// Reads what is available and prints complete lines with the prefix. Returns false at EOF.
+bool forward(ChildProc& c) {
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(c.out_fd, buf, sizeof(buf));
+    if (n > 0) {
+      c.partial.append(buf, static_cast<std::size_t>(n));
+      std::size_t pos;
+      while ((pos = c.partial.find('\n')) != std::string::npos) {
+        std::fprintf(stdout, "[%s] %s\n", c.name.c_str(), c.partial.substr(0, pos).c_str());
+        c.partial.erase(0, pos + 1);
+      }
+      std::fflush(stdout);
+      continue;
+    }
+    if (n == 0) {
+      if (!c.partial.empty()) std::fprintf(stdout, "[%s] %s\n", c.name.c_str(), c.partial.c_str());
+      c.partial.clear();
+      close(c.out_fd);
+      c.out_fd = -1;
+      return false;
+    }
+    return true;  // EAGAIN
+  }
+}
+
+}  // namespace
+
+Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
+  if (!layout || !layout.IsMap()) return bad("layout must be a YAML map");
+  graph::ConfigFields f(layout, "layout");
+  std::string name = "layout";
+  int restart_limit = 3;
+  int stop_timeout_ms = 10000;
+  for (Status s : {f.get("name", name), f.get("restart_limit", restart_limit),
+                   f.get("stop_timeout_ms", stop_timeout_ms)}) {
+    if (!s) return s;
+  }
+  (void)f.child("dds");
+  (void)f.child("bridge");
+  (void)f.child("processes");
+  if (Status s = f.finish(); !s) return s;
+  if (restart_limit < 0 || stop_timeout_ms < 0) {
+    return bad("layout: restart_limit and stop_timeout_ms must be >= 0");
+  }
+  const YAML::Node procs = layout["processes"];
+  if (!procs || !procs.IsSequence() || procs.size() == 0) {
+    return bad("layout: 'processes' must be a non-empty list");
+  }
+  const fs::path dir = options.work_dir.empty() ? fs::temp_directory_path() /
+                                                      ("divnav-launch-" + std::to_string(getpid()))
+                                                : fs::path(options.work_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Status(ErrorCode::kIo, "cannot create " + dir.string());
+  std::vector<ChildProc> children;
+  for (const YAML::Node& p : procs) {
+    graph::ConfigFields pf(p, "layout process");
+    std::string pname, host;
+    if (Status s = pf.get("name", pname); !s) return s;
+    if (Status s = pf.get("host", host); !s) return s;
+    (void)pf.child("stages");
+    double health_ms = 0.0;
+    if (Status s = pf.get("health_period_ms", health_ms); !s) return s;
+    if (Status s = pf.finish(); !s) return s;
+    if (pname.empty()) return bad("layout: every process needs a name");
+    if (!isLocalHost(host)) {
+      return bad("layout process '" + pname + "': host '" + host +
+                 "' is not this machine; run `divnav process` there (remote start is not "
+                 "supported by the launcher)");
+    }
+    YAML::Node cfg(YAML::NodeType::Map);
+    cfg["name"] = pname;
+    if (layout["dds"]) cfg["dds"] = layout["dds"];
+    if (layout["bridge"]) cfg["bridge"] = layout["bridge"];
+    if (p["health_period_ms"]) cfg["health_period_ms"] = p["health_period_ms"];
+    cfg["stages"] = p["stages"];
+    ChildProc c;
+    c.name = pname;
+    c.config_path = (dir / (pname + ".yaml")).string();
+    std::ofstream out(c.config_path);
+    out << cfg << "\n";
+    if (!out) return Status(ErrorCode::kIo, "cannot write " + c.config_path);
+    children.push_back(std::move(c));
+  }
+  const std::string exe = options.executable.empty() ? "/proc/self/exe" : options.executable;
+  runtime::installShutdownHandlers();
+  for (auto& c : children) {
+    if (Status s = spawnChild(c, exe); !s) return s;
+  }
+  spdlog::info("[launch] layout '{}': {} process(es), restart limit {}", name, children.size(),
+               restart_limit);
+  bool stopping = false;
+  Clock::time_point stop_deadline{};
+  for (;;) {
+    if (!stopping && runtime::shutdownRequested()) {
+      stopping = true;
+      stop_deadline = Clock::now() + std::chrono::milliseconds(stop_timeout_ms);
+      for (auto& c : children) {
+        if (c.pid > 0) ::kill(c.pid, SIGTERM);
+      }
+      spdlog::info("[launch] stopping every process");
+    }
+    if (stopping && Clock::now() > stop_deadline) {
+      for (auto& c : children) {
+        if (c.pid > 0) ::kill(c.pid, SIGKILL);
+      }
+    }
+    std::vector<pollfd> fds;
+    for (auto& c : children) {
+      if (c.out_fd >= 0) fds.push_back(pollfd{c.out_fd, POLLIN, 0});
+    }
+    if (!fds.empty())
+      (void)poll(fds.data(), fds.size(), 100);
+    else
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    bool all_done = true;
+    for (auto& c : children) {
+      if (c.out_fd >= 0) forward(c);
+      if (c.pid > 0) {
+        int status = 0;
+        if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+          if (c.out_fd >= 0) {
+            while (forward(c)) {
+            }
+          }
+          c.pid = -1;
+          c.last_status = status;
+          const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+          if (WIFSIGNALED(status)) {
+            spdlog::warn("[launch] {} died of signal {}", c.name, WTERMSIG(status));
+          } else {
+            spdlog::info("[launch] {} exited with {}", c.name, WEXITSTATUS(status));
+          }
+          if (stopping || clean) {
+            c.done = true;
+          } else if (c.restarts < restart_limit) {
+            ++c.restarts;
+            spdlog::warn("[launch] restarting {} ({} of {})", c.name, c.restarts, restart_limit);
+            if (Status s = spawnChild(c, exe); !s) {
+              spdlog::error("[launch] {}", s.toString());
+              c.done = true;
+            }
+          } else {
+            spdlog::error("[launch] {} reached its restart limit ({}); not restarted", c.name,
+                          restart_limit);
+            c.done = true;
+          }
+        }
+      }
+      all_done = all_done && c.done && c.pid <= 0;
+    }
+    if (all_done) break;
+  }
+  bool ok = true;
+  for (const auto& c : children) {
+    ok = ok && WIFEXITED(c.last_status) && WEXITSTATUS(c.last_status) == 0;
+  }
+  if (!ok) return Status(ErrorCode::kUnavailable, "a process did not exit cleanly");
+  return Status::ok();
+}
+
+}  // namespace divnav::host

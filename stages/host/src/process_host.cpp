@@ -1,0 +1,194 @@
+#include "divnav/host/process_host.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "divnav/runtime/shutdown.hpp"
+
+namespace divnav::host {
+
+namespace {
+
+Status bad(const std::string& what) { return Status(ErrorCode::kInvalidArgument, what); }
+
+}  // namespace
+
+Expected<YAML::Node> loadYamlFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status(ErrorCode::kIo, "cannot open '" + path + "'");
+  try {
+    return YAML::Load(in);
+  } catch (const YAML::Exception& e) {
+    return Status(ErrorCode::kParse, "'" + path + "': " + e.what());
+  }
+}
+
+Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& config,
+                                                           const graph::StageRegistry& registry) {
+  if (!config || !config.IsMap()) return bad("process config must be a YAML map");
+  std::unique_ptr<ProcessHost> h(new ProcessHost());
+  graph::ConfigFields f(config, "process");
+  if (Status s = f.get("name", h->name_); !s) return s;
+  double health_ms = 500.0;
+  if (Status s = f.get("health_period_ms", health_ms); !s) return s;
+  if (!(health_ms >= 10.0)) return bad("process: health_period_ms must be >= 10");
+  h->health_period_ns_ = static_cast<std::int64_t>(health_ms * 1e6);
+  auto dds = f.child("dds");
+  if (!dds) return dds.status();
+  {
+    graph::ConfigFields d(*dds, "process dds");
+    for (Status s : {d.get("enabled", h->dds_.enabled), d.get("domain", h->dds_.domain),
+                     d.get("config", h->dds_.config_path)}) {
+      if (!s) return s;
+    }
+    if (Status s = d.finish(); !s) return s;
+  }
+  auto br = f.child("bridge");
+  if (!br) return br.status();
+  {
+    graph::ConfigFields b(*br, "process bridge");
+    int depth = h->bridge_options_.durable_depth;
+    int chunk = static_cast<int>(h->bridge_options_.chunk_cells);
+    int blocking = static_cast<int>(h->bridge_options_.max_blocking_ms);
+    for (Status s : {b.get("durable_depth", depth), b.get("chunk_cells", chunk),
+                     b.get("max_blocking_ms", blocking)}) {
+      if (!s) return s;
+    }
+    if (Status s = b.finish(); !s) return s;
+    if (depth <= 0 || chunk <= 0 || chunk > 1024 || blocking < 0) {
+      return bad("process bridge: durable_depth > 0, chunk_cells 1..1024, max_blocking_ms >= 0");
+    }
+    h->bridge_options_.durable_depth = depth;
+    h->bridge_options_.chunk_cells = static_cast<std::uint32_t>(chunk);
+    h->bridge_options_.max_blocking_ms = blocking;
+  }
+  // `stages` is read by hand below.
+  (void)f.child("stages");
+  if (Status s = f.finish(); !s) return s;
+  const YAML::Node stages = config["stages"];
+  if (!stages || !stages.IsSequence() || stages.size() == 0) {
+    return bad("process '" + h->name_ + "': 'stages' must be a non-empty list");
+  }
+  for (const YAML::Node& sc : stages) {
+    if (!sc.IsMap() || !sc["type"]) {
+      return bad("process '" + h->name_ + "': every stage needs a 'type'");
+    }
+    std::string type;
+    try {
+      type = sc["type"].as<std::string>();
+    } catch (const YAML::Exception&) {
+      return bad("process '" + h->name_ + "': stage 'type' must be a string");
+    }
+    auto stage = registry.create(type, sc);
+    if (!stage) return stage.status();
+    h->stages_.push_back(std::move(*stage));
+  }
+  return h;
+}
+
+ProcessHost::~ProcessHost() { stop(); }
+
+Status ProcessHost::openDds() {
+  int domain = dds_.domain;
+  if (domain < 0) {
+    if (const char* env = std::getenv("DIVNAV_DDS_DOMAIN"); env != nullptr) domain = std::atoi(env);
+  }
+  std::string config_path = dds_.config_path;
+  if (config_path.empty()) {
+    if (const char* env = std::getenv("DIVNAV_DDS_CONFIG"); env != nullptr) config_path = env;
+  }
+  const dds_domainid_t id = domain < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(domain);
+  if (!config_path.empty()) {
+    if (domain < 0) return bad("process dds: a config file needs an explicit domain id");
+    std::ifstream in(config_path);
+    if (!in) return Status(ErrorCode::kIo, "cannot open Cyclone config '" + config_path + "'");
+    std::stringstream text;
+    text << in.rdbuf();
+    auto d = dds::Domain::create(id, text.str());
+    if (!d) return d.status();
+    domain_ = std::move(*d);
+  }
+  auto p = dds::Participant::create(id);
+  if (!p) return p.status();
+  participant_ = std::move(*p);
+  spdlog::info("[{}] DDS domain {}{}", name_,
+               domain < 0 ? std::string("default") : std::to_string(domain),
+               config_path.empty() ? "" : " (" + config_path + ")");
+  return Status::ok();
+}
+
+Status ProcessHost::start() {
+  if (started_) return bad("process already started");
+  for (auto& s : stages_) {
+    if (Status st = s->connect(bus_); !st) {
+      return Status(st.code(), "stage '" + s->name() + "': " + st.message());
+    }
+  }
+  if (dds_.enabled) {
+    if (Status s = openDds(); !s) return s;
+    auto b = bridge::BridgeSet::attach(bus_, participant_, bridge_options_, &bridge_health_);
+    if (!b) return b.status();
+    bridges_ = std::move(*b);
+    for (auto& s : stages_) {
+      auto hp = dds::HealthPublisher::create(participant_, s->name(), clock_);
+      if (!hp) return hp.status();
+      health_.push_back(std::move(*hp));
+    }
+    auto hp = dds::HealthPublisher::create(participant_, name_ + ".bridge", clock_);
+    if (!hp) return hp.status();
+    health_.push_back(std::move(*hp));
+  }
+  bus_.freeze();
+  for (auto& s : stages_) {
+    s->health().setPeriodNs(s->schedule().period_ns);
+    if (Status st = s->start(); !st) {
+      return Status(st.code(), "stage '" + s->name() + "' start: " + st.message());
+    }
+  }
+  bridge_health_.setPeriodNs(health_period_ns_);
+  if (bridges_) {
+    if (Status s = bridges_->start(); !s) return s;
+  }
+  for (auto& s : stages_) threads_.push_back(std::make_unique<dataflow::StageThread>(*s, clock_));
+  started_ = true;
+  std::string names;
+  for (auto& s : stages_) names += (names.empty() ? "" : ", ") + s->name();
+  spdlog::info("[{}] running {} stage(s): {}{}", name_, stages_.size(), names,
+               dds_.enabled ? "" : " (in-process only)");
+  publishHealth(divnav_msg_STAGE_RUNNING);
+  return Status::ok();
+}
+
+void ProcessHost::publishHealth(divnav_msg_StageState state) {
+  if (health_.empty()) return;
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    (void)health_[i].publish(stages_[i]->health().snapshot(), state);
+  }
+  bridge_health_.recordTick(0);
+  (void)health_.back().publish(bridge_health_.snapshot(), state);
+}
+
+void ProcessHost::runUntilShutdown() {
+  std::int64_t next = clock_.nowNs() + health_period_ns_;
+  while (!runtime::shutdownRequested()) {
+    if (!clock_.sleepUntilNs(next, &runtime::shutdownFlag())) break;
+    next += health_period_ns_;
+    publishHealth(divnav_msg_STAGE_RUNNING);
+  }
+  spdlog::info("[{}] shutdown requested (signal {})", name_, runtime::shutdownSignal());
+}
+
+void ProcessHost::stop() {
+  if (!started_ || stopped_) return;
+  stopped_ = true;
+  publishHealth(divnav_msg_STAGE_STOPPING);
+  for (auto it = threads_.rbegin(); it != threads_.rend(); ++it) (*it)->stopAndJoin();
+  threads_.clear();
+  if (bridges_) bridges_->stop(500);
+  spdlog::info("[{}] stopped", name_);
+}
+
+}  // namespace divnav::host

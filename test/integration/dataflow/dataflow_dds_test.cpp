@@ -1,0 +1,570 @@
+// The five core stages over Cyclone DDS, as `divnav process` child processes on loopback (each test
+// run isolated by its own domain id and discovery tag): a known sequence of observations, patch
+// embeddings and a query set produces the same S_comb as the in-process library computation,
+// bitwise, in a one-process and a multi-process layout; a SIGKILLed and restarted update process
+// reproduces the no-fault map; a late query process catches up from the durable tiles; malformed
+// samples are rejected and counted while the stages keep running.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "divnav/bridge/bridge.hpp"
+#include "divnav/bridge/codecs.hpp"
+#include "divnav/dataflow/topics.hpp"
+#include "divnav/dds/conversions.hpp"
+#include "divnav/dds/msg_types.hpp"
+#include "divnav/dds/participant.hpp"
+#include "divnav/dds/reader.hpp"
+#include "divnav/dds/sample.hpp"
+#include "divnav/dds/writer.hpp"
+#include "divnav/integrators/feature_integrator.hpp"
+#include "divnav/map/belief_map.hpp"
+#include "divnav/query/similarity_engine.hpp"
+#include "synthetic_frames.hpp"
+
+extern char** environ;
+
+namespace divnav {
+namespace {
+
+using namespace dataflow;
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+constexpr int kDim = 16;
+constexpr int kFrames = 8;
+constexpr int kQueries = 3;
+
+// ---- the input sequence and the library result --------------------------------------------------
+
+BeliefMapConfig smallMap() {
+  BeliefMapConfig c = BeliefMapConfig::simulation();
+  c.grid.size_x = 128;
+  c.grid.size_y = 128;
+  c.feature_dim = kDim;
+  return c;
+}
+
+testing::SyntheticFrame frame(int k) {
+  const Eigen::Matrix4d T = testing::levelCameraPose(0.3 * k, 0.1 * k, 1.2, 0.25 * k);
+  return testing::makeWallFrame(64, 48, 2.0f + 0.2f * static_cast<float>(k % 3), T, 6, 8, kDim,
+                                static_cast<std::uint32_t>(100 + k));
+}
+
+std::vector<float> queryEmbeddings(int count) {
+  std::vector<float> q(static_cast<std::size_t>(count) * kDim);
+  for (int i = 0; i < count; ++i) {
+    double n2 = 0;
+    for (int k = 0; k < kDim; ++k) {
+      q[i * kDim + k] = testing::hashUniform(7000 + i * kDim + k);
+      n2 += q[i * kDim + k] * q[i * kDim + k];
+    }
+    for (int k = 0; k < kDim; ++k) q[i * kDim + k] /= static_cast<float>(std::sqrt(n2));
+  }
+  return q;
+}
+
+/// FeatureIntegrator + BeliefMap::integrate + the first frame's footprint bonus +
+/// SimilarityEngine::combined(): what the stages must reproduce.
+std::vector<float> referenceCombined(int frames) {
+  const BeliefMapConfig cfg = smallMap();
+  FeatureIntegrator integrator(cfg.grid, kDim, IntegrationConfig::simulation());
+  BeliefMap map = std::move(*BeliefMap::create(cfg));
+  CellMeasurements m;
+  for (int k = 0; k < frames; ++k) {
+    const auto f = frame(k);
+    EXPECT_TRUE(integrator.integrate(f.input, m).isOk());
+    EXPECT_TRUE(map.integrate(m).isOk());
+    if (k == 0) EXPECT_TRUE(map.addPrecisionBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
+  }
+  SimilarityEngine engine(cfg);
+  EXPECT_TRUE(engine.setQueries(queryEmbeddings(kQueries), kQueries).isOk());
+  engine.update(map);
+  return engine.combined();
+}
+
+template <typename T>
+T& must(Loan<T>& l) {
+  if (!l) throw std::runtime_error("pool exhausted");
+  return *l;
+}
+
+// ---- one isolated DDS run: domain, tag, child processes -------------------------------------
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Child {
+  pid_t pid = -1;
+  std::string name;
+  std::string config;
+  std::string log;
+};
+
+class DdsRun {
+ public:
+  DdsRun() {
+    std::random_device rd;
+    tag_ = "divnav-df-" + std::to_string(getpid()) + "-" + std::to_string(rd());
+    domain_id_ = 1 + static_cast<int>((getpid() + rd()) % 200);
+    setenv("DIVNAV_DDS_TAG", tag_.c_str(), 1);
+    dir_ = fs::temp_directory_path() / tag_;
+    fs::create_directories(dir_);
+    cyclone_ = std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml";
+    auto d = dds::Domain::create(domain_id_, readFile(cyclone_));
+    if (!d) throw std::runtime_error(d.status().toString());
+    domain_ = std::move(*d);
+    auto p = dds::Participant::create(domain_id_);
+    if (!p) throw std::runtime_error(p.status().toString());
+    participant_ = std::move(*p);
+  }
+  ~DdsRun() {
+    for (auto& [name, c] : children_) stopChild(c, SIGKILL);
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  const dds::Participant& participant() const { return participant_; }
+  const fs::path& dir() const { return dir_; }
+
+  /// Writes a process config with these stages and starts `divnav process` on it.
+  void startProcess(const std::string& name, const std::vector<std::string>& stage_yaml) {
+    const std::string cfg = (dir_ / (name + ".yaml")).string();
+    std::ofstream out(cfg);
+    out << "name: " << name << "\n"
+        << "dds: {domain: " << domain_id_ << ", config: " << cyclone_ << "}\n"
+        << "health_period_ms: 100\n"
+        << "stages:\n";
+    for (const auto& s : stage_yaml) out << "  - " << s << "\n";
+    out.close();
+    Child c{-1, name, cfg, (dir_ / (name + ".log")).string()};
+    spawn(c);
+    children_[name] = c;
+  }
+  void restart(const std::string& name) { spawn(children_.at(name)); }
+  void kill(const std::string& name, int sig) { stopChild(children_.at(name), sig); }
+  /// SIGTERM every child and wait; returns false if one did not exit with 0.
+  bool stopAll() {
+    bool ok = true;
+    for (auto& [name, c] : children_) ok = stopChild(c, SIGTERM) && ok;
+    return ok;
+  }
+  std::string logs() const {
+    std::string out;
+    for (const auto& [name, c] : children_) out += "---- " + name + "\n" + readFile(c.log);
+    return out;
+  }
+
+ private:
+  void spawn(Child& c) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, c.log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::string exe = DIVNAV_CLI;
+    std::vector<std::string> args = {exe, "process", "--config", c.config};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) throw std::runtime_error("posix_spawn " + exe + " failed");
+    c.pid = pid;
+  }
+  bool stopChild(Child& c, int sig) {
+    if (c.pid <= 0) return true;
+    ::kill(c.pid, sig);
+    int status = 0;
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    pid_t r = 0;
+    while ((r = waitpid(c.pid, &status, WNOHANG)) == 0 && Clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (r == 0) {
+      ::kill(c.pid, SIGKILL);
+      waitpid(c.pid, &status, 0);
+    }
+    c.pid = -1;
+    return r > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  }
+
+  std::string tag_;
+  int domain_id_ = 0;
+  fs::path dir_;
+  std::string cyclone_;
+  dds::Domain domain_;
+  dds::Participant participant_;
+  std::map<std::string, Child> children_;
+};
+
+// Stage configs of the tests: small map, 50 ms periods.
+const std::string kMap = "map: {preset: sim, size_x: 128, size_y: 128, feature_dim: 16}";
+std::string integrateCfg() { return "{type: integrate, period_ms: 50, " + kMap + "}"; }
+std::string updateCfg(const fs::path& dir) {
+  return "{type: update, period_ms: 50, phase_ms: 10, checkpoint_every_ticks: 1, "
+         "checkpoint_path: " +
+         (dir / "map.ckpt").string() + ", " + kMap + "}";
+}
+std::string queryCfg() {
+  return "{type: query, period_ms: 50, phase_ms: 20, full_refresh_ticks: 8, " + kMap + "}";
+}
+std::string blendCfg() { return "{type: blend, period_ms: 50, phase_ms: 30}"; }
+std::string selectCfg() { return "{type: select, period_ms: 50, phase_ms: 40, " + kMap + "}"; }
+
+/// The latest StageHealth of every stage on the domain.
+class HealthMonitor {
+ public:
+  explicit HealthMonitor(const dds::Participant& p) {
+    auto t = dds::Topic<divnav_msg_StageHealth>::create(p, dds::topic_names::kStageHealth);
+    topic_ = std::move(*t);
+    const dds::QosBuilder q = dds::healthQos();
+    reader_ = std::move(*dds::Reader<divnav_msg_StageHealth>::create(p, topic_, q.get()));
+  }
+  void poll() {
+    dds_sample_info_t info{};
+    while (true) {
+      auto got = reader_.takeNext(sample_, info);
+      if (!got || !*got) break;
+      latest_[std::string(sample_->stage)] = sample_.get();
+    }
+  }
+  /// Copy of the stage's last health, or a zeroed one.
+  divnav_msg_StageHealth get(const std::string& stage) {
+    poll();
+    auto it = latest_.find(stage);
+    return it == latest_.end() ? divnav_msg_StageHealth{} : it->second;
+  }
+
+ private:
+  dds::Topic<divnav_msg_StageHealth> topic_;
+  dds::Reader<divnav_msg_StageHealth> reader_;
+  dds::Sample<divnav_msg_StageHealth> sample_;
+  std::map<std::string, divnav_msg_StageHealth> latest_;
+};
+
+bool waitUntil(const std::function<bool()>& pred, int timeout_ms) {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (!pred()) {
+    if (Clock::now() >= deadline) return pred();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+/// The test's own process on the bus: publishes the inputs, reads S_comb, all over the bridges.
+class Feeder {
+ public:
+  explicit Feeder(const dds::Participant& p) {
+    obs_ = *bus_.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                           "test");
+    patches_ = *bus_.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
+                                                   topics::kPatchEmbeddings.kind, "test");
+    qset_ = *bus_.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "test");
+    combined_ = *bus_.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
+                                              Delivery::kQueue);
+    auto b = bridge::BridgeSet::attach(bus_, p, bridge::BridgeOptions{}, nullptr);
+    if (!b) throw std::runtime_error(b.status().toString());
+    bridges_ = std::move(*b);
+    bus_.freeze();
+    if (Status s = bridges_->start(); !s) throw std::runtime_error(s.toString());
+  }
+  ~Feeder() { bridges_->stop(200); }
+
+  std::uint32_t matched(const char* topic) const { return bridges_->find(topic)->matched(); }
+
+  void publishQuery() {
+    Loan<QuerySetMsg> q = qset_.loan();
+    QuerySetMsg& m = must(q);
+    m.query_id = 1;
+    m.instruction = "find the thing";
+    m.texts.assign(kQueries, "thing");
+    m.embedding_dim = kDim;
+    m.embeddings = queryEmbeddings(kQueries);
+    m.decomposition.instruction = m.instruction;
+    m.decomposition.primary = "thing";
+    m.decomposition.query_set = m.texts;
+    qset_.publish(std::move(q));
+  }
+  void publishFrame(int k) {
+    const auto f = frame(k);
+    const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
+    Loan<ObservationMsg> o = obs_.loan();
+    ObservationMsg& om = must(o);
+    om.header.source_seq = seq;
+    om.header.source_stamp_ns = monotonicNowNs();
+    om.width_px = f.input.depth.width_px;
+    om.height_px = f.input.depth.height_px;
+    om.depth_m = f.depth_m;
+    om.rgb.assign(static_cast<std::size_t>(om.width_px) * om.height_px * 3, 128);
+    om.intrinsics = f.input.intrinsics;
+    om.T_W_C = f.input.T_W_C;
+    obs_.publish(std::move(o));
+    Loan<PatchEmbeddingsMsg> p = patches_.loan();
+    PatchEmbeddingsMsg& pm = must(p);
+    pm.header = om.header;
+    pm.rows = f.input.patches.grid_rows;
+    pm.cols = f.input.patches.grid_cols;
+    pm.dim = f.input.patches.dim;
+    pm.data = f.patches;
+    patches_.publish(std::move(p));
+  }
+  /// Applies every S_comb window received so far; returns the newest source_seq seen.
+  std::uint64_t drain() {
+    while (auto m = combined_.take()) {
+      if (m->full || dense_.size() == static_cast<std::size_t>(m->grid_size_x) * m->grid_size_y) {
+        dense_.resize(static_cast<std::size_t>(m->grid_size_x) * m->grid_size_y, 0.0f);
+        applyWindow(*m, dense_);
+        complete_ = complete_ || m->full;
+      }
+      last_seq_ = std::max(last_seq_, m->header.source_seq);
+    }
+    return last_seq_;
+  }
+  /// S_comb as far as received (empty before the first full window).
+  const std::vector<float>& combined() {
+    drain();
+    static const std::vector<float> empty;
+    return complete_ ? dense_ : empty;
+  }
+
+ private:
+  Bus bus_;
+  Publisher<ObservationMsg> obs_;
+  Publisher<PatchEmbeddingsMsg> patches_;
+  Publisher<QuerySetMsg> qset_;
+  Subscription<MapWindowMsg> combined_;
+  std::unique_ptr<bridge::BridgeSet> bridges_;
+  std::vector<float> dense_;
+  bool complete_ = false;
+  std::uint64_t last_seq_ = 0;
+};
+
+/// Sends frame k and waits until S_comb derived from it comes back (re-sending if the first copy
+/// found no matched reader; the update stage skips a frame it already fused).
+bool sendPaced(Feeder& feeder, int k) {
+  const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    feeder.publishFrame(k);
+    if (waitUntil([&] { return feeder.drain() >= seq; }, 3000)) return true;
+  }
+  return false;
+}
+
+::testing::AssertionResult equalsReference(Feeder& feeder, const std::vector<float>& ref,
+                                           int timeout_ms) {
+  std::size_t mismatches = 0;
+  const bool ok = waitUntil(
+      [&] {
+        const std::vector<float>& got = feeder.combined();
+        if (got.size() != ref.size()) return false;
+        mismatches = 0;
+        for (std::size_t i = 0; i < ref.size(); ++i) mismatches += got[i] != ref[i];
+        return mismatches == 0;
+      },
+      timeout_ms);
+  if (ok) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << "S_comb differs from the library result in " << mismatches << " of " << ref.size()
+         << " cells (received " << feeder.combined().size() << " cells)";
+}
+
+int nonZero(const std::vector<float>& v) {
+  int n = 0;
+  for (float x : v) n += x != 0.0f;
+  return n;
+}
+
+bool waitMatched(Feeder& f, int timeout_ms) {
+  return waitUntil(
+      [&] {
+        return f.matched(topics::kObservation.name) > 0 &&
+               f.matched(topics::kPatchEmbeddings.name) > 0 &&
+               f.matched(topics::kCombined.name) > 0;
+      },
+      timeout_ms);
+}
+
+// ---- tests --------------------------------------------------------------------------------
+
+TEST(DataflowDds, OneProcessLayoutMatchesTheLibraryBitwise) {
+  DdsRun run;
+  run.startProcess("all-in-one",
+                   {integrateCfg(), updateCfg(run.dir()), queryCfg(), blendCfg(), selectCfg()});
+  Feeder feeder(run.participant());
+  ASSERT_TRUE(waitMatched(feeder, 10000)) << run.logs();
+  feeder.publishQuery();
+  for (int k = 0; k < kFrames; ++k)
+    ASSERT_TRUE(sendPaced(feeder, k)) << "frame " << k << run.logs();
+  const auto ref = referenceCombined(kFrames);
+  ASSERT_GT(nonZero(ref), 100);
+  EXPECT_TRUE(equalsReference(feeder, ref, 5000)) << run.logs();
+  EXPECT_TRUE(run.stopAll()) << run.logs();
+}
+
+TEST(DataflowDds, MultiProcessLayoutMatchesTheLibraryBitwise) {
+  DdsRun run;
+  run.startProcess("integrate", {integrateCfg()});
+  run.startProcess("update", {updateCfg(run.dir())});
+  run.startProcess("query", {queryCfg()});
+  run.startProcess("blend", {blendCfg()});
+  run.startProcess("select", {selectCfg()});
+  Feeder feeder(run.participant());
+  ASSERT_TRUE(waitMatched(feeder, 10000)) << run.logs();
+  feeder.publishQuery();
+  for (int k = 0; k < kFrames; ++k)
+    ASSERT_TRUE(sendPaced(feeder, k)) << "frame " << k << run.logs();
+  const auto ref = referenceCombined(kFrames);
+  EXPECT_TRUE(equalsReference(feeder, ref, 5000)) << run.logs();
+  EXPECT_TRUE(run.stopAll()) << run.logs();
+}
+
+TEST(DataflowDds, KilledAndRestartedUpdateProcessReproducesTheNoFaultMap) {
+  DdsRun run;
+  HealthMonitor health(run.participant());
+  run.startProcess("integrate", {integrateCfg()});
+  run.startProcess("update", {updateCfg(run.dir())});
+  run.startProcess("offboard", {queryCfg(), blendCfg()});
+  Feeder feeder(run.participant());
+  ASSERT_TRUE(waitMatched(feeder, 10000)) << run.logs();
+  feeder.publishQuery();
+  for (int k = 0; k < 4; ++k) ASSERT_TRUE(sendPaced(feeder, k)) << "frame " << k << run.logs();
+  run.kill("update", SIGKILL);  // no stop(), no final checkpoint
+  // Two frames while the update process is down: integrate still publishes them (durable).
+  for (int k = 4; k < 6; ++k) {
+    feeder.publishFrame(k);
+    ASSERT_TRUE(waitUntil([&] { return health.get("integrate").last_source_seq >= k + 1u; }, 5000))
+        << "integrate did not take frame " << k << run.logs();
+  }
+  run.restart("update");
+  ASSERT_TRUE(waitUntil([&] { return feeder.drain() >= 6; }, 10000))
+      << "restarted update did not catch up" << run.logs();
+  for (int k = 6; k < kFrames; ++k)
+    ASSERT_TRUE(sendPaced(feeder, k)) << "frame " << k << run.logs();
+  EXPECT_TRUE(equalsReference(feeder, referenceCombined(kFrames), 5000)) << run.logs();
+  EXPECT_NE(run.logs().find("reloaded"), std::string::npos) << run.logs();
+  EXPECT_TRUE(run.stopAll()) << run.logs();
+}
+
+TEST(DataflowDds, LateQueryProcessCatchesUpFromTheDurableTiles) {
+  DdsRun run;
+  HealthMonitor health(run.participant());
+  run.startProcess("robot", {integrateCfg(), updateCfg(run.dir())});
+  run.startProcess("blend", {blendCfg()});
+  Feeder feeder(run.participant());
+  ASSERT_TRUE(waitUntil([&] { return feeder.matched(topics::kObservation.name) > 0; }, 10000));
+  feeder.publishQuery();
+  for (int k = 0; k < kFrames; ++k) {
+    const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
+    bool fused = false;
+    for (int attempt = 0; attempt < 5 && !fused; ++attempt) {
+      feeder.publishFrame(k);
+      fused = waitUntil([&] { return health.get("update").last_source_seq >= seq; }, 3000);
+    }
+    ASSERT_TRUE(fused) << "frame " << k << run.logs();
+  }
+  EXPECT_TRUE(feeder.combined().empty());   // no query stage yet: no S_comb
+  run.startProcess("query", {queryCfg()});  // joins late: tiles and query set are durable
+  EXPECT_TRUE(equalsReference(feeder, referenceCombined(kFrames), 15000)) << run.logs();
+  EXPECT_TRUE(run.stopAll()) << run.logs();
+}
+
+TEST(DataflowDds, MalformedSamplesAreRejectedCountedAndTheStagesKeepRunning) {
+  DdsRun run;
+  HealthMonitor health(run.participant());
+  run.startProcess("integrate", {integrateCfg()});
+  run.startProcess("update", {updateCfg(run.dir())});
+  const dds::Participant& p = run.participant();
+  // Raw writers with the bridges' QoS, so the samples reach the stages' bridges unchanged.
+  auto obs_topic = *dds::Topic<divnav_msg_Observation>::create(p, "divnav/observation");
+  auto meas_topic = *dds::Topic<divnav_msg_CellMeasurements>::create(p, "divnav/cell_measurements");
+  const auto sensor_qos = bridge::qosFor(TopicKind::kSensor, bridge::BridgeOptions{});
+  const auto durable_qos = bridge::qosFor(TopicKind::kDurableStream, bridge::BridgeOptions{});
+  auto obs_w = *dds::Writer<divnav_msg_Observation>::create(p, obs_topic, sensor_qos.get());
+  auto meas_w = *dds::Writer<divnav_msg_CellMeasurements>::create(p, meas_topic, durable_qos.get());
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        return obs_w.publicationMatched()->current_count > 0 &&
+               meas_w.publicationMatched()->current_count > 0;
+      },
+      10000));
+
+  std::vector<float> depth(64 * 48, 2.0f);
+  std::vector<std::uint8_t> rgb(64 * 48 * 3, 1);
+  dds::Sample<divnav_msg_Observation> o;
+  o->width_px = 64;
+  o->height_px = 48;
+  o->fx_px = o->fy_px = 32;
+  o->cx_px = 32;
+  o->cy_px = 24;
+  for (int i = 0; i < 4; ++i) o->T_W_C[i * 5] = 1.0;
+  dds::lend(o->depth_m, depth.data(), depth.size() - 1);  // wrong size
+  dds::lend(o->rgb, rgb.data(), rgb.size());
+  ASSERT_TRUE(obs_w.write(o.get()));
+  dds::lend(o->depth_m, depth.data(), depth.size());
+  o->T_W_C[3] = std::nan("");  // NaN pose
+  ASSERT_TRUE(obs_w.write(o.get()));
+  o->T_W_C[3] = 0.0;
+  o->T_W_C[0] = 2.0;  // not rigid
+  ASSERT_TRUE(obs_w.write(o.get()));
+
+  std::vector<std::uint32_t> cells = {5, 200000};  // second outside the 128 x 128 grid
+  std::vector<float> c = {1.0f, 1.0f}, feat(2 * kDim, 0.1f);
+  dds::Sample<divnav_msg_CellMeasurements> m;
+  m->header.source_seq = 100;
+  m->grid = divnav_msg_GridInfo{128, 128, 0.1, 0.0f, 0.0f};
+  m->feature_dim = kDim;
+  m->chunk_count = 1;
+  dds::lend(m->cell_index, cells.data(), cells.size());
+  dds::lend(m->c_new, c.data(), c.size());
+  dds::lend(m->o_new, c.data(), c.size());
+  dds::lend(m->obstacle_weight, c.data(), c.size());
+  dds::lend(m->features, feat.data(), feat.size());
+  ASSERT_TRUE(meas_w.write(m.get()));  // out-of-bound cell index
+  cells[1] = 6;
+  feat[3] = std::numeric_limits<float>::infinity();
+  ASSERT_TRUE(meas_w.write(m.get()));  // non-finite feature
+  feat[3] = 0.1f;
+  dds::lend(m->features, feat.data(), feat.size() - 1);
+  ASSERT_TRUE(meas_w.write(m.get()));  // sizes that disagree
+
+  EXPECT_TRUE(waitUntil([&] { return health.get("integrate.bridge").rejected >= 3; }, 5000))
+      << run.logs();
+  EXPECT_TRUE(waitUntil([&] { return health.get("update.bridge").rejected >= 3; }, 5000))
+      << run.logs();
+  EXPECT_NE(run.logs().find("rejected sample"), std::string::npos);
+  // Still running: ticks go on, and a good frame is fused.
+  const auto ticks = health.get("update").ticks;
+  EXPECT_TRUE(waitUntil([&] { return health.get("update").ticks > ticks + 2; }, 5000));
+  Feeder feeder(run.participant());
+  ASSERT_TRUE(waitUntil([&] { return feeder.matched(topics::kObservation.name) > 0; }, 10000));
+  bool fused = false;
+  for (int attempt = 0; attempt < 5 && !fused; ++attempt) {
+    feeder.publishFrame(0);
+    fused = waitUntil([&] { return health.get("update").last_source_seq >= 1; }, 3000);
+  }
+  EXPECT_TRUE(fused) << run.logs();
+  EXPECT_EQ(health.get("update").rejected, 0u);  // the bridge refused them before the stage
+  EXPECT_TRUE(run.stopAll()) << run.logs();
+}
+
+}  // namespace
+}  // namespace divnav
