@@ -2,3 +2,8 @@
 add_library(divnav_test_support STATIC reference_integrator.cpp synthetic_frames.cpp)
 target_link_libraries(divnav_test_support PUBLIC divnav_options divnav_map)
 target_include_directories(divnav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The malloc interposer, linked only into nosan binaries (object library: the symbols must reach
+# the executable even though nothing references them by name).
+add_library(divnav_test_malloc_counter OBJECT malloc_counter.cpp)
+target_link_libraries(divnav_test_malloc_counter PUBLIC divnav_options)
+target_include_directories(divnav_test_malloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

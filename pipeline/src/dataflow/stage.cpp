@@ -41,7 +41,7 @@ void Stage::reject(const std::string& what, const Status& why) {
   }
 }
 
-void Stage::lost(const std::string& what, std::uint64_t count) {
+void Stage::lost(std::string_view what, std::uint64_t count) {
   if (count == 0) return;
   health_.addDropped(count);
   spdlog::error("[{}] {} {} lost before this stage took them (consumer too slow?)", name_, count,

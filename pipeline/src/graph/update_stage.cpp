@@ -135,7 +135,7 @@ void UpdateStage::publishChangedTiles() {
 void UpdateStage::publishLayers() {
   Loan<LayersMsg> msg = layers_out_.loan();
   if (!msg) return;  // a reader still holds every buffer: retry next tick
-  computeExplorationLayers(map_, msg->layers);
+  computeExplorationLayers(map_, msg->layers, layers_scratch_);
   msg->header = last_header_;
   msg->cell_size_m = map_.grid().cell_size_m;
   msg->map_epoch = map_epoch_;

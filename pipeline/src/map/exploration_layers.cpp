@@ -1,7 +1,6 @@
 #include "divnav/map/exploration_layers.hpp"
 
 #include <algorithm>
-#include <opencv2/imgproc.hpp>
 
 namespace divnav {
 
@@ -11,6 +10,12 @@ int navigableKernelCells(double agent_radius_m, double cell_size_m) {
 }
 
 void computeExplorationLayers(const BeliefMap& map, ExplorationLayers& out) {
+  ExplorationScratch scratch;
+  computeExplorationLayers(map, out, scratch);
+}
+
+void computeExplorationLayers(const BeliefMap& map, ExplorationLayers& out,
+                              ExplorationScratch& scratch) {
   const auto& g = map.grid();
   const std::size_t n = static_cast<std::size_t>(g.cellCount());
   out.size_x = g.size_x;
@@ -28,13 +33,16 @@ void computeExplorationLayers(const BeliefMap& map, ExplorationLayers& out) {
       out.occupied[linear] = map.isOccupied(tile.obstacle[local]);
     });
   }
+  // Dilation by a k x k square clipped at the border (= OpenCV's dilate with its default border),
+  // as a separable max filter on 0/1 floats: exact, and no allocation once the scratch is sized.
   const int k = navigableKernelCells(map.config().agent_radius_m, g.cell_size_m);
-  const cv::Mat occupied(g.size_y, g.size_x, CV_8U, out.occupied.data());
-  cv::Mat dilated;
-  cv::dilate(occupied, dilated, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+  scratch.occupied.resize(n);
+  scratch.dilated.resize(n);
+  for (std::size_t i = 0; i < n; ++i) scratch.occupied[i] = out.occupied[i] ? 1.0f : 0.0f;
+  slidingWindowExtremum(scratch.occupied.data(), g.size_x, g.size_y, k, Extremum::kMax,
+                        scratch.window, scratch.dilated.data());
   out.navigable.resize(n);
-  const std::uint8_t* d = dilated.ptr<std::uint8_t>(0);
-  for (std::size_t i = 0; i < n; ++i) out.navigable[i] = d[i] ? 0 : 1;
+  for (std::size_t i = 0; i < n; ++i) out.navigable[i] = scratch.dilated[i] > 0.0f ? 0 : 1;
 }
 
 }  // namespace divnav

@@ -1,70 +1,20 @@
 // Steady-state allocation check: after warm-up, integrating a frame, fusing it into a map whose
 // tiles exist, and the incremental similarity update must not call malloc. Counts every malloc in
-// the process by interposing glibc's malloc family (so excluded from sanitizer builds: label
-// nosan).
+// the process (test/support/malloc_counter: interposes glibc's malloc, so excluded from sanitizer
+// builds: label nosan).
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
 
 #include "divnav/integrators/feature_integrator.hpp"
 #include "divnav/map/belief_map.hpp"
 #include "divnav/map/exploration_layers.hpp"
 #include "divnav/query/similarity_engine.hpp"
+#include "malloc_counter.hpp"
 #include "synthetic_frames.hpp"
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-}
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-void note() {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) {
-  note();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  note();
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  note();
-  return __libc_realloc(p, n);
-}
-int posix_memalign(void** out, std::size_t align, std::size_t n) {
-  note();
-  *out = __libc_memalign(align, n);
-  return *out ? 0 : 12;
-}
-void* aligned_alloc(std::size_t align, std::size_t n) {
-  note();
-  return __libc_memalign(align, n);
-}
-}
 
 namespace divnav {
 namespace {
 
-class CountAllocations {
- public:
-  CountAllocations() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~CountAllocations() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
+using testing::CountAllocations;
 
 TEST(SteadyState, IntegrateFuseAndQueryDoNotAllocate) {
   const int dim = 64;

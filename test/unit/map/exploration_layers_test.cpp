@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
+#include "synthetic_frames.hpp"
+
 namespace divnav {
 namespace {
 
@@ -49,6 +53,35 @@ TEST(ExplorationLayers, BinaryMapsFromHandMadeCells) {
   computeExplorationLayers(map, layers);
   EXPECT_EQ(at(layers.checked, 5, 5), 0);
   EXPECT_EQ(at(layers.explored, 5, 5), 1);
+}
+
+}  // namespace
+}  // namespace divnav
+
+namespace divnav {
+namespace {
+
+// The navigable layer's dilation (separable max filter, allocation-free) against OpenCV's dilate,
+// which OneMap uses, on random occupancy: identical for every kernel size the presets give.
+TEST(ExplorationLayers, DilationEqualsOpenCvDilate) {
+  const int w = 67, h = 45;
+  std::vector<float> occupied(static_cast<std::size_t>(w) * h);
+  cv::Mat occ8(h, w, CV_8U);
+  for (int i = 0; i < w * h; ++i) {
+    const bool o = testing::hashUniform(static_cast<std::uint64_t>(i) + 99) > 0.8f;
+    occupied[i] = o ? 1.0f : 0.0f;
+    occ8.data[i] = o ? 1 : 0;
+  }
+  for (int k : {1, 3, 5, 7}) {
+    cv::Mat ref;
+    cv::dilate(occ8, ref, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    std::vector<float> out(occupied.size());
+    SlidingWindowScratch scratch;
+    slidingWindowExtremum(occupied.data(), w, h, k, Extremum::kMax, scratch, out.data());
+    for (int i = 0; i < w * h; ++i) {
+      ASSERT_EQ(out[i] > 0.0f, ref.data[i] != 0) << "k=" << k << " cell " << i;
+    }
+  }
 }
 
 }  // namespace

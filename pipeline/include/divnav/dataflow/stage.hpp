@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "divnav/core/status.hpp"
 #include "divnav/dataflow/bus.hpp"
@@ -52,7 +53,7 @@ class Stage {
   /// Counts a rejected input and logs why (rate limited: the first 5, then every 100th).
   void reject(const std::string& what, const Status& why);
   /// Counts inputs lost before this stage took them (e.g. a full queue) and logs.
-  void lost(const std::string& what, std::uint64_t count);
+  void lost(std::string_view what, std::uint64_t count);
 
  private:
   std::string name_;

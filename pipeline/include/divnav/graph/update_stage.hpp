@@ -57,7 +57,7 @@ class UpdateStage final : public dataflow::Stage {
 
   UpdateStageConfig config_;
   BeliefMap map_;
-  ExplorationLayers layers_;
+  ExplorationScratch layers_scratch_;
   dataflow::Subscription<dataflow::CellMeasurementsMsg> measurements_;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
   dataflow::Publisher<dataflow::MapTileMsg> tiles_out_;

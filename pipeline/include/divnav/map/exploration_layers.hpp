@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "divnav/integrators/sliding_window_extremum.hpp"
 #include "divnav/map/belief_map.hpp"
 
 namespace divnav {
@@ -26,7 +27,18 @@ struct ExplorationLayers {
 /// up to odd (0.2 m at 0.1 m -> 3 cells).
 int navigableKernelCells(double agent_radius_m, double cell_size_m);
 
-/// Recomputes all layers from the map. Sizes the vectors on first use, reuses them after.
+/// Working memory of computeExplorationLayers (the dilation), kept by the caller to reuse.
+struct ExplorationScratch {
+  std::vector<float> occupied;
+  std::vector<float> dilated;
+  SlidingWindowScratch window;
+};
+
+/// Recomputes all layers from the map. Sizes the vectors on first use, reuses them after: with a
+/// kept scratch, no allocation in steady state.
+void computeExplorationLayers(const BeliefMap& map, ExplorationLayers& out,
+                              ExplorationScratch& scratch);
+/// Same with a temporary scratch (allocates; for one-off use).
 void computeExplorationLayers(const BeliefMap& map, ExplorationLayers& out);
 
 }  // namespace divnav

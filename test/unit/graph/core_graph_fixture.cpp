@@ -1,0 +1,130 @@
+#include "core_graph_fixture.hpp"
+
+#include <cmath>
+
+namespace divnav::graph::testing {
+
+using divnav::testing::hashUniform;
+using divnav::testing::levelCameraPose;
+using divnav::testing::makeWallFrame;
+
+BeliefMapConfig smallMap() {
+  BeliefMapConfig c = BeliefMapConfig::simulation();
+  c.grid.size_x = 128;
+  c.grid.size_y = 128;
+  c.feature_dim = kDim;
+  return c;
+}
+
+UpdateStageConfig updateConfig(const std::string& checkpoint) {
+  UpdateStageConfig c;
+  c.map = smallMap();
+  c.checkpoint_path = checkpoint;
+  c.checkpoint_every_ticks = 1;
+  return c;
+}
+
+// A camera walking and turning in front of walls: frames overlap, so cells are fused repeatedly.
+divnav::testing::SyntheticFrame frame(int k) {
+  const Eigen::Matrix4d T = levelCameraPose(0.3 * k, 0.1 * k, 1.2, 0.25 * k);
+  return makeWallFrame(64, 48, 2.0f + 0.2f * static_cast<float>(k % 3), T, 6, 8, kDim,
+                       static_cast<std::uint32_t>(100 + k));
+}
+
+std::vector<float> queryEmbeddings(int count) {
+  std::vector<float> q(static_cast<std::size_t>(count) * kDim);
+  for (int i = 0; i < count; ++i) {
+    double n2 = 0;
+    for (int k = 0; k < kDim; ++k) {
+      q[i * kDim + k] = hashUniform(7000 + i * kDim + k);
+      n2 += q[i * kDim + k] * q[i * kDim + k];
+    }
+    for (int k = 0; k < kDim; ++k) q[i * kDim + k] /= static_cast<float>(std::sqrt(n2));
+  }
+  return q;
+}
+
+void fillObservation(const divnav::testing::SyntheticFrame& f, std::uint64_t seq,
+                     ObservationMsg& o) {
+  o.header.source_seq = seq;
+  o.header.source_stamp_ns = static_cast<std::int64_t>(seq) * 625'000'000;
+  o.width_px = f.input.depth.width_px;
+  o.height_px = f.input.depth.height_px;
+  o.depth_m = f.depth_m;
+  o.rgb.assign(static_cast<std::size_t>(o.width_px) * o.height_px * 3, 128);
+  o.labels.clear();
+  o.intrinsics = f.input.intrinsics;
+  o.T_W_C = f.input.T_W_C;
+}
+
+void fillPatches(const divnav::testing::SyntheticFrame& f, std::uint64_t seq,
+                 PatchEmbeddingsMsg& p) {
+  p.header.source_seq = seq;
+  p.rows = f.input.patches.grid_rows;
+  p.cols = f.input.patches.grid_cols;
+  p.dim = f.input.patches.dim;
+  p.data = f.patches;
+}
+
+SelectStageConfig selectConfig() {
+  SelectStageConfig c;
+  c.map = smallMap();
+  return c;
+}
+
+Graph::Graph(int query_count)
+    : integrate("integrate", IntegrateStageConfig{smallMap(), IntegrationConfig::simulation()}),
+      update(std::move(*UpdateStage::create("update", updateConfig("")))),
+      query(std::move(*QueryStage::create("query", QueryStageConfig{smallMap(), 0}))),
+      blend("blend", BlendStageConfig{}),
+      select("select", selectConfig()),
+      exec(clock, 625'000'000),
+      queries(queryEmbeddings(query_count)) {
+  obs =
+      *bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind, "test");
+  patches = *bus.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
+                                               topics::kPatchEmbeddings.kind, "test");
+  qset = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "test");
+  combined = *bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
+                                          Delivery::kQueue);
+  candidates = *bus.subscribe<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind,
+                                             Delivery::kLatest);
+  for (Stage* s :
+       std::initializer_list<Stage*>{&integrate, update.get(), query.get(), &blend, &select}) {
+    if (Status st = s->connect(bus); !st) throw std::runtime_error(st.message());
+    exec.add(*s);
+  }
+  bus.freeze();
+  if (Status st = exec.start(); !st) throw std::runtime_error(st.message());
+}
+
+void Graph::publishQuery(int count) {
+  Loan<QuerySetMsg> q = qset.loan();
+  QuerySetMsg& m = must(q);
+  m.query_id = 1;
+  m.texts.assign(count, "thing");
+  m.embedding_dim = kDim;
+  m.embeddings = queries;
+  qset.publish(std::move(q));
+}
+
+void Graph::publishFrame(int k, std::uint64_t seq) {
+  const auto f = frame(k);
+  Loan<ObservationMsg> o = obs.loan();
+  fillObservation(f, seq, must(o));
+  obs.publish(std::move(o));
+  Loan<PatchEmbeddingsMsg> p = patches.loan();
+  fillPatches(f, seq, must(p));
+  patches.publish(std::move(p));
+}
+
+void Graph::step() {
+  exec.step();
+  while (auto m = combined.take()) {
+    if (!m->validate()) throw std::runtime_error("invalid combined-map window");
+    applyWindow(*m, s_comb);
+    last_source_seq = m->header.source_seq;
+  }
+}
+
+}  // namespace divnav::graph::testing
