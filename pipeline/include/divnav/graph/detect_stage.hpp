@@ -1,0 +1,71 @@
+#pragma once
+/// @file detect_stage.hpp
+/// Open-vocabulary detection of the primary target (dataflow.md): the newest observation and the
+/// current query set (primary = texts[0]) -> DetectionsMsg on `detections`, through any Detector
+/// (the simulated detector in simulation, YOLO-World on a robot). Header copied from the
+/// observation; query_id from the query set. Nothing is published before the first query set.
+///
+/// position_W of each detection comes from the depth image, not from ground truth: the median of
+/// the valid depths (finite, > 0, <= max_depth_m) inside the box, back-projected through the box
+/// centre with the observation's intrinsics and T_W_C. Without enough valid depth pixels
+/// (min_depth_pixels) has_position is false. Detection::instance_id is simulation ground truth and
+/// is passed through for the evaluation only.
+
+#include <memory>
+#include <vector>
+
+#include "divnav/dataflow/detections_msg.hpp"
+#include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/query_set_msg.hpp"
+#include "divnav/dataflow/stage.hpp"
+#include "divnav/perception/detector.hpp"
+#include "divnav/sim/scene.hpp"
+#include "divnav/sim/sim_detector.hpp"
+
+namespace divnav::graph {
+
+struct DetectStageConfig {
+  int expected_dim = 0;          ///< Query sets with another embedding_dim are rejected (0: any).
+  double max_depth_m = 10.0;     ///< Depths beyond this do not count for position_W.
+  int min_depth_pixels = 5;      ///< Fewer valid depth pixels in the box: no position.
+  bool all_query_texts = false;  ///< Ask for every text of Q, not only the primary.
+};
+
+/// Median valid depth in `box`, back-projected through the box centre to the world frame.
+/// False if fewer than `min_pixels` valid depths. `scratch` is reused (no allocation once sized).
+bool detectionPositionFromDepth(const dataflow::ObservationMsg& obs, const PixelBox& box,
+                                double max_depth_m, int min_pixels, std::vector<float>& scratch,
+                                double out_W[3]);
+
+class DetectStage final : public dataflow::Stage {
+ public:
+  /// `keep_alive` holds whatever the detector refers to (the simulated scene); may be null.
+  DetectStage(std::string name, const DetectStageConfig& config, std::unique_ptr<Detector> detector,
+              std::shared_ptr<const void> keep_alive = nullptr);
+  /// SIMULATION: the simulated detector over `scene` (its distance term gets each frame's T_W_C).
+  static Expected<std::unique_ptr<DetectStage>> createSim(std::string name,
+                                                          const DetectStageConfig& config,
+                                                          std::shared_ptr<const sim::Scene> scene,
+                                                          const sim::SimDetectorConfig& sim);
+  Status connect(dataflow::Bus& bus) override;
+  void tick(const dataflow::TickContext& ctx) override;
+
+  std::uint64_t framesDetected() const noexcept { return frames_; }
+  std::uint64_t currentQueryId() const noexcept { return query_id_; }
+
+ private:
+  DetectStageConfig config_;
+  std::shared_ptr<const void> keep_alive_;
+  std::unique_ptr<Detector> detector_;
+  sim::SimDetector* sim_detector_ = nullptr;  ///< Same object as detector_ when simulated.
+  dataflow::Subscription<dataflow::ObservationMsg> observations_;
+  dataflow::Subscription<dataflow::QuerySetMsg> queries_;
+  dataflow::Publisher<dataflow::DetectionsMsg> out_;
+  std::vector<std::string> classes_;
+  std::uint64_t query_id_ = 0;
+  std::vector<Detection> detections_;
+  std::vector<float> depth_scratch_;
+  std::uint64_t frames_ = 0;
+};
+
+}  // namespace divnav::graph

@@ -1,0 +1,44 @@
+#pragma once
+/// @file encode_stage.hpp
+/// Patch encoding (dataflow.md): the newest observation -> its grid of unit patch embeddings
+/// (PatchEmbeddingsMsg on `patch_embeddings`), through any PatchEncoder (the simulated
+/// vision-language encoder in simulation, a CLIP/SED backbone on a robot). The header is the
+/// observation's (same source_seq and stamp), so IntegrateStage pairs the two. Frames that arrive
+/// faster than the stage ticks are skipped (latest delivery), never queued.
+
+#include <memory>
+
+#include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/patch_embeddings_msg.hpp"
+#include "divnav/dataflow/stage.hpp"
+#include "divnav/perception/patch_encoder.hpp"
+#include "divnav/sim/scene.hpp"
+#include "divnav/sim/sim_vision_language_encoder.hpp"
+
+namespace divnav::graph {
+
+class EncodeStage final : public dataflow::Stage {
+ public:
+  /// `keep_alive` holds whatever the encoder refers to (the simulated scene); may be null.
+  EncodeStage(std::string name, std::unique_ptr<PatchEncoder> encoder,
+              std::shared_ptr<const void> keep_alive = nullptr);
+  /// SIMULATION: the simulated vision-language encoder over `scene` (kept alive by the stage).
+  static Expected<std::unique_ptr<EncodeStage>> createSim(std::string name,
+                                                          std::shared_ptr<const sim::Scene> scene,
+                                                          const sim::SimEncoderConfig& config);
+  Status connect(dataflow::Bus& bus) override;
+  void tick(const dataflow::TickContext& ctx) override;
+
+  const PatchEncoder& encoder() const noexcept { return *encoder_; }
+  std::uint64_t framesEncoded() const noexcept { return frames_; }
+
+ private:
+  std::shared_ptr<const void> keep_alive_;
+  std::unique_ptr<PatchEncoder> encoder_;
+  dataflow::Subscription<dataflow::ObservationMsg> observations_;
+  dataflow::Publisher<dataflow::PatchEmbeddingsMsg> out_;
+  PatchGrid grid_;
+  std::uint64_t frames_ = 0;
+};
+
+}  // namespace divnav::graph

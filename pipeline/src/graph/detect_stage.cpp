@@ -1,0 +1,133 @@
+#include "divnav/graph/detect_stage.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "divnav/dataflow/topics.hpp"
+
+namespace divnav::graph {
+
+using namespace dataflow;
+
+bool detectionPositionFromDepth(const ObservationMsg& obs, const PixelBox& box, double max_depth_m,
+                                int min_pixels, std::vector<float>& scratch, double out_W[3]) {
+  const int x0 = std::clamp(box.x_min_px, 0, obs.width_px);
+  const int x1 = std::clamp(box.x_max_px, 0, obs.width_px);
+  const int y0 = std::clamp(box.y_min_px, 0, obs.height_px);
+  const int y1 = std::clamp(box.y_max_px, 0, obs.height_px);
+  if (x1 <= x0 || y1 <= y0) return false;
+  scratch.clear();
+  for (int v = y0; v < y1; ++v) {
+    const float* row = obs.depth_m.data() + static_cast<std::size_t>(v) * obs.width_px;
+    for (int u = x0; u < x1; ++u) {
+      const float d = row[u];
+      if (std::isfinite(d) && d > 0.0f && d <= max_depth_m) scratch.push_back(d);
+    }
+  }
+  if (scratch.empty() || static_cast<int>(scratch.size()) < std::max(1, min_pixels)) return false;
+  const auto mid = scratch.begin() + static_cast<std::ptrdiff_t>(scratch.size() / 2);
+  std::nth_element(scratch.begin(), mid, scratch.end());
+  const double d = *mid;
+  // Box centre in pixel coordinates (pixel (0,0) has its centre at (0,0)).
+  const double u = 0.5 * (x0 + x1 - 1);
+  const double v = 0.5 * (y0 + y1 - 1);
+  const CameraIntrinsics& K = obs.intrinsics;
+  const Eigen::Vector4d p_C((u - K.cx_px) / K.fx_px * d, (v - K.cy_px) / K.fy_px * d, d, 1.0);
+  const Eigen::Vector4d p_W = obs.T_W_C * p_C;
+  for (int i = 0; i < 3; ++i) out_W[i] = p_W[i];
+  return true;
+}
+
+DetectStage::DetectStage(std::string name, const DetectStageConfig& config,
+                         std::unique_ptr<Detector> detector, std::shared_ptr<const void> keep_alive)
+    : Stage(std::move(name)),
+      config_(config),
+      keep_alive_(std::move(keep_alive)),
+      detector_(std::move(detector)),
+      sim_detector_(dynamic_cast<sim::SimDetector*>(detector_.get())) {}
+
+Expected<std::unique_ptr<DetectStage>> DetectStage::createSim(
+    std::string name, const DetectStageConfig& config, std::shared_ptr<const sim::Scene> scene,
+    const sim::SimDetectorConfig& sim_config) {
+  if (!scene) return Status(ErrorCode::kInvalidArgument, "detect stage: no scene");
+  auto det = sim::SimDetector::create(*scene, sim_config);
+  if (!det) return det.status();
+  return std::make_unique<DetectStage>(std::move(name), config,
+                                       std::make_unique<sim::SimDetector>(std::move(*det)),
+                                       std::move(scene));
+}
+
+Status DetectStage::connect(Bus& bus) {
+  if (!detector_)
+    return {ErrorCode::kInvalidArgument, "detect stage '" + name() + "': no detector"};
+  auto obs = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                           Delivery::kLatest);
+  if (!obs) return obs.status();
+  observations_ = *obs;
+  auto q =
+      bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kLatest);
+  if (!q) return q.status();
+  queries_ = *q;
+  auto out =
+      bus.advertise<DetectionsMsg>(topics::kDetections.name, topics::kDetections.kind, name(), 16);
+  if (!out) return out.status();
+  out_ = *out;
+  if (sim_detector_ != nullptr) spdlog::info("[{}] SIMULATION: simulated detector", name());
+  return Status::ok();
+}
+
+void DetectStage::tick(const TickContext&) {
+  if (auto q = queries_.take()) {
+    const std::string what = "query set " + std::to_string(q->query_id);
+    if (Status s = q->validate(); !s) {
+      reject(what, s);
+    } else if (config_.expected_dim > 0 && q->embedding_dim != config_.expected_dim) {
+      reject(what, Status(ErrorCode::kSizeMismatch,
+                          "embedding dim " + std::to_string(q->embedding_dim) + ", expected " +
+                              std::to_string(config_.expected_dim)));
+    } else {
+      query_id_ = q->query_id;
+      classes_.clear();
+      if (config_.all_query_texts) {
+        classes_ = q->texts;
+      } else {
+        classes_.push_back(q->texts.front());
+      }
+    }
+  }
+  auto o = observations_.take();
+  if (!o || classes_.empty()) return;
+  const std::string what = "observation " + std::to_string(o->header.source_seq);
+  if (Status s = o->validate(); !s) {
+    reject(what, s);
+    return;
+  }
+  if (sim_detector_ != nullptr) sim_detector_->setCameraPose(o->T_W_C);
+  const EncoderInput input{o->rgbView(), o->labelView()};
+  if (Status s = detector_->detect(input, classes_, detections_); !s) {
+    reject(what, s);
+    return;
+  }
+  Loan<DetectionsMsg> msg = out_.loan();
+  if (!msg) {
+    lost("detection buffers (pool exhausted)", 1);
+    return;
+  }
+  msg->header = o->header;
+  msg->query_id = query_id_;
+  msg->items.clear();
+  for (const Detection& d : detections_) {
+    DetectionItem item;
+    item.detection = d;
+    item.has_position = detectionPositionFromDepth(
+        *o, d.box, config_.max_depth_m, config_.min_depth_pixels, depth_scratch_, item.position_W);
+    msg->items.push_back(std::move(item));
+  }
+  health().setLastSourceSeq(o->header.source_seq);
+  ++frames_;
+  out_.publish(std::move(msg));
+}
+
+}  // namespace divnav::graph

@@ -1,0 +1,69 @@
+#include "divnav/graph/encode_stage.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "divnav/dataflow/topics.hpp"
+
+namespace divnav::graph {
+
+using namespace dataflow;
+
+EncodeStage::EncodeStage(std::string name, std::unique_ptr<PatchEncoder> encoder,
+                         std::shared_ptr<const void> keep_alive)
+    : Stage(std::move(name)), keep_alive_(std::move(keep_alive)), encoder_(std::move(encoder)) {}
+
+Expected<std::unique_ptr<EncodeStage>> EncodeStage::createSim(
+    std::string name, std::shared_ptr<const sim::Scene> scene,
+    const sim::SimEncoderConfig& config) {
+  if (!scene) return Status(ErrorCode::kInvalidArgument, "encode stage: no scene");
+  auto enc = sim::SimVisionLanguageEncoder::create(*scene, config);
+  if (!enc) return enc.status();
+  return std::make_unique<EncodeStage>(
+      std::move(name), std::make_unique<sim::SimVisionLanguageEncoder>(std::move(*enc)),
+      std::move(scene));
+}
+
+Status EncodeStage::connect(Bus& bus) {
+  if (!encoder_) return {ErrorCode::kInvalidArgument, "encode stage '" + name() + "': no encoder"};
+  auto obs = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                           Delivery::kLatest);
+  if (!obs) return obs.status();
+  observations_ = *obs;
+  auto out = bus.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
+                                               topics::kPatchEmbeddings.kind, name(), 16);
+  if (!out) return out.status();
+  out_ = *out;
+  spdlog::info("[{}] patch encoder {}x{} x {}", name(), encoder_->gridRows(), encoder_->gridCols(),
+               encoder_->dim());
+  return Status::ok();
+}
+
+void EncodeStage::tick(const TickContext&) {
+  auto o = observations_.take();
+  if (!o) return;
+  const std::string what = "observation " + std::to_string(o->header.source_seq);
+  if (Status s = o->validate(); !s) {
+    reject(what, s);
+    return;
+  }
+  const EncoderInput input{o->rgbView(), o->labelView()};
+  if (Status s = encoder_->encode(input, grid_); !s) {
+    reject(what, s);
+    return;
+  }
+  Loan<PatchEmbeddingsMsg> msg = out_.loan();
+  if (!msg) {
+    lost("patch buffers (pool exhausted)", 1);
+    return;
+  }
+  msg->header = o->header;
+  msg->rows = grid_.grid_rows;
+  msg->cols = grid_.grid_cols;
+  msg->dim = grid_.dim;
+  msg->data.assign(grid_.data.begin(), grid_.data.end());
+  health().setLastSourceSeq(o->header.source_seq);
+  ++frames_;
+  out_.publish(std::move(msg));
+}
+
+}  // namespace divnav::graph

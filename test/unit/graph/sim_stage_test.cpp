@@ -1,0 +1,255 @@
+// SIMULATION ONLY: the simulator stage in lockstep: determinism, actions and collisions, bad
+// actions rejected, ground truth and resets.
+#include "divnav/graph/sim_stage.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "divnav/dataflow/lockstep_executor.hpp"
+#include "divnav/dataflow/topics.hpp"
+#include "io_stage_fixtures.hpp"
+
+namespace divnav::graph {
+namespace {
+
+using namespace dataflow;
+
+constexpr std::int64_t kPeriodNs = 100'000'000;
+
+/// A bus with the sim stage, an action publisher and observation / ground-truth readers.
+struct SimRig {
+  explicit SimRig(std::unique_ptr<SimStage> s) : stage(std::move(s)), exec(clock, kPeriodNs) {
+    EXPECT_TRUE(stage->connect(bus).isOk());
+    actions = *bus.advertise<ActionMsg>(topics::kAction.name, topics::kAction.kind, "test");
+    observations = *bus.subscribe<ObservationMsg>(topics::kObservation.name,
+                                                  topics::kObservation.kind, Delivery::kLatest);
+    truth = *bus.subscribe<GroundTruthMsg>(topics::kGroundTruth.name, topics::kGroundTruth.kind,
+                                           Delivery::kLatest);
+    bus.freeze();
+    exec.add(*stage);
+    EXPECT_TRUE(exec.start().isOk());
+  }
+  void send(ActionKind kind, double v = 0, double w = 0, double dt = 0) {
+    Loan<ActionMsg> a = actions.loan();
+    ASSERT_TRUE(a);
+    a->action_id = ++action_id;
+    a->kind = kind;
+    a->linear_mps = v;
+    a->angular_radps = w;
+    a->duration_s = dt;
+    actions.publish(std::move(a));
+  }
+  runtime::SimulatedClock clock;
+  Bus bus;
+  std::unique_ptr<SimStage> stage;
+  LockstepExecutor exec;
+  Publisher<ActionMsg> actions;
+  Subscription<ObservationMsg> observations;
+  Subscription<GroundTruthMsg> truth;
+  std::uint64_t action_id = 0;
+};
+
+SimStageConfig smallCamera() {
+  SimStageConfig c;
+  c.renderer.camera.width_px = 64;
+  c.renderer.camera.height_px = 64;
+  return c;
+}
+
+std::unique_ptr<SimStage> roomStage(sim::AgentPose start) {
+  SimStageConfig c = smallCamera();
+  c.generate_episode = false;
+  c.start_pose = start;
+  auto s = SimStage::create("sim", c, testing::makeTwoRemotesRoom());
+  EXPECT_TRUE(s.hasValue()) << s.status().toString();
+  return std::move(*s);
+}
+
+TEST(SimStage, SameSeedGivesIdenticalObservations) {
+  std::vector<std::vector<float>> depth[2];
+  std::vector<std::vector<std::uint32_t>> labels[2];
+  std::vector<std::vector<std::uint8_t>> rgb[2];
+  for (int run = 0; run < 2; ++run) {
+    SimStageConfig c = smallCamera();
+    c.scene.seed = 17;
+    c.renderer.depth_noise_std_per_m = 0.01;
+    c.renderer.dropout_probability = 0.01;
+    auto s = SimStage::create("sim", c);
+    ASSERT_TRUE(s.hasValue()) << s.status().toString();
+    SimRig rig(std::move(*s));
+    ASSERT_TRUE(rig.stage->episode().has_value());
+    const ActionKind script[] = {ActionKind::kTurnLeft,    ActionKind::kMoveForward,
+                                 ActionKind::kMoveForward, ActionKind::kTurnRight,
+                                 ActionKind::kMoveForward, ActionKind::kStop};
+    for (ActionKind k : script) {
+      rig.send(k);
+      rig.exec.step();
+      auto o = rig.observations.take();
+      ASSERT_TRUE(o);
+      EXPECT_EQ(o->header.source_seq, rig.stage->framesPublished());
+      EXPECT_TRUE(o->validate().isOk());
+      depth[run].push_back(o->depth_m);
+      labels[run].push_back(o->labels);
+      rgb[run].push_back(o->rgb);
+    }
+  }
+  ASSERT_EQ(depth[0].size(), depth[1].size());
+  for (std::size_t i = 0; i < depth[0].size(); ++i) {
+    // Bitwise: NaN never occurs (+inf beyond range, 0 dropouts), so == is exact equality.
+    EXPECT_EQ(depth[0][i], depth[1][i]) << "frame " << i;
+    EXPECT_EQ(labels[0][i], labels[1][i]) << "frame " << i;
+    EXPECT_EQ(rgb[0][i], rgb[1][i]) << "frame " << i;
+  }
+  // And the frames do change as the agent moves.
+  EXPECT_NE(labels[0][0], labels[0][2]);
+}
+
+TEST(SimStage, HeadersCountFramesAndCarrySimulatedTime) {
+  SimRig rig(roomStage({3.0, 1.0, 0.0}));
+  const std::int64_t t0 = rig.clock.nowNs();
+  for (std::uint64_t i = 1; i <= 3; ++i) {
+    rig.exec.step();
+    auto o = rig.observations.take();
+    ASSERT_TRUE(o);
+    EXPECT_EQ(o->header.source_seq, i);
+    EXPECT_EQ(o->header.source_stamp_ns, t0 + static_cast<std::int64_t>(i - 1) * kPeriodNs);
+    EXPECT_EQ(o->frame_id, "sim_camera");
+    EXPECT_FALSE(o->labels.empty());
+  }
+}
+
+TEST(SimStage, ActionsMoveTheAgentAndWallsStopIt) {
+  // Facing +x from x = 3: the wall's inner face is at x = 5.95, the agent's radius 0.2.
+  SimRig rig(roomStage({3.0, 0.8, 0.0}));
+  rig.send(ActionKind::kMoveForward);
+  rig.exec.step();
+  EXPECT_NEAR(rig.stage->pose().x_m, 3.25, 1e-9);
+  EXPECT_NEAR(rig.stage->pathLength(), 0.25, 1e-9);
+  rig.send(ActionKind::kTurnLeft);
+  rig.exec.step();
+  EXPECT_NEAR(rig.stage->pose().yaw_rad, 15.0 * M_PI / 180.0, 1e-9);
+  rig.send(ActionKind::kTurnRight);
+  rig.exec.step();
+  EXPECT_NEAR(rig.stage->pose().yaw_rad, 0.0, 1e-9);
+  for (int i = 0; i < 20; ++i) {
+    rig.send(ActionKind::kMoveForward);
+    rig.exec.step();
+  }
+  EXPECT_GT(rig.stage->collisions(), 0u);
+  EXPECT_LE(rig.stage->pose().x_m, 5.95 - 0.2 + 1e-6);
+  EXPECT_GT(rig.stage->pose().x_m, 5.6);
+  EXPECT_LT(rig.stage->pathLength(), 3.0);
+  // Velocity commands: turn around by 180 deg (2 x pi/2 rad/s for 1 s), then 0.5 m/s for 0.4 s.
+  rig.send(ActionKind::kVelocity, 0.0, M_PI / 2, 1.0);
+  rig.send(ActionKind::kVelocity, 0.0, M_PI / 2, 1.0);
+  rig.exec.step();
+  rig.exec.step();
+  EXPECT_NEAR(std::abs(rig.stage->pose().yaw_rad), M_PI, 1e-6);
+  const double x = rig.stage->pose().x_m;
+  rig.send(ActionKind::kVelocity, 0.5, 0.0, 0.4);
+  rig.exec.step();
+  EXPECT_NEAR(rig.stage->pose().x_m, x - 0.2, 1e-6);
+  // The observation follows the pose.
+  auto gt = rig.truth.take();
+  ASSERT_TRUE(gt);
+  EXPECT_NEAR(gt->agent_x_m, rig.stage->pose().x_m, 1e-12);
+}
+
+TEST(SimStage, OneActionPerTickTheRestWait) {
+  SimRig rig(roomStage({3.0, 0.8, 0.0}));
+  rig.send(ActionKind::kMoveForward);
+  rig.send(ActionKind::kMoveForward);
+  rig.exec.step();
+  EXPECT_EQ(rig.stage->actionsApplied(), 1u);
+  rig.exec.step();
+  EXPECT_EQ(rig.stage->actionsApplied(), 2u);
+  EXPECT_NEAR(rig.stage->pose().x_m, 3.5, 1e-9);
+}
+
+TEST(SimStage, BadActionsAreRejectedAndCountedPoseUnchanged) {
+  SimRig rig(roomStage({3.0, 0.8, 0.0}));
+  rig.exec.step();
+  const sim::AgentPose before = rig.stage->pose();
+  rig.send(ActionKind::kVelocity, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.5);
+  rig.send(ActionKind::kVelocity, 100.0, 0.0, 0.5);  // beyond max speed
+  rig.send(ActionKind::kVelocity, 0.5, 0.0, 5.0);    // duration above 1 s
+  rig.send(ActionKind::kVelocity, 0.5, 0.0, 0.0);    // no duration
+  rig.send(static_cast<ActionKind>(99));
+  for (int i = 0; i < 5; ++i) rig.exec.step();
+  EXPECT_EQ(rig.stage->rejectedActions(), 5u);
+  EXPECT_EQ(rig.stage->health().snapshot().rejected, 5u);
+  EXPECT_EQ(rig.stage->actionsApplied(), 0u);
+  EXPECT_EQ(rig.stage->pose().x_m, before.x_m);
+  EXPECT_EQ(rig.stage->pose().y_m, before.y_m);
+  EXPECT_EQ(rig.stage->pose().yaw_rad, before.yaw_rad);
+  EXPECT_EQ(rig.stage->framesPublished(), 6u);  // still rendering every tick
+}
+
+TEST(SimStage, EpisodeGoesToGroundTruthAndResetRestoresTheStart) {
+  SimRig rig(roomStage({3.0, 0.8, 0.0}));
+  sim::Episode ep;
+  ep.id = 42;
+  ep.start = {2.5, 3.2, -M_PI / 2};
+  sim::EpisodeTarget t;
+  t.instruction = "find the remote on the table";
+  t.kind = sim::InstructionKind::kRelation;
+  t.instance_id = 6;
+  ep.targets.push_back(t);
+  ASSERT_TRUE(rig.stage->setEpisode(ep).isOk());
+  rig.send(ActionKind::kMoveForward);  // discarded by the reset of the next tick
+  rig.exec.step();
+  EXPECT_NEAR(rig.stage->pose().x_m, 2.5, 1e-12);
+  EXPECT_NEAR(rig.stage->pose().y_m, 3.2, 1e-12);
+  auto gt = rig.truth.take();
+  ASSERT_TRUE(gt);
+  EXPECT_EQ(gt->episode_id, 42u);
+  ASSERT_EQ(gt->targets.size(), 1u);
+  EXPECT_EQ(gt->targets[0].instance_id, 6u);
+  EXPECT_EQ(gt->targets[0].kind, "relation");
+  EXPECT_NEAR(gt->targets[0].position_W[0], 1.5, 1e-9);
+  EXPECT_NEAR(gt->targets[0].position_W[1], 2.0, 1e-9);
+  EXPECT_EQ(gt->path_length_m, 0.0);
+
+  rig.send(ActionKind::kMoveForward);
+  rig.exec.step();
+  EXPECT_NEAR(rig.stage->pathLength(), 0.25, 1e-9);
+  ASSERT_TRUE(rig.stage->resetAgent().isOk());
+  rig.exec.step();
+  EXPECT_NEAR(rig.stage->pose().y_m, 3.2, 1e-12);
+  EXPECT_EQ(rig.stage->pathLength(), 0.0);
+
+  // Bad requests change nothing.
+  sim::Episode bad = ep;
+  bad.targets[0].instance_id = 999;
+  EXPECT_FALSE(rig.stage->setEpisode(bad).isOk());
+  EXPECT_FALSE(rig.stage->resetAgent(sim::AgentPose{1.5, 2.0, 0.0}).isOk());   // inside the table
+  EXPECT_FALSE(rig.stage->resetAgent(sim::AgentPose{-5.0, 2.0, 0.0}).isOk());  // outside
+}
+
+TEST(SimStage, GeneratedSceneWithoutEpisodeStartsFree) {
+  SimStageConfig c = smallCamera();
+  c.scene.seed = 3;
+  c.generate_episode = false;
+  auto s = SimStage::create("sim", c);
+  ASSERT_TRUE(s.hasValue()) << s.status().toString();
+  EXPECT_FALSE((*s)->episode().has_value());
+  EXPECT_TRUE((*s)->agent().isFree((*s)->pose().x_m, (*s)->pose().y_m));
+}
+
+TEST(SimStage, BadConfigIsAnError) {
+  SimStageConfig c = smallCamera();
+  c.actions_per_tick = 0;
+  EXPECT_FALSE(SimStage::create("sim", c, testing::makeTwoRemotesRoom()).hasValue());
+  c = smallCamera();
+  c.generate_episode = false;
+  c.start_pose = sim::AgentPose{1.5, 2.0, 0.0};  // inside the table
+  EXPECT_FALSE(SimStage::create("sim", c, testing::makeTwoRemotesRoom()).hasValue());
+  c.start_pose.reset();
+  c.scene.scene_path = "/nonexistent/scene.json";
+  EXPECT_FALSE(SimStage::create("sim", c).hasValue());
+}
+
+}  // namespace
+}  // namespace divnav::graph
