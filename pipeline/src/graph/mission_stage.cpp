@@ -400,7 +400,9 @@ void MissionStage::sendValidation(const ObservationMsg& obs) {
     }
   }
   if (!have_box) {
-    const Eigen::Matrix4d T_C_W = obs.T_W_C.inverse();
+    Eigen::Matrix4d T_C_W = Eigen::Matrix4d::Identity();  // rigid inverse
+    T_C_W.block<3, 3>(0, 0) = obs.T_W_C.block<3, 3>(0, 0).transpose();
+    T_C_W.block<3, 1>(0, 3) = -T_C_W.block<3, 3>(0, 0) * obs.T_W_C.block<3, 1>(0, 3);
     const CameraIntrinsics& K = obs.intrinsics;
     double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
     bool any = false;
@@ -487,27 +489,10 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   }
   // Eligible candidates: the select stage's, minus those at rejected places.
   int eligible = 0;
-  int best = -1;
   const auto& items = candidates_->items;
   for (std::size_t i = 0; i < items.size(); ++i) {
-    if (nearRejected(items[i].x_m, items[i].y_m)) continue;
-    ++eligible;
-    if (best < 0 || items[i].score > items[static_cast<std::size_t>(best)].score) {
-      best = static_cast<int>(i);
-    }
+    if (!nearRejected(items[i].x_m, items[i].y_m)) ++eligible;
   }
-  std::optional<nav::Waypoint> search_goal;
-  const int chosen = candidates_->chosen_index;
-  if (chosen >= 0 && static_cast<std::size_t>(chosen) < items.size() &&
-      !nearRejected(items[static_cast<std::size_t>(chosen)].x_m,
-                    items[static_cast<std::size_t>(chosen)].y_m)) {
-    search_goal = nav::Waypoint{items[static_cast<std::size_t>(chosen)].x_m,
-                                items[static_cast<std::size_t>(chosen)].y_m};
-  } else if (best >= 0) {
-    search_goal = nav::Waypoint{items[static_cast<std::size_t>(best)].x_m,
-                                items[static_cast<std::size_t>(best)].y_m};
-  }
-
   const nav::MissionState before = machine_.state();
   nav::MissionInput in;
   in.pose = pose_;
@@ -550,6 +535,26 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
       request_open_ = true;
     }
   }
+  // The search goal, after this step's rejection (if any).
+  int best = -1;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (nearRejected(items[i].x_m, items[i].y_m)) continue;
+    if (best < 0 || items[i].score > items[static_cast<std::size_t>(best)].score) {
+      best = static_cast<int>(i);
+    }
+  }
+  std::optional<nav::Waypoint> search_goal;
+  const int chosen = candidates_->chosen_index;
+  if (chosen >= 0 && static_cast<std::size_t>(chosen) < items.size() &&
+      !nearRejected(items[static_cast<std::size_t>(chosen)].x_m,
+                    items[static_cast<std::size_t>(chosen)].y_m)) {
+    search_goal = nav::Waypoint{items[static_cast<std::size_t>(chosen)].x_m,
+                                items[static_cast<std::size_t>(chosen)].y_m};
+  } else if (best >= 0) {
+    search_goal = nav::Waypoint{items[static_cast<std::size_t>(best)].x_m,
+                                items[static_cast<std::size_t>(best)].y_m};
+  }
+
   double distance = -1.0;
   ActionKind action = ActionKind::kStop;
   std::string state = nav::missionStateName(out->state);

@@ -1,0 +1,457 @@
+// MissionStage with hand-fed topics: instruction sequence, searching toward the select stage's
+// goal, consensus-gated approach, facing + validation request, FOUND on confirmation, rejection
+// (and candidates near a rejected place ignored), the OneMap baseline (primary-only re-query, no
+// validation), step budget under both protocols, bad input rejected and counted.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "divnav/dataflow/topics.hpp"
+#include "divnav/graph/mission_stage.hpp"
+
+namespace divnav::graph {
+namespace {
+
+using namespace dataflow;
+
+BeliefMapConfig tinyMap() {
+  BeliefMapConfig c;
+  c.grid.size_x = 64;
+  c.grid.size_y = 64;
+  c.grid.cell_size_m = 0.1;
+  return c;
+}
+
+class MissionFixture {
+ public:
+  explicit MissionFixture(MissionStageConfig cfg) : stage("mission", withMap(std::move(cfg))) {
+    q_pub = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "test");
+    c_pub =
+        *bus.advertise<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind, "test");
+    l_pub = *bus.advertise<LayersMsg>(topics::kLayers.name, topics::kLayers.kind, "test");
+    w_pub = *bus.advertise<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind, "test");
+    d_pub =
+        *bus.advertise<DetectionsMsg>(topics::kDetections.name, topics::kDetections.kind, "test");
+    o_pub = *bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                           "test");
+    v_pub = *bus.advertise<ValidationResultMsg>(topics::kValidationResult.name,
+                                                topics::kValidationResult.kind, "test");
+    EXPECT_TRUE(stage.connect(bus).isOk());
+    instr = *bus.subscribe<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind,
+                                           Delivery::kQueue);
+    action =
+        *bus.subscribe<ActionMsg>(topics::kAction.name, topics::kAction.kind, Delivery::kQueue);
+    request = *bus.subscribe<ValidationRequestMsg>(
+        topics::kValidationRequest.name, topics::kValidationRequest.kind, Delivery::kQueue);
+    status = *bus.subscribe<MissionStatusMsg>(topics::kMissionStatus.name,
+                                              topics::kMissionStatus.kind, Delivery::kQueue);
+    path = *bus.subscribe<PathMsg>(topics::kPath.name, topics::kPath.kind, Delivery::kLatest);
+    bus.freeze();
+    EXPECT_TRUE(stage.start().isOk());
+  }
+
+  static MissionStageConfig withMap(MissionStageConfig c) {
+    c.map = tinyMap();
+    return c;
+  }
+
+  void publishQuery(std::uint64_t id, std::vector<std::string> texts) {
+    auto m = q_pub.loan();
+    if (!m) {
+      ADD_FAILURE() << "pool exhausted";
+      return;
+    }
+    m->query_id = id;
+    m->texts = texts;
+    m->embedding_dim = 4;
+    m->embeddings.assign(texts.size() * 4, 0.0f);
+    for (std::size_t i = 0; i < texts.size(); ++i) m->embeddings[i * 4 + (i % 4)] = 1.0f;
+    if (!texts.empty()) m->decomposition.primary = texts.front();
+    m->decomposition.query_set = texts;
+    q_pub.publish(std::move(m));
+  }
+  void publishMap(std::uint64_t query_id, double peak_x, double peak_y) {
+    const GridGeometry g = tinyMap().grid;
+    const auto n = static_cast<std::size_t>(g.cellCount());
+    auto l = l_pub.loan();
+    if (!l) {
+      ADD_FAILURE() << "pool exhausted";
+      return;
+    }
+    l->cell_size_m = g.cell_size_m;
+    l->query_id = query_id;
+    l->layers.size_x = g.size_x;
+    l->layers.size_y = g.size_y;
+    l->layers.observed.assign(n, 1);
+    l->layers.explored.assign(n, 1);
+    l->layers.checked.assign(n, 0);
+    l->layers.occupied.assign(n, 0);
+    l->layers.navigable.assign(n, 1);
+    l_pub.publish(std::move(l));
+    auto w = w_pub.loan();
+    if (!w) {
+      ADD_FAILURE() << "pool exhausted";
+      return;
+    }
+    w->query_id = query_id;
+    w->grid_size_x = g.size_x;
+    w->grid_size_y = g.size_y;
+    w->window = {0, 0, g.size_x, g.size_y};
+    w->layers = 1;
+    w->full = true;
+    w->values.assign(n, 0.0f);
+    for (std::size_t i = 0; i < n; ++i) {  // a gentle gradient, so the top 5 % is small
+      w->values[i] = 0.05f + 0.1f * static_cast<float>(i % g.size_x) / g.size_x;
+    }
+    const auto c = *g.cellAt(peak_x, peak_y);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        w->values[static_cast<std::size_t>(g.linear({c.ix + dx, c.iy + dy}))] = 1.0f;
+      }
+    }
+    w_pub.publish(std::move(w));
+  }
+  void publishCandidates(std::uint64_t query_id, std::vector<nav::NavCandidate> items, int chosen) {
+    auto m = c_pub.loan();
+    if (!m) {
+      ADD_FAILURE() << "pool exhausted";
+      return;
+    }
+    m->query_id = query_id;
+    m->items = std::move(items);
+    m->chosen_index = chosen;
+    c_pub.publish(std::move(m));
+  }
+  void publishDetection(std::uint64_t query_id, std::uint64_t source_seq, double x, double y,
+                        float score) {
+    auto m = d_pub.loan();
+    if (!m) {
+      ADD_FAILURE() << "pool exhausted";
+      return;
+    }
+    m->header.source_seq = source_seq;
+    m->query_id = query_id;
+    DetectionItem it;
+    it.detection.label = "cup";
+    it.detection.score = score;
+    it.detection.box = {10, 10, 20, 20};
+    it.has_position = true;
+    it.position_W[0] = x;
+    it.position_W[1] = y;
+    it.position_W[2] = 0.8;
+    m->items = {it};
+    d_pub.publish(std::move(m));
+  }
+  void publishVerdict(std::uint64_t request_id, std::uint64_t query_id, bool confirmed) {
+    auto m = v_pub.loan();
+    if (!m) {
+      ADD_FAILURE() << "pool exhausted";
+      return;
+    }
+    m->request_id = request_id;
+    m->query_id = query_id;
+    m->ok = true;
+    m->primary_present = true;
+    m->constraint_holds = confirmed;
+    v_pub.publish(std::move(m));
+  }
+  /// An observation at (x, y, yaw) and one tick. Returns its source_seq.
+  std::uint64_t observe(double x, double y, double yaw) {
+    auto m = o_pub.loan();
+    if (!m) {
+      ADD_FAILURE() << "pool exhausted";
+      return 0;
+    }
+    m->header.source_seq = ++seq;
+    m->width_px = 64;
+    m->height_px = 64;
+    m->intrinsics = CameraIntrinsics::fromHorizontalFov(64, 64, 79.0);
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    // Camera: x right, y down, z forward (optical axis along the yaw).
+    T.block<3, 1>(0, 0) = Eigen::Vector3d(std::sin(yaw), -std::cos(yaw), 0.0);
+    T.block<3, 1>(0, 1) = Eigen::Vector3d(0.0, 0.0, -1.0);
+    T.block<3, 1>(0, 2) = Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0);
+    T.block<3, 1>(0, 3) = Eigen::Vector3d(x, y, 0.88);
+    m->T_W_C = T;
+    o_pub.publish(std::move(m));
+    stage.tick(TickContext{});
+    return seq;
+  }
+  std::string lastState() {
+    std::string s;
+    while (auto m = status.take()) {
+      s = m->state;
+      last_found = m->found;
+      last_finished = m->finished;
+    }
+    return s;
+  }
+  std::vector<ActionKind> actions() {
+    std::vector<ActionKind> out;
+    while (auto a = action.take()) out.push_back(a->kind);
+    return out;
+  }
+  std::vector<std::pair<std::uint64_t, std::string>> instructions() {
+    std::vector<std::pair<std::uint64_t, std::string>> out;
+    while (auto m = instr.take()) out.emplace_back(m->query_id, m->text);
+    return out;
+  }
+
+  Bus bus;
+  MissionStage stage;
+  Publisher<QuerySetMsg> q_pub;
+  Publisher<CandidatesMsg> c_pub;
+  Publisher<LayersMsg> l_pub;
+  Publisher<MapWindowMsg> w_pub;
+  Publisher<DetectionsMsg> d_pub;
+  Publisher<ObservationMsg> o_pub;
+  Publisher<ValidationResultMsg> v_pub;
+  Subscription<InstructionMsg> instr;
+  Subscription<ActionMsg> action;
+  Subscription<ValidationRequestMsg> request;
+  Subscription<MissionStatusMsg> status;
+  Subscription<PathMsg> path;
+  std::uint64_t seq = 0;
+  int last_found = 0;
+  bool last_finished = false;
+};
+
+nav::NavCandidate candidate(double x, double y, float score,
+                            nav::CandidateSource src = nav::CandidateSource::kFrontier) {
+  nav::NavCandidate c;
+  c.source = src;
+  c.x_m = x;
+  c.y_m = y;
+  c.cell = *tinyMap().grid.cellAt(x, y);
+  c.score = score;
+  c.size_cells = 4;
+  return c;
+}
+
+MissionStageConfig twoTargets(MissionMethod method = MissionMethod::kDivNav) {
+  MissionStageConfig c;
+  c.instructions = {"find the cup on the table", "find the towel"};
+  c.method = method;
+  return c;
+}
+
+// Up to the detection: query 1 answered, map and candidates in, searching toward the frontier.
+void searchUntilDetection(MissionFixture& f) {
+  auto ins = f.instructions();
+  ASSERT_EQ(ins.size(), 1u);
+  EXPECT_EQ(ins[0].first, 1u);
+  EXPECT_EQ(ins[0].second, "find the cup on the table");
+  f.observe(0, 0, 0);  // no query set yet: wait
+  EXPECT_EQ(f.lastState(), "waiting");
+  EXPECT_EQ(f.actions(), std::vector<ActionKind>{ActionKind::kStop});
+
+  f.publishQuery(1, {"cup", "table"});
+  f.publishMap(1, 1.0, 0.0);
+  f.publishCandidates(1, {candidate(-2.0, 0.0, 1.2)}, 0);
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "searching");
+  auto a = f.actions();
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_NE(a[0], ActionKind::kMoveForward);  // the goal is behind: turn first
+  auto p = f.path.take();
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(p->has_goal);
+  EXPECT_FALSE(p->goal_is_object);
+  EXPECT_NEAR(p->goal.x_m, -2.0, 1e-9);
+  EXPECT_FALSE(p->waypoints.empty());
+
+  // A detection of the primary target in the top 5 % of S_comb: approach it.
+  const auto s = f.seq + 1;
+  f.publishDetection(1, s, 1.0, 0.0, 0.9);
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "approaching");
+  EXPECT_EQ(f.actions(), std::vector<ActionKind>{ActionKind::kMoveForward});
+}
+
+TEST(MissionStage, FindsConfirmsAndMovesToTheNextInstruction) {
+  MissionFixture f(twoTargets());
+  searchUntilDetection(f);
+  // Within 0.5 m and facing the object: validating, the request goes out with this frame.
+  f.observe(0.6, 0.0, 0.0);
+  EXPECT_EQ(f.lastState(), "validating");
+  auto r = f.request.take();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->request_id, 1u);
+  EXPECT_EQ(r->query_id, 1u);
+  EXPECT_EQ(r->instruction, "find the cup on the table");
+  EXPECT_EQ(r->decomposition.primary, "cup");
+  EXPECT_GT(r->box.x_max_px, r->box.x_min_px);
+  EXPECT_NEAR(r->candidate_W[0], 1.0, 1e-9);
+  EXPECT_EQ(f.stage.validationsSent(), 1u);
+  EXPECT_TRUE(f.instructions().empty());
+
+  f.publishVerdict(7, 1, true);  // stale request id: ignored
+  f.observe(0.6, 0.0, 0.0);
+  EXPECT_EQ(f.lastState(), "validating");
+  f.publishVerdict(1, 1, true);
+  f.observe(0.6, 0.0, 0.0);
+  EXPECT_EQ(f.lastState(), "found");
+  EXPECT_EQ(f.last_found, 1);
+  // The next observation starts target 2 with a new query id.
+  f.observe(0.6, 0.0, 0.0);
+  auto ins = f.instructions();
+  ASSERT_EQ(ins.size(), 1u);
+  EXPECT_EQ(ins[0].first, 2u);
+  EXPECT_EQ(ins[0].second, "find the towel");
+  EXPECT_EQ(f.stage.targetIndex(), 1);
+  EXPECT_EQ(f.lastState(), "waiting");
+}
+
+TEST(MissionStage, FacesTheObjectBeforeAskingForValidation) {
+  MissionFixture f(twoTargets());
+  searchUntilDetection(f);
+  // Arrived but looking away (+90 deg): turn right until facing, then request.
+  f.observe(0.6, 0.0, M_PI / 2);
+  EXPECT_EQ(f.lastState(), "validating");
+  EXPECT_FALSE(f.request.take());
+  EXPECT_EQ(f.actions().back(), ActionKind::kTurnRight);
+  f.observe(0.6, 0.0, 0.1);
+  EXPECT_TRUE(f.request.take());
+}
+
+TEST(MissionStage, RejectionBlacklistsThePlace) {
+  MissionFixture f(twoTargets());
+  searchUntilDetection(f);
+  f.observe(0.6, 0.0, 0.0);
+  ASSERT_TRUE(f.request.take());
+  f.publishVerdict(1, 1, false);
+  // The select stage now proposes a cluster at the rejected object (higher score) and the frontier.
+  f.publishCandidates(
+      1, {candidate(1.0, 0.0, 2.0, nav::CandidateSource::kCluster), candidate(-2.0, 0.0, 1.2)}, 0);
+  f.observe(0.6, 0.0, 0.0);
+  EXPECT_EQ(f.lastState(), "searching");
+  EXPECT_EQ(f.stage.rejections(), 1u);
+  auto p = f.path.take();
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->goal.x_m, -2.0, 1e-9);  // the rejected cluster is ignored
+  // The same object detected again is not approached a second time.
+  f.publishDetection(1, f.seq + 1, 1.0, 0.05, 0.95);
+  f.observe(0.6, 0.0, 0.0);
+  EXPECT_EQ(f.lastState(), "searching");
+}
+
+TEST(MissionStage, OneMapBaselineQueriesThePrimaryOnlyAndSkipsValidation) {
+  MissionFixture f(twoTargets(MissionMethod::kOneMap));
+  auto ins = f.instructions();
+  ASSERT_EQ(ins.size(), 1u);
+  f.publishQuery(1, {"cup", "table"});
+  f.observe(0, 0, 0);
+  ins = f.instructions();
+  ASSERT_EQ(ins.size(), 1u);
+  EXPECT_EQ(ins[0].first, 2u);
+  EXPECT_EQ(ins[0].second, "cup");  // the decomposition's primary target alone
+  EXPECT_EQ(f.lastState(), "waiting");
+  f.publishQuery(2, {"cup"});
+  f.publishMap(2, 1.0, 0.0);
+  f.publishCandidates(2, {candidate(-2.0, 0.0, 1.2)}, 0);
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "searching");
+  f.publishDetection(2, f.seq + 1, 1.0, 0.0, 0.9);
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "approaching");
+  f.observe(0.6, 0.0, 0.0);
+  f.observe(0.6, 0.0, 0.0);
+  EXPECT_EQ(f.lastState(), "found");
+  EXPECT_FALSE(f.request.take());  // no validation
+  EXPECT_EQ(f.stage.validationsSent(), 0u);
+}
+
+TEST(MissionStage, LowDetectorScoreOrLowSCombDoesNotPass) {
+  MissionFixture f(twoTargets());
+  f.publishQuery(1, {"cup", "table"});
+  f.publishMap(1, 1.0, 0.0);
+  f.publishCandidates(1, {candidate(-2.0, 0.0, 1.2)}, 0);
+  f.observe(0, 0, 0);
+  f.publishDetection(1, f.seq + 1, 1.0, 0.0, 0.3);  // detector score below 0.5
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "searching");
+  f.publishDetection(1, f.seq + 1, -1.5, 1.5, 0.9);  // S_comb ~0.08: not in the top 5 %
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "searching");
+  f.publishDetection(1, f.seq, 1.0, 0.0, 0.9);  // an older frame's detection: ignored
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "searching");
+}
+
+TEST(MissionStage, StepBudgetUnderBothProtocols) {
+  for (bool continue_after : {false, true}) {
+    MissionStageConfig c = twoTargets();
+    c.mission.step_budget = 3;
+    c.mission.continue_after_not_found = continue_after;
+    MissionFixture f(c);
+    f.publishQuery(1, {"cup", "table"});
+    f.publishMap(1, 1.0, 0.0);
+    f.publishCandidates(1, {candidate(-2.0, 0.0, 1.2)}, 0);
+    (void)f.instructions();
+    for (int i = 0; i < 3; ++i) f.observe(0, 0, 0);
+    EXPECT_EQ(f.lastState(), "terminated_not_found");
+    f.observe(0, 0, 0);
+    if (continue_after) {
+      EXPECT_EQ(f.instructions().size(), 1u);  // real-world protocol: the next target
+      EXPECT_FALSE(f.stage.finished());
+    } else {
+      EXPECT_TRUE(f.instructions().empty());  // MultiON: the episode ends
+      EXPECT_TRUE(f.stage.finished());
+      EXPECT_EQ(f.lastState(), "complete");
+      EXPECT_TRUE(f.last_finished);
+    }
+  }
+}
+
+TEST(MissionStage, NoCandidatesGivesUp) {
+  MissionFixture f(twoTargets());
+  f.publishQuery(1, {"cup", "table"});
+  f.publishMap(1, 1.0, 0.0);
+  f.publishCandidates(1, {}, -1);
+  for (int i = 0; i < 3; ++i) f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "terminated_not_found");
+}
+
+TEST(MissionStage, BadInputIsRejectedAndCounted) {
+  MissionFixture f(twoTargets());
+  f.publishQuery(1, {});  // no texts
+  {
+    auto w = f.w_pub.loan();  // another grid
+    if (!w) {
+      ADD_FAILURE() << "pool exhausted";
+      return;
+    }
+    w->query_id = 1;
+    w->grid_size_x = 8;
+    w->grid_size_y = 8;
+    w->window = {0, 0, 8, 8};
+    w->full = true;
+    w->values.assign(64, 0.f);
+    f.w_pub.publish(std::move(w));
+  }
+  f.observe(0, 0, 0);
+  EXPECT_GE(f.stage.health().snapshot().rejected, 2u);
+  EXPECT_EQ(f.lastState(), "waiting");
+  // A broken pose is rejected without an action.
+  auto m = f.o_pub.loan();
+  if (!m) {
+    ADD_FAILURE() << "pool exhausted";
+    return;
+  }
+  m->T_W_C(0, 0) = std::nan("");
+  f.o_pub.publish(std::move(m));
+  (void)f.actions();
+  f.stage.tick(TickContext{});
+  EXPECT_TRUE(f.actions().empty());
+  EXPECT_GE(f.stage.health().snapshot().rejected, 3u);
+}
+
+TEST(MissionStage, InvalidConfigFailsToConnect) {
+  Bus bus;
+  MissionStageConfig c;  // no instructions
+  MissionStage s("mission", c);
+  EXPECT_FALSE(s.connect(bus).isOk());
+}
+
+}  // namespace
+}  // namespace divnav::graph
