@@ -12,14 +12,8 @@ BlendStage::BlendStage(std::string name, const BlendStageConfig& config)
     : Stage(std::move(name)), config_(config) {}
 
 Status BlendStage::connect(Bus& bus) {
-  auto s = bus.subscribe<MapWindowMsg>(topics::kSimilarity.name, topics::kSimilarity.kind,
-                                       Delivery::kQueue);
-  if (!s) return s.status();
-  similarity_ = *s;
-  auto o = bus.advertise<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind, name());
-  if (!o) return o.status();
-  out_ = *o;
-  return Status::ok();
+  if (Status s = bus.subscribe(similarity_, topics::kSimilarity, Delivery::kQueue); !s) return s;
+  return bus.advertise(out_, topics::kCombined, name());
 }
 
 void BlendStage::tick(const TickContext&) {

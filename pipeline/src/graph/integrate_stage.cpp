@@ -12,19 +12,10 @@ IntegrateStage::IntegrateStage(std::string name, const IntegrateStageConfig& con
       integrator_(config.map.grid, config.map.feature_dim, config.integration) {}
 
 Status IntegrateStage::connect(Bus& bus) {
-  auto obs = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
-                                           Delivery::kLatest);
-  if (!obs) return obs.status();
-  observations_ = *obs;
-  auto patches = bus.subscribe<PatchEmbeddingsMsg>(
-      topics::kPatchEmbeddings.name, topics::kPatchEmbeddings.kind, Delivery::kLatest);
-  if (!patches) return patches.status();
-  patches_ = *patches;
-  auto out = bus.advertise<CellMeasurementsMsg>(topics::kCellMeasurements.name,
-                                                topics::kCellMeasurements.kind, name());
-  if (!out) return out.status();
-  out_ = *out;
-  return Status::ok();
+  if (Status s = bus.subscribe(observations_, topics::kObservation, Delivery::kLatest); !s)
+    return s;
+  if (Status s = bus.subscribe(patches_, topics::kPatchEmbeddings, Delivery::kLatest); !s) return s;
+  return bus.advertise(out_, topics::kCellMeasurements, name());
 }
 
 void IntegrateStage::tick(const TickContext&) {

@@ -19,18 +19,9 @@ Expected<std::unique_ptr<QueryStage>> QueryStage::create(std::string name,
 }
 
 Status QueryStage::connect(Bus& bus) {
-  auto t =
-      bus.subscribe<MapTileMsg>(topics::kMapTiles.name, topics::kMapTiles.kind, Delivery::kQueue);
-  if (!t) return t.status();
-  tiles_ = *t;
-  auto q =
-      bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kLatest);
-  if (!q) return q.status();
-  queries_ = *q;
-  auto o = bus.advertise<MapWindowMsg>(topics::kSimilarity.name, topics::kSimilarity.kind, name());
-  if (!o) return o.status();
-  out_ = *o;
-  return Status::ok();
+  if (Status s = bus.subscribe(tiles_, topics::kMapTiles, Delivery::kQueue); !s) return s;
+  if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kLatest); !s) return s;
+  return bus.advertise(out_, topics::kSimilarity, name());
 }
 
 void QueryStage::tick(const TickContext&) {

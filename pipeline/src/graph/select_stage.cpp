@@ -15,21 +15,10 @@ SelectStage::SelectStage(std::string name, const SelectStageConfig& config)
       selector_(config.goal) {}
 
 Status SelectStage::connect(Bus& bus) {
-  auto c =
-      bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind, Delivery::kQueue);
-  if (!c) return c.status();
-  combined_in_ = *c;
-  auto l = bus.subscribe<LayersMsg>(topics::kLayers.name, topics::kLayers.kind, Delivery::kLatest);
-  if (!l) return l.status();
-  layers_in_ = *l;
-  auto p = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
-                                         Delivery::kLatest);
-  if (!p) return p.status();
-  pose_in_ = *p;
-  auto o = bus.advertise<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind, name());
-  if (!o) return o.status();
-  out_ = *o;
-  return Status::ok();
+  if (Status s = bus.subscribe(combined_in_, topics::kCombined, Delivery::kQueue); !s) return s;
+  if (Status s = bus.subscribe(layers_in_, topics::kLayers, Delivery::kLatest); !s) return s;
+  if (Status s = bus.subscribe(pose_in_, topics::kObservation, Delivery::kLatest); !s) return s;
+  return bus.advertise(out_, topics::kCandidates, name());
 }
 
 void SelectStage::tick(const TickContext&) {

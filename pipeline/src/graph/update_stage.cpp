@@ -24,24 +24,14 @@ Expected<std::unique_ptr<UpdateStage>> UpdateStage::create(std::string name,
 }
 
 Status UpdateStage::connect(Bus& bus) {
-  auto m = bus.subscribe<CellMeasurementsMsg>(topics::kCellMeasurements.name,
-                                              topics::kCellMeasurements.kind, Delivery::kQueue);
-  if (!m) return m.status();
-  measurements_ = *m;
-  auto q =
-      bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kLatest);
-  if (!q) return q.status();
-  queries_ = *q;
+  if (Status s = bus.subscribe(measurements_, topics::kCellMeasurements, Delivery::kQueue); !s) {
+    return s;
+  }
+  if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kLatest); !s) return s;
   // A reload publishes every tile at once: allow that many in flight.
-  const std::size_t tiles = published_version_.size();
-  auto t = bus.advertise<MapTileMsg>(topics::kMapTiles.name, topics::kMapTiles.kind, name(),
-                                     std::min<std::size_t>(tiles + 16, kQueueCapacity));
-  if (!t) return t.status();
-  tiles_out_ = *t;
-  auto l = bus.advertise<LayersMsg>(topics::kLayers.name, topics::kLayers.kind, name());
-  if (!l) return l.status();
-  layers_out_ = *l;
-  return Status::ok();
+  const std::size_t tiles = std::min<std::size_t>(published_version_.size() + 16, kQueueCapacity);
+  if (Status s = bus.advertise(tiles_out_, topics::kMapTiles, name(), tiles); !s) return s;
+  return bus.advertise(layers_out_, topics::kLayers, name());
 }
 
 Status UpdateStage::start() {

@@ -12,6 +12,7 @@
 
 #include "divnav/core/status.hpp"
 #include "divnav/dataflow/topic.hpp"
+#include "divnav/dataflow/topics.hpp"
 
 namespace divnav::dataflow {
 
@@ -42,6 +43,23 @@ class Bus {
     auto topic = find<T>(name, kind, 64);
     if (!topic) return topic.status();
     return Subscription<T>((*topic)->addMailbox(delivery));
+  }
+
+  /// Shorthands for a stage's connect(): fill `out` from a named topic of topics.hpp.
+  template <typename T>
+  Status advertise(Publisher<T>& out, const topics::TopicName& topic, std::string_view who,
+                   std::size_t max_slots = 64) {
+    auto p = advertise<T>(topic.name, topic.kind, who, max_slots);
+    if (!p) return p.status();
+    out = *p;
+    return Status::ok();
+  }
+  template <typename T>
+  Status subscribe(Subscription<T>& out, const topics::TopicName& topic, Delivery delivery) {
+    auto s = subscribe<T>(topic.name, topic.kind, delivery);
+    if (!s) return s.status();
+    out = *s;
+    return Status::ok();
   }
 
   /// Typed access for bridges (nullptr if absent or of another type).
