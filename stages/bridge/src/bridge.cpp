@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <chrono>
 #include <functional>
 #include <map>
 #include <typeindex>
@@ -57,6 +59,51 @@ Codec makeCodec(const BridgeOptions&) {
 template <>
 CellMeasurementsCodec makeCodec<CellMeasurementsCodec>(const BridgeOptions& o) {
   return CellMeasurementsCodec(o.chunk_cells);
+}
+
+template <typename Seq>
+std::uint64_t seqBytes(const Seq& q) {
+  return static_cast<std::uint64_t>(q._length) * sizeof(*q._buffer);
+}
+/// Payload bytes of a sample: the fixed part plus the big sequences (what crosses the wire).
+template <typename Idl>
+std::uint64_t payloadBytes(const Idl&) {
+  return sizeof(Idl);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_Observation& s) {
+  return sizeof(s) + seqBytes(s.rgb) + seqBytes(s.depth_m) + seqBytes(s.labels);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_PatchEmbeddings& s) {
+  return sizeof(s) + seqBytes(s.data);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_CellMeasurements& s) {
+  return sizeof(s) + seqBytes(s.cell_index) + seqBytes(s.c_new) + seqBytes(s.o_new) +
+         seqBytes(s.obstacle_weight) + seqBytes(s.features);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_MapTile& s) {
+  return sizeof(s) + seqBytes(s.precision) + seqBytes(s.checked_precision) + seqBytes(s.obstacle) +
+         seqBytes(s.features_f32) + seqBytes(s.features_f16);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_ExplorationLayers& s) {
+  return sizeof(s) + seqBytes(s.observed) + seqBytes(s.explored) + seqBytes(s.searched) +
+         seqBytes(s.navigable) + seqBytes(s.occupied);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_QuerySet& s) {
+  return sizeof(s) + seqBytes(s.embeddings) + seqBytes(s.texts);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_SimilarityMaps& s) {
+  return sizeof(s) + seqBytes(s.values);
+}
+template <>
+std::uint64_t payloadBytes(const divnav_msg_CombinedMap& s) {
+  return sizeof(s) + seqBytes(s.values);
 }
 
 template <typename Codec>
@@ -134,6 +181,7 @@ class ReaderBridge final : public TopicBridge {
     return Status::ok();
   }
 
+  static constexpr std::size_t kMaxHops = 100000;
   dds_entity_t readerHandle() const noexcept override { return reader_.handle(); }
   std::uint32_t matched() const noexcept override {
     dds_subscription_matched_status_t st{};
@@ -141,23 +189,26 @@ class ReaderBridge final : public TopicBridge {
     return st.current_count;
   }
 
-  void drain() override {
+  bool drain() override {
     dds_sample_info_t info{};
     for (;;) {
-      Expected<bool> got = reader_.takeNext(in_, info);
-      if (!got) {
-        spdlog::error("[bridge {}] take failed: {}", topic_, got.status().toString());
-        return;
-      }
-      if (!*got) return;
+      // A buffer first, then the sample: without a free buffer the sample stays in DDS.
       if (!pending_) {
         pending_ = local_->loan();
         if (!pending_) {
-          stats_.pool_exhausted.fetch_add(1, std::memory_order_relaxed);
-          if (health_ != nullptr) health_->addDropped(1);
-          continue;
+          if (!blocked_) stats_.pool_exhausted.fetch_add(1, std::memory_order_relaxed);
+          blocked_ = true;
+          return true;
         }
       }
+      blocked_ = false;
+      Expected<bool> got = reader_.takeNext(in_, info);
+      if (!got) {
+        spdlog::error("[bridge {}] take failed: {}", topic_, got.status().toString());
+        return false;
+      }
+      if (!*got) return false;
+      pending_bytes_ += payloadBytes(in_.get());
       Expected<bool> done = codec_.decode(in_.get(), *pending_);
       if (!done) {
         const auto n = stats_.rejected.fetch_add(1, std::memory_order_relaxed) + 1;
@@ -167,9 +218,15 @@ class ReaderBridge final : public TopicBridge {
                        done.status().toString());
         }
         pending_ = dataflow::Loan<Msg>();
+        pending_bytes_ = 0;
         continue;
       }
       if (*done) {
+        if (hop_ns_.size() < kMaxHops) {
+          hop_ns_.push_back(dataflow::monotonicNowNs() - in_->header.publish_ns);
+          bytes_.push_back(pending_bytes_);
+        }
+        pending_bytes_ = 0;
         local_->publish(std::move(pending_));
         stats_.received.fetch_add(1, std::memory_order_relaxed);
       }
@@ -181,6 +238,7 @@ class ReaderBridge final : public TopicBridge {
   runtime::StageHealth* health_;
   dataflow::LocalTopic<Msg>* local_ = nullptr;
   dataflow::Loan<Msg> pending_;
+  bool blocked_ = false;
   dds::Sample<Idl> in_;
   dds::Topic<Idl> dds_topic_;
   dds::Reader<Idl> reader_;  // last: deleted first
@@ -239,6 +297,38 @@ const std::map<std::string, Entry>& registry() {
 }
 
 }  // namespace
+
+HopSummary TopicBridge::hopSummary() const {
+  HopSummary out;
+  out.count = hop_ns_.size();
+  if (hop_ns_.empty()) return out;
+  std::vector<std::int64_t> v = hop_ns_;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))] /
+           1e3;
+  };
+  out.p50_us = at(0.5);
+  out.p99_us = at(0.99);
+  out.max_us = static_cast<double>(v.back()) / 1e3;
+  double sum = 0.0;
+  for (std::uint64_t b : bytes_) sum += static_cast<double>(b);
+  out.mean_bytes = sum / static_cast<double>(bytes_.size());
+  return out;
+}
+
+void BridgeSet::logHopSummaries(const std::string& process) const {
+  for (const auto& b : bridges_) {
+    if (b->isWriter()) continue;
+    const HopSummary h = b->hopSummary();
+    const auto& st = b->stats();
+    spdlog::info(
+        "[{}] hop divnav/{}: n={} p50_us={:.1f} p99_us={:.1f} max_us={:.1f} mean_bytes={:.0f} "
+        "rejected={} pool_exhausted={}",
+        process, b->topic(), h.count, h.p50_us, h.p99_us, h.max_us, h.mean_bytes,
+        st.rejected.load(), st.pool_exhausted.load());
+  }
+}
 
 std::vector<std::string> bridgeableTopics() {
   std::vector<std::string> out;
@@ -322,9 +412,13 @@ void BridgeSet::run() {
     }
     if (stop_.load(std::memory_order_acquire)) break;
     // Drain every reader: cheap when empty, and no sample waits for its own wake-up.
+    bool blocked = false;
     for (const auto& b : bridges_) {
-      if (!b->isWriter()) b->drain();
+      if (!b->isWriter()) blocked = b->drain() || blocked;
     }
+    // A local topic out of buffers: its samples wait in DDS (the read condition stays triggered),
+    // so poll instead of spinning on the waitset until the subscriber frees a buffer.
+    if (blocked) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
 }
 

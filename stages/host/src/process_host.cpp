@@ -187,7 +187,10 @@ void ProcessHost::stop() {
   publishHealth(divnav_msg_STAGE_STOPPING);
   for (auto it = threads_.rbegin(); it != threads_.rend(); ++it) (*it)->stopAndJoin();
   threads_.clear();
-  if (bridges_) bridges_->stop(500);
+  if (bridges_) {
+    bridges_->stop(500);
+    bridges_->logHopSummaries(name_);
+  }
   spdlog::info("[{}] stopped", name_);
 }
 

@@ -89,7 +89,9 @@ std::vector<float> referenceCombined(int frames) {
     const auto f = frame(k);
     EXPECT_TRUE(integrator.integrate(f.input, m).isOk());
     EXPECT_TRUE(map.integrate(m).isOk());
-    if (k == 0) EXPECT_TRUE(map.addPrecisionBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
+    if (k == 0) {
+      EXPECT_TRUE(map.addPrecisionBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
+    }
   }
   SimilarityEngine engine(cfg);
   EXPECT_TRUE(engine.setQueries(queryEmbeddings(kQueries), kQueries).isOk());

@@ -49,7 +49,18 @@ struct TopicBridgeStats {
   std::atomic<std::uint64_t> write_failed{0};    ///< Not sent (over a bound, DDS error).
   std::atomic<std::uint64_t> received{0};        ///< Messages published into the local topic.
   std::atomic<std::uint64_t> rejected{0};        ///< Samples refused by validation.
-  std::atomic<std::uint64_t> pool_exhausted{0};  ///< Received but no local buffer free.
+  std::atomic<std::uint64_t> pool_exhausted{0};  ///< Times the receive side waited for a buffer.
+};
+
+/// Per-hop latency of a received topic: sender's local publish (header.publish_ns, CLOCK_MONOTONIC,
+/// same host only) -> this process's local publish, so encode + DDS + decode. Whole messages
+/// (a chunked frame counts once, at its last chunk).
+struct HopSummary {
+  std::size_t count = 0;
+  double p50_us = 0.0;
+  double p99_us = 0.0;
+  double max_us = 0.0;
+  double mean_bytes = 0.0;  ///< Payload bytes per message (sequence contents + fixed part).
 };
 
 /// One bridged topic (a writer or a reader).
@@ -63,16 +74,24 @@ class TopicBridge {
   virtual std::uint32_t matched() const noexcept { return 0; }
   /// Receive side: the reader entity (for the waitset); 0 for writers.
   virtual dds_entity_t readerHandle() const noexcept { return 0; }
-  /// Receive thread: takes everything in the reader's cache.
-  virtual void drain() {}
+  /// Receive thread: takes everything in the reader's cache. Returns true if it stopped because
+  /// the local topic had no free message buffer (every slot still held by a subscriber): the
+  /// samples stay in the DDS reader cache and are taken once the subscriber lets go (backpressure
+  /// instead of loss).
+  virtual bool drain() { return false; }
   /// Writer side: waits until matched readers acknowledged everything (shutdown).
   virtual Status flush(std::int64_t /*timeout_ms*/) { return Status::ok(); }
+  /// Receive side, after BridgeSet::stop(): hop latencies recorded so far (up to 100000).
+  HopSummary hopSummary() const;
 
  protected:
   TopicBridge(std::string topic, bool writer) : topic_(std::move(topic)), writer_(writer) {}
   std::string topic_;
   bool writer_;
   TopicBridgeStats stats_;
+  std::vector<std::int64_t> hop_ns_;  ///< Receive thread only (read after stop).
+  std::vector<std::uint64_t> bytes_;  ///< Same.
+  std::uint64_t pending_bytes_ = 0;   ///< Bytes of the chunks of the message being assembled.
 };
 
 /// The bridges of one process.
@@ -97,6 +116,8 @@ class BridgeSet {
 
   const std::vector<std::unique_ptr<TopicBridge>>& bridges() const noexcept { return bridges_; }
   std::uint64_t totalRejected() const noexcept;
+  /// One log line per received topic with its hop latency (call after stop()).
+  void logHopSummaries(const std::string& process) const;
   /// The bridge of `topic` (nullptr if the topic is not bridged in this process).
   const TopicBridge* find(const std::string& topic) const noexcept;
 

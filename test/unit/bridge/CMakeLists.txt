@@ -1,0 +1,7 @@
+# Bridge codecs without a DDS domain (stages/bridge).
+if(NOT TARGET divnav_bridge)
+  return()
+endif()
+divnav_test(test_bridge_codecs
+  SOURCES codecs_test.cpp
+  DEPS divnav_bridge)
