@@ -279,6 +279,8 @@ Status registerCoreStages(StageRegistry& registry) {
 
 Status registerBuiltinStages(StageRegistry& registry) {
   if (Status s = registerCoreStages(registry); !s) return s;
+  if (Status s = registerSimStages(registry); !s) return s;
+  if (Status s = registerLanguageStages(registry); !s) return s;
   // Other stage types (sim, encode, detect, decompose, validate, mission) register here, one line
   // each: if (Status s = registerXStages(registry); !s) return s;
   return Status::ok();

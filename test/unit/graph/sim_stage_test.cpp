@@ -7,8 +7,12 @@
 #include <cmath>
 #include <limits>
 
+#include "divnav/dataflow/detections_msg.hpp"
+#include "divnav/dataflow/instruction_msg.hpp"
 #include "divnav/dataflow/lockstep_executor.hpp"
+#include "divnav/dataflow/patch_embeddings_msg.hpp"
 #include "divnav/dataflow/topics.hpp"
+#include "divnav/graph/stage_registry.hpp"
 #include "io_stage_fixtures.hpp"
 
 namespace divnav::graph {
@@ -249,6 +253,90 @@ TEST(SimStage, BadConfigIsAnError) {
   c.start_pose.reset();
   c.scene.scene_path = "/nonexistent/scene.json";
   EXPECT_FALSE(SimStage::create("sim", c).hasValue());
+}
+
+}  // namespace
+}  // namespace divnav::graph
+
+// The registry factories of the sim / perception / language stages, wired together in lockstep.
+namespace divnav::graph {
+namespace {
+
+using namespace dataflow;
+
+TEST(IoStageFactories, BuildAWorkingSimGraphFromYaml) {
+  StageRegistry reg;
+  ASSERT_TRUE(registerSimStages(reg).isOk());
+  ASSERT_TRUE(registerLanguageStages(reg).isOk());
+  const char* common = "scene_seed: 5, ";
+  auto sim = reg.create("sim", YAML::Load(std::string("{") + common +
+                                          "width_px: 96, height_px: 96, episode_index: 0, "
+                                          "depth_noise_std_per_m: 0.01, period_ms: 100}"));
+  ASSERT_TRUE(sim.hasValue()) << sim.status().toString();
+  EXPECT_EQ((*sim)->schedule().period_ns, 100'000'000);
+  auto encode = reg.create("encode", YAML::Load(std::string("{") + common + "patch_noise: 0.1}"));
+  ASSERT_TRUE(encode.hasValue()) << encode.status().toString();
+  auto detect = reg.create("detect", YAML::Load(std::string("{") + common + "expected_dim: 768}"));
+  ASSERT_TRUE(detect.hasValue()) << detect.status().toString();
+  auto decompose =
+      reg.create("decompose", YAML::Load(std::string("{") + common + "synchronous: true}"));
+  ASSERT_TRUE(decompose.hasValue()) << decompose.status().toString();
+  auto validate = reg.create("validate", YAML::Load(std::string("{") + common +
+                                                    "synchronous: true, false_reject_rate: 0}"));
+  ASSERT_TRUE(validate.hasValue()) << validate.status().toString();
+  // The scene-backed stages of one process share one scene.
+  auto* s = dynamic_cast<SimStage*>(sim->get());
+  ASSERT_NE(s, nullptr);
+  EXPECT_GE(s->sharedScene().use_count(), 5);
+
+  Bus bus;
+  std::vector<dataflow::Stage*> stages = {sim->get(), encode->get(), decompose->get(),
+                                          detect->get(), validate->get()};
+  for (auto* st : stages) ASSERT_TRUE(st->connect(bus).isOk()) << st->name();
+  auto instr =
+      *bus.advertise<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind, "test");
+  auto patches = *bus.subscribe<PatchEmbeddingsMsg>(
+      topics::kPatchEmbeddings.name, topics::kPatchEmbeddings.kind, Delivery::kLatest);
+  auto dets = *bus.subscribe<DetectionsMsg>(topics::kDetections.name, topics::kDetections.kind,
+                                            Delivery::kLatest);
+  bus.freeze();
+  runtime::SimulatedClock clock;
+  LockstepExecutor exec(clock, 100'000'000);
+  for (auto* st : stages) exec.add(*st);
+  ASSERT_TRUE(exec.start().isOk());
+  {
+    Loan<InstructionMsg> m = instr.loan();
+    ASSERT_TRUE(m);
+    m->query_id = 1;
+    m->text = "find the sofa";
+    instr.publish(std::move(m));
+  }
+  exec.step();
+  exec.step();
+  auto p = patches.take();
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->header.source_seq, 2u);
+  auto d = dets.take();
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->query_id, 1u);
+  exec.stop();
+  for (auto* st : stages) EXPECT_EQ(st->health().snapshot().rejected, 0u) << st->name();
+}
+
+TEST(IoStageFactories, BadKeysAndValuesAreErrors) {
+  StageRegistry reg;
+  ASSERT_TRUE(registerSimStages(reg).isOk());
+  ASSERT_TRUE(registerLanguageStages(reg).isOk());
+  EXPECT_FALSE(reg.create("sim", YAML::Load("{scene_seed: 5, colour: red}")).hasValue());
+  EXPECT_FALSE(reg.create("sim", YAML::Load("{scene_seed: 5, start_x_m: 1.0}")).hasValue());
+  EXPECT_FALSE(reg.create("sim", YAML::Load("{scene_seed: -1}")).hasValue());
+  EXPECT_FALSE(reg.create("sim", YAML::Load("{scene_path: /nonexistent.json}")).hasValue());
+  EXPECT_FALSE(reg.create("detect", YAML::Load("{max_recall: 2}")).hasValue());
+  EXPECT_FALSE(reg.create("decompose", YAML::Load("{backend: oracle}")).hasValue());
+  EXPECT_FALSE(reg.create("validate", YAML::Load("{backend: sim, timeout_s: -1}")).hasValue());
+  EXPECT_FALSE(reg.create("encode", YAML::Load("{grid_rows: 0}")).hasValue());
+  auto v = reg.create("validate", YAML::Load("{backend: lvlm, lvlm_url: 'http://127.0.0.1:9/v1'}"));
+  EXPECT_TRUE(v.hasValue()) << v.status().toString();
 }
 
 }  // namespace

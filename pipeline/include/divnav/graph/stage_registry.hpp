@@ -85,6 +85,10 @@ class StageRegistry {
 ///   blend:     alpha
 ///   select:    map
 Status registerCoreStages(StageRegistry& registry);
+/// sim, encode, detect (SIMULATION; io_stage_factories.cpp, keys in docs/simulator.md).
+Status registerSimStages(StageRegistry& registry);
+/// decompose, validate (io_stage_factories.cpp, keys in docs/language.md).
+Status registerLanguageStages(StageRegistry& registry);
 /// Every stage type of the project (the core stages plus sim/language/mission stages).
 Status registerBuiltinStages(StageRegistry& registry);
 
