@@ -28,6 +28,10 @@
 
 #include "divnav/bridge/bridge.hpp"
 #include "divnav/core/hash_uniform.hpp"
+#include "divnav/dataflow/map_window_msg.hpp"
+#include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/patch_embeddings_msg.hpp"
+#include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage_thread.hpp"
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/dds/participant.hpp"
@@ -322,7 +326,7 @@ int runDds(const Config& c, const fs::path& dir, bool multi, std::map<std::strin
     }
   };
   for (auto& [pid, log] : r.children) addHops(readFile(log));
-  const HopSummary own = (*bridges)->find(topics::kCombined.name)->hopSummary();
+  const bridge::HopSummary own = (*bridges)->find(topics::kCombined.name)->hopSummary();
   if (own.count > 0) {
     hops["combined_map"] = Hop{own.p50_us, own.p99_us, own.mean_bytes, static_cast<int>(own.count)};
     std::printf("  hop %-20s n %4zu  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg\n", "combined_map",

@@ -18,6 +18,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -145,6 +146,7 @@ class DdsRun {
   }
 
   const dds::Participant& participant() const { return participant_; }
+  int domainId() const { return domain_id_; }
   const fs::path& dir() const { return dir_; }
 
   /// Writes a process config with these stages and starts `divnav process` on it.
@@ -566,6 +568,59 @@ TEST(DataflowDds, MalformedSamplesAreRejectedCountedAndTheStagesKeepRunning) {
   EXPECT_TRUE(fused) << run.logs();
   EXPECT_EQ(health.get("update").rejected, 0u);  // the bridge refused them before the stage
   EXPECT_TRUE(run.stopAll()) << run.logs();
+}
+
+TEST(DataflowDds, LauncherRestartsACrashedProcessAndStopsAllOnSigint) {
+  DdsRun run;  // domain, tag and temp dir; the launcher itself is the child here
+  HealthMonitor health(run.participant());
+  const fs::path layout = run.dir() / "layout.yaml";
+  {
+    std::ofstream out(layout);
+    out << "name: test\nrestart_limit: 2\nstop_timeout_ms: 5000\n"
+        << "dds: {domain: " << run.domainId() << ", config: " << DIVNAV_SOURCE_DIR
+        << "/deploy/cyclone/loopback.xml}\nprocesses:\n"
+        << "  - {name: robot, stages: [" << integrateCfg() << "]}\n"
+        << "  - {name: offboard, stages: [" << blendCfg() << "]}\n";
+  }
+  const std::string log = (run.dir() / "launch.log").string();
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<std::string> args = {DIVNAV_CLI, "launch", layout.string(), "--work-dir",
+                                   (run.dir() / "launch").string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t launcher = -1;
+  ASSERT_EQ(posix_spawn(&launcher, DIVNAV_CLI, &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  ASSERT_TRUE(waitUntil([&] { return health.get("integrate").ticks > 2; }, 10000)) << readFile(log);
+  ASSERT_TRUE(waitUntil([&] { return health.get("blend").ticks > 2; }, 10000)) << readFile(log);
+  // The robot process's pid from the launcher's log, then crash it.
+  const std::regex started(R"(started robot \(pid (\d+)\))");
+  std::smatch m;
+  const std::string text = readFile(log);
+  ASSERT_TRUE(std::regex_search(text, m, started)) << text;
+  ::kill(std::stoi(m[1]), SIGKILL);
+  ASSERT_TRUE(waitUntil(
+      [&] { return readFile(log).find("restarting robot (1 of 2)") != std::string::npos; }, 5000))
+      << readFile(log);
+  EXPECT_NE(readFile(log).find("[robot] "), std::string::npos);  // child output is prefixed
+  const auto ticks = health.get("integrate").ticks;
+  EXPECT_TRUE(waitUntil(
+      [&] {
+        return health.get("integrate").ticks < ticks || health.get("integrate").ticks > ticks + 3;
+      },
+      10000));  // a new integrate process ticks
+  ::kill(launcher, SIGINT);
+  int status = 0;
+  pid_t r = 0;
+  ASSERT_TRUE(
+      waitUntil([&] { return (r = waitpid(launcher, &status, WNOHANG)) == launcher; }, 15000))
+      << readFile(log);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << readFile(log);
+  EXPECT_NE(readFile(log).find("offboard exited with 0"), std::string::npos) << readFile(log);
 }
 
 }  // namespace

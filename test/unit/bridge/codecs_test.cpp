@@ -66,9 +66,9 @@ TEST(Codecs, ObservationRoundTripsAndBadOnesAreRefused) {
     ObservationMsg out;
     (void)codec.encode(bad, [&](const divnav_msg_Observation& s) {
       ObservationCodec rx;
-      auto r = rx.decode(s, out);
-      EXPECT_FALSE(r.hasValue());
-      refused += !r.hasValue();
+      auto dec = rx.decode(s, out);
+      EXPECT_FALSE(dec.hasValue());
+      refused += !dec.hasValue();
       return Status::ok();
     });
   };
@@ -131,7 +131,9 @@ TEST(Codecs, CellMeasurementsAreChunkedAndReassembled) {
   m.cells.cell_index[5] = 100 * 80;
   (void)tx.encode(m, [&](const divnav_msg_CellMeasurements& s) {
     auto d = rx.decode(s, out);
-    if (s.chunk_index == 0) EXPECT_FALSE(d.hasValue());
+    if (s.chunk_index == 0) {
+      EXPECT_FALSE(d.hasValue());
+    }
     return Status::ok();
   });
 }
