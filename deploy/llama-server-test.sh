@@ -6,7 +6,8 @@
 # plumbing only, never answer quality.
 #
 # Usage: deploy/llama-server-test.sh [--build-only]
-#   Everything goes to build-llama/ (ignored by git). The llama-server build takes ~12 min on
+#   Everything goes to build-llama/ (ignored by git); the divnav test binary is built in
+#   $DIVNAV_BUILD_DIR (default build-lang). The llama-server build takes ~12 min on
 #   2 cores the first time; later runs reuse it. Needs: npm (registry access), python3-numpy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -54,8 +55,9 @@ if [[ ! -f $model ]]; then
     --vocab "$work/llama.cpp/models/ggml-vocab-llama-spm.gguf" --out "$model"
 fi
 
-echo "== build and run the gated test"
-cmake -S . -B build-lang -G Ninja -DDIVNAV_WERROR=ON > "$work/divnav-configure.log"
-cmake --build build-lang --target test_language_llama -j "$jobs"
+bdir=${DIVNAV_BUILD_DIR:-build-lang}
+echo "== build and run the gated test (in $bdir)"
+cmake -S . -B "$bdir" -G Ninja -DDIVNAV_WERROR=ON > "$work/divnav-configure.log"
+cmake --build "$bdir" --target test_language_llama -j "$jobs"
 DIVNAV_LLAMA_SERVER=$server DIVNAV_LLAMA_MODEL=$model \
-  build-lang/test/unit/language/test_language_llama
+  "$bdir/test/unit/language/test_language_llama"

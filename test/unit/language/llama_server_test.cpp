@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <thread>
@@ -120,8 +121,14 @@ TEST_F(LlamaServer, ReplyFollowsTheDecompositionSchema) {
   auto messages = decomposer.buildMessages("find the remote on the table");
   ASSERT_TRUE(messages.hasValue());
   LvlmCallStats stats;
+  const auto t0 = std::chrono::steady_clock::now();
   auto content =
       decomposer.client().complete(*messages, "decompose", decomposer.replySchema(), &stats);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  // Reported, not asserted (docs/language.md records it).
+  std::printf("[llama-server] decompose request latency: %.1f ms\n", ms);
+  RecordProperty("decompose_request_ms", std::to_string(ms));
   ASSERT_TRUE(content.hasValue()) << content.status().toString();
   EXPECT_EQ(stats.last_http_status, 200);
   // Whatever the random weights produce, the server's grammar kept it inside the schema.
@@ -155,7 +162,12 @@ TEST_F(LlamaServer, DecomposerEitherAcceptsOrRejectsOnMeaningNotOnForm) {
   LvlmDecomposer decomposer(std::make_unique<LvlmClient>(config()),
                             RuleDecomposer(std::move(*rules)), std::move(*prompts), kLimits);
   for (const char* instruction : {"the blue rug in the bathroom", "the room is on fire!"}) {
+    const auto t0 = std::chrono::steady_clock::now();
     auto report = decomposer.decomposeWithReport(instruction);
+    std::printf(
+        "[llama-server] decomposeWithReport('%s'): %.1f ms, from_lvlm=%d\n", instruction,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(),
+        report.hasValue() && report->from_lvlm ? 1 : 0);
     ASSERT_TRUE(report.hasValue()) << report.status().toString();
     if (report->from_lvlm) {
       EXPECT_EQ(report->decomposition.source, "lvlm:tiny-random");
