@@ -202,7 +202,11 @@ void SimStage::applyPending() {
       reject("agent reset", s);
       return;
     }
-    start_ = p->pose;
+    {
+      // resetAgent() reads start_ from other threads under the same lock.
+      std::lock_guard<std::mutex> lock(pending_mutex_);
+      start_ = p->pose;
+    }
     path_length_m_ = 0.0;
     // Commands issued before the reset belong to the old episode.
     std::uint64_t discarded = 0;

@@ -119,7 +119,7 @@ class SimStage final : public dataflow::Stage {
   sim::Renderer renderer_;
   sim::SimFrame frame_scratch_;
   std::optional<sim::Episode> episode_;
-  sim::AgentPose start_;
+  sim::AgentPose start_;  ///< Start of the current episode; written under pending_mutex_.
   double path_length_m_ = 0.0;
 
   struct Pending {
