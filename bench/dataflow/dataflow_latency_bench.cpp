@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
@@ -100,7 +101,9 @@ struct Endpoint {
                                       Delivery::kLatest);
     seen.assign(static_cast<std::size_t>(frames) + 2, 0);
     latency_ns.reserve(static_cast<std::size_t>(frames));
-    bus.topic<MapWindowMsg>(topics::kCombined.name)->addSink([this](const MapWindowMsg& m) {
+    LocalTopic<MapWindowMsg>* combined = bus.topic<MapWindowMsg>(topics::kCombined.name);
+    if (combined == nullptr) return;
+    combined->addSink([this](const MapWindowMsg& m) {
       const std::uint64_t s = m.header.source_seq;
       if (s == 0 || s >= seen.size() || seen[s]) return;
       seen[s] = 1;

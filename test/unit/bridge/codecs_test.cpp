@@ -166,6 +166,7 @@ TEST(Codecs, MapTileLayersQueryWindowsRoundTrip) {
   }
   l.layers.checked[2] = 0;
   l.query_id = 3;
+  l.cell_size_m = 0.1;
   const LayersMsg rl = roundTrip<LayersCodec>(l);
   EXPECT_EQ(rl.layers.checked, l.layers.checked);
   EXPECT_EQ(rl.query_id, 3u);
