@@ -18,6 +18,7 @@ using namespace dataflow;
 namespace detail {
 
 struct DecomposeJob {
+  std::uint64_t seq = 0;  ///< Stage-internal: +1 per accepted instruction.
   std::uint64_t query_id = 0;
   std::string text;
   MsgHeader header;
@@ -25,6 +26,7 @@ struct DecomposeJob {
 };
 
 struct DecomposeResult {
+  std::uint64_t seq = 0;
   std::uint64_t query_id = 0;
   MsgHeader header;
   std::int64_t taken_ns = 0;
@@ -46,6 +48,7 @@ namespace {
 detail::DecomposeResult runDecompose(detail::DecomposeJob& job, Decomposer& decomposer,
                                      TextEncoder& text) {
   detail::DecomposeResult r;
+  r.seq = job.seq;
   r.query_id = job.query_id;
   r.header = job.header;
   r.taken_ns = job.taken_ns;
@@ -173,13 +176,15 @@ void DecomposeStage::tick(const TickContext&) {
       reject(what, Status(ErrorCode::kInvalidArgument, "query_id 0 is reserved for 'no query'"));
       continue;
     }
-    if (m->query_id == last_query_id_) {
-      reject(what, Status(ErrorCode::kInvalidArgument, "duplicate query_id"));
+    if (m->query_id == last_query_id_ && m->text == last_text_) {
+      reject(what, Status(ErrorCode::kInvalidArgument, "duplicate instruction"));
       continue;
     }
-    detail::DecomposeJob job{m->query_id, m->text, m->header, monotonicNowNs()};
+    detail::DecomposeJob job{seq_ + 1, m->query_id, m->text, m->header, monotonicNowNs()};
     if (config_.synchronous) {
+      ++seq_;
       last_query_id_ = m->query_id;
+      last_text_ = m->text;
       detail::DecomposeResult sr = runDecompose(job, *decomposer_, *text_);
       publishResult(sr);
       continue;
@@ -193,7 +198,9 @@ void DecomposeStage::tick(const TickContext&) {
                           "busy: " + std::to_string(kMaxPending) + " instructions waiting"));
       continue;
     }
+    ++seq_;
     last_query_id_ = m->query_id;
+    last_text_ = m->text;
     ++in_flight_;
   }
 }
@@ -207,7 +214,7 @@ void DecomposeStage::publishResult(detail::DecomposeResult& r) {
     reject(what, r.status);
     return;
   }
-  if (r.query_id < last_query_id_) {
+  if (r.seq != seq_) {
     spdlog::info("[{}] query {} decomposed after query {} arrived: dropped", name(), r.query_id,
                  last_query_id_);
     return;

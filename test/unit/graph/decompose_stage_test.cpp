@@ -140,7 +140,7 @@ TEST(DecomposeStage, BadInstructionsAreRejectedAndCounted) {
   rig.exec.step();
   rig.send(3, "find the sofa");
   rig.exec.step();
-  rig.send(3, "find the sofa");  // duplicate
+  rig.send(3, "find the sofa");  // duplicate (re-delivery)
   rig.exec.step();
   EXPECT_EQ(rig.stage->health().snapshot().rejected, 4u);
   EXPECT_EQ(rig.stage->failed(), 2u);
@@ -148,6 +148,12 @@ TEST(DecomposeStage, BadInstructionsAreRejectedAndCounted) {
   ASSERT_TRUE(q);
   EXPECT_EQ(q->query_id, 3u);
   EXPECT_FALSE(rig.out.take());
+  // A restarted mission counts from 1 again: a new text under an old id is a new instruction.
+  rig.send(3, "find the table");
+  rig.exec.step();
+  q = rig.out.take();
+  ASSERT_TRUE(q);
+  EXPECT_EQ(q->texts[0], "table");
 }
 
 TEST(DecomposeStage, LvlmBackendFallsBackToTheRulesWhenTheServerIsUnreachable) {

@@ -15,10 +15,12 @@
 /// deterministic lockstep runs (evaluation): the query set is published in the tick that took the
 /// instruction.
 ///
-/// Input rules: query_id 0, the same query_id again, or an instruction the decomposer refuses
-/// (empty, too long, no target) is rejected and counted (nothing published); when more than
-/// kMaxPending instructions wait, the newest is rejected ("busy"). A result for a query_id older
-/// than the newest instruction taken is dropped (the mission has moved on).
+/// Input rules: query_id 0, the same instruction again (same query_id and text: a re-delivery),
+/// or an instruction the decomposer refuses (empty, too long, no target) is rejected and counted
+/// (nothing published); when more than kMaxPending instructions wait, the newest is rejected
+/// ("busy"). The same query_id with another text is a new instruction (a restarted mission counts
+/// from 1 again). A result of an instruction overtaken by a newer one is dropped (the mission has
+/// moved on).
 
 #include <cstdint>
 #include <memory>
@@ -115,6 +117,8 @@ class DecomposeStage final : public dataflow::Stage {
   dataflow::Subscription<dataflow::InstructionMsg> instructions_;
   dataflow::Publisher<dataflow::QuerySetMsg> out_;
   std::uint64_t last_query_id_ = 0;
+  std::string last_text_;
+  std::uint64_t seq_ = 0;  ///< Accepted instructions; a result of an older one is dropped.
   std::uint64_t in_flight_ = 0;
   LatencyStats latency_;
   std::uint64_t published_ = 0;
