@@ -4,14 +4,18 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "divnav/dataflow/detections_msg.hpp"
 #include "divnav/dataflow/instruction_msg.hpp"
 #include "divnav/dataflow/lockstep_executor.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
+#include "divnav/dataflow/stage_thread.hpp"
 #include "divnav/dataflow/topics.hpp"
+#include "divnav/graph/decompose_stage.hpp"
 #include "divnav/graph/stage_registry.hpp"
 #include "io_stage_fixtures.hpp"
 
@@ -337,6 +341,67 @@ TEST(IoStageFactories, BadKeysAndValuesAreErrors) {
   EXPECT_FALSE(reg.create("encode", YAML::Load("{grid_rows: 0}")).hasValue());
   auto v = reg.create("validate", YAML::Load("{backend: lvlm, lvlm_url: 'http://127.0.0.1:9/v1'}"));
   EXPECT_TRUE(v.hasValue()) << v.status().toString();
+}
+
+}  // namespace
+}  // namespace divnav::graph
+
+// Real threads: the sim stage and an asynchronous decompose stage on StageThreads (steady clock,
+// 10 ms period) while the test thread calls the control API and reads the topics through its own
+// subscriptions. Checks only outcomes (no timing); also the case the TSan build exercises.
+namespace divnav::graph {
+namespace {
+
+using namespace dataflow;
+
+TEST(IoStagesThreaded, ControlApiAndAsyncDecomposeUnderStageThreads) {
+  SimStageConfig c = smallCamera();
+  c.generate_episode = false;
+  c.start_pose = sim::AgentPose{3.0, 0.8, 0.0};
+  const auto scene = testing::makeTwoRemotesRoom();
+  auto sim_stage = std::move(*SimStage::create("sim", c, scene));
+  auto dec = DecomposeStage::createSim("decompose", DecomposeStageConfig{}, scene, {});
+  ASSERT_TRUE(dec.hasValue());
+  runtime::SchedulerConfig sched;
+  sched.period_ns = 10'000'000;
+  sim_stage->setSchedule(sched);
+  (*dec)->setSchedule(sched);
+  Bus bus;
+  ASSERT_TRUE(sim_stage->connect(bus).isOk());
+  ASSERT_TRUE((*dec)->connect(bus).isOk());
+  auto instr =
+      *bus.advertise<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind, "test");
+  auto qs = *bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind,
+                                        Delivery::kLatest);
+  auto gt = *bus.subscribe<GroundTruthMsg>(topics::kGroundTruth.name, topics::kGroundTruth.kind,
+                                           Delivery::kLatest);
+  bus.freeze();
+  ASSERT_TRUE(sim_stage->start().isOk());
+  ASSERT_TRUE((*dec)->start().isOk());
+  runtime::SteadyClock clock;
+  {
+    StageThread t1(*sim_stage, clock);
+    StageThread t2(**dec, clock);
+    if (auto m = instr.loan()) {
+      m->query_id = 1;
+      m->text = "find the remote on the table";
+      instr.publish(std::move(m));
+    }
+    ASSERT_TRUE(sim_stage->resetAgent(sim::AgentPose{2.5, 3.2, 0.0}).isOk());
+    bool got_query = false;
+    bool moved = false;
+    for (int i = 0; i < 5000 && !(got_query && moved); ++i) {
+      if (auto q = qs.take()) got_query = q->query_id == 1 && q->texts.front() == "remote";
+      if (auto g = gt.take()) moved = std::abs(g->agent_y_m - 3.2) < 1e-9;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    EXPECT_TRUE(got_query);
+    EXPECT_TRUE(moved);
+    t1.stopAndJoin();
+    t2.stopAndJoin();
+  }
+  EXPECT_GT(sim_stage->framesPublished(), 0u);
+  EXPECT_EQ((*dec)->published(), 1u);
 }
 
 }  // namespace
