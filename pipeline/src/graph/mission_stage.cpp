@@ -43,6 +43,9 @@ Status MissionStageConfig::validate() const {
   if (!(consensus_top_percent > 0.0 && consensus_top_percent <= 100.0)) {
     return {ErrorCode::kInvalidArgument, "mission: consensus_top_percent must be in (0, 100]"};
   }
+  if (look_around_turns < 0) {
+    return {ErrorCode::kInvalidArgument, "mission: look_around_turns must be >= 0"};
+  }
   if (!(object_snap_radius_m >= 0.0) || !(object_reach_m > 0.0) ||
       !(face_tolerance_deg > 0.0 && face_tolerance_deg < 180.0) || !(box_half_size_m > 0.0)) {
     return {ErrorCode::kInvalidArgument,
@@ -158,6 +161,8 @@ void MissionStage::startTarget(int index) {
   candidates_ = {};
   detections_ = {};
   rejected_.clear();
+  visited_.clear();
+  look_turns_ = 0;
   verdict_.reset();
   request_open_ = false;
   approach_blocked_ = false;
@@ -172,6 +177,14 @@ void MissionStage::startTarget(int index) {
 bool MissionStage::nearRejected(double x_m, double y_m) const noexcept {
   for (const Rejected& r : rejected_) {
     if (nav::distanceM(x_m, y_m, r.place.x_m, r.place.y_m) <= r.radius_m) return true;
+  }
+  return false;
+}
+
+bool MissionStage::excluded(double x_m, double y_m) const noexcept {
+  if (nearRejected(x_m, y_m)) return true;
+  for (const nav::Waypoint& v : visited_) {
+    if (nav::distanceM(x_m, y_m, v.x_m, v.y_m) <= 0.5) return true;
   }
   return false;
 }
@@ -308,6 +321,7 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
   const bool new_goal =
       !planned_goal_ || planned_is_object_ != is_object ||
       nav::distanceM(goal.x_m, goal.y_m, planned_goal_->x_m, planned_goal_->y_m) > 0.05;
+  if (new_goal) look_turns_ = 0;
   nav::PlanResult plan;
   if (new_goal || planned_map_seq_ != map_seq_ || !follower_.hasPath()) {
     nav::AStarPlanner& p = planner_;
@@ -332,10 +346,16 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
     return ActionKind::kTurnLeft;  // look around: the map may open a way
   }
   if (is_object && !waypoints_.empty()) {
+    // At the end of the path to the object: arrived if the end is close enough to the object,
+    // else the object cannot be approached (blocked).
     const nav::Waypoint& end = waypoints_.back();
     const double to_end = nav::distanceM(pose_.x_m, pose_.y_m, end.x_m, end.y_m);
     const double end_to_object = nav::distanceM(end.x_m, end.y_m, goal.x_m, goal.y_m);
-    if (to_end <= 0.15 && end_to_object <= config_.object_reach_m) arrived = true;
+    if (to_end <= 0.2) {
+      arrived = end_to_object <= config_.object_reach_m;
+      blocked = !arrived;
+      return ActionKind::kStop;
+    }
   }
   auto act = follower_.nextAction(pose_);
   if (!act) return ActionKind::kStop;
@@ -350,19 +370,22 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
       break;
   }
   if (is_object && !waypoints_.empty()) {
-    // Within the follower's tolerance of the path end but not yet close: creep to the end.
+    // Within the follower's tolerance of the path end but not yet at it: creep to the end.
     const nav::Waypoint& end = waypoints_.back();
     const double err =
         nav::wrapAngleRad(std::atan2(end.y_m - pose_.y_m, end.x_m - pose_.x_m) - pose_.yaw_rad);
     const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
-    if (nav::distanceM(pose_.x_m, pose_.y_m, end.x_m, end.y_m) > 0.15) {
-      if (err > half_turn) return ActionKind::kTurnLeft;
-      if (err < -half_turn) return ActionKind::kTurnRight;
-      return ActionKind::kMoveForward;
-    }
-    return ActionKind::kStop;
+    if (err > half_turn) return ActionKind::kTurnLeft;
+    if (err < -half_turn) return ActionKind::kTurnRight;
+    return ActionKind::kMoveForward;
   }
-  return config_.idle_turn_after_goal != 0 ? ActionKind::kTurnLeft : ActionKind::kStop;
+  // A search goal reached: look around, then move on.
+  if (++look_turns_ >= config_.look_around_turns) {
+    visited_.push_back(goal);
+    look_turns_ = 0;
+    planned_goal_.reset();
+  }
+  return ActionKind::kTurnLeft;
 }
 
 void MissionStage::sendValidation(const ObservationMsg& obs) {
@@ -491,7 +514,7 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   int eligible = 0;
   const auto& items = candidates_->items;
   for (std::size_t i = 0; i < items.size(); ++i) {
-    if (!nearRejected(items[i].x_m, items[i].y_m)) ++eligible;
+    if (!excluded(items[i].x_m, items[i].y_m)) ++eligible;
   }
   const nav::MissionState before = machine_.state();
   nav::MissionInput in;
@@ -538,7 +561,7 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   // The search goal, after this step's rejection (if any).
   int best = -1;
   for (std::size_t i = 0; i < items.size(); ++i) {
-    if (nearRejected(items[i].x_m, items[i].y_m)) continue;
+    if (excluded(items[i].x_m, items[i].y_m)) continue;
     if (best < 0 || items[i].score > items[static_cast<std::size_t>(best)].score) {
       best = static_cast<int>(i);
     }
@@ -546,8 +569,8 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   std::optional<nav::Waypoint> search_goal;
   const int chosen = candidates_->chosen_index;
   if (chosen >= 0 && static_cast<std::size_t>(chosen) < items.size() &&
-      !nearRejected(items[static_cast<std::size_t>(chosen)].x_m,
-                    items[static_cast<std::size_t>(chosen)].y_m)) {
+      !excluded(items[static_cast<std::size_t>(chosen)].x_m,
+                items[static_cast<std::size_t>(chosen)].y_m)) {
     search_goal = nav::Waypoint{items[static_cast<std::size_t>(chosen)].x_m,
                                 items[static_cast<std::size_t>(chosen)].y_m};
   } else if (best >= 0) {

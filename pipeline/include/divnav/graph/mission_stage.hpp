@@ -73,7 +73,9 @@ struct MissionStageConfig {
   double face_tolerance_deg = 20.0;  ///< Before validating, turn until the object is this close
                                      ///< to the optical axis.
   double box_half_size_m = 0.2;  ///< Projected box around the object when no detection box fits.
-  int idle_turn_after_goal = 1;  ///< At a reached goal while searching: turn (look around).
+  /// At a reached search goal: turn this many steps (look around), then treat the goal as
+  /// visited (ignored for the rest of the query) so the search moves on.
+  int look_around_turns = 12;
 
   Status validate() const;
 };
@@ -108,6 +110,7 @@ class MissionStage final : public dataflow::Stage {
   void publishPath(const dataflow::MsgHeader& h, const std::optional<nav::Waypoint>& goal,
                    bool is_object, const nav::PlanResult* plan);
   bool nearRejected(double x_m, double y_m) const noexcept;
+  bool excluded(double x_m, double y_m) const noexcept;  ///< Rejected or visited.
   void sendValidation(const dataflow::ObservationMsg& obs);
   dataflow::ActionKind followTo(const nav::Waypoint& goal, bool is_object,
                                 const dataflow::MsgHeader& h, bool& blocked, bool& arrived);
@@ -158,6 +161,8 @@ class MissionStage final : public dataflow::Stage {
   std::vector<nav::MapDetection> map_detections_;
   std::vector<double> detection_z_;
   std::vector<Rejected> rejected_;
+  std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
+  int look_turns_ = 0;
   std::optional<nav::ValidationVerdict> verdict_;
   bool request_open_ = false;  ///< Validating: the request is still to be sent (after facing).
   std::uint32_t request_id_ = 0;

@@ -1,0 +1,253 @@
+// `divnav eval`: SIMULATION ONLY. MultiON-style evaluation: N seeded episodes (episode k: the
+// house of seed S + k and its first 3-target episode) through the whole co-located graph in
+// lockstep on simulated time, in parallel worker processes (fork), scored from the simulator's
+// ground truth. Writes per-episode results and the summary (SRAT, Progress, Success, FP, TNF,
+// per-object SR, SPL, by instruction kind) as JSON.
+#include <poll.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "command_registry.hpp"
+#include "divnav/eval/episode_runner.hpp"
+#include "divnav/eval/metrics.hpp"
+
+namespace {
+
+using namespace divnav;
+
+struct EvalOptions {
+  int episodes = 100;
+  std::uint64_t seed = 1;
+  std::string method = "divnav";
+  std::string protocol = "multion";
+  std::string json_path = "eval.json";
+  int jobs = 1;
+  int step_budget = 500;
+  int image_px = 256;
+  int grid_cells = 600;
+  double cell_m = 0.1;
+  int feature_dim = 768;
+  bool verbose = false;
+};
+
+std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc, int k) {
+  const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(k);
+  auto gen = eval::generateEpisode(seed, 3);
+  if (!gen) {
+    nlohmann::json j = {
+        {"episode_id", k}, {"scene_seed", seed}, {"error", gen.status().toString()}};
+    return j.dump();
+  }
+  gen->episode.id = k;
+  auto r = eval::runEpisode(gen->scene, gen->episode, rc);
+  if (!r) {
+    nlohmann::json j = {{"episode_id", k}, {"scene_seed", seed}, {"error", r.status().toString()}};
+    return j.dump();
+  }
+  return eval::episodeToJson(*r);
+}
+
+void progressBar(int done, int total, int errors, double elapsed_s) {
+  const int width = 40;
+  const int filled = total > 0 ? done * width / total : width;
+  const double eta = done > 0 ? elapsed_s / done * (total - done) : 0.0;
+  std::fprintf(stderr, "\r[%s%s] %d/%d episodes, %d errors, %.0f s elapsed, ETA %.0f s ",
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, total,
+               errors, elapsed_s, eta);
+  std::fflush(stderr);
+}
+
+int runEval(const EvalOptions& o) {
+  auto method = graph::missionMethodFromName(o.method);
+  if (!method) {
+    spdlog::error("eval: --method must be divnav or onemap, not \"{}\"", o.method);
+    return 2;
+  }
+  if (o.protocol != "multion" && o.protocol != "realworld") {
+    spdlog::error("eval: --protocol must be multion or realworld, not \"{}\"", o.protocol);
+    return 2;
+  }
+  if (o.episodes < 1 || o.jobs < 1 || o.step_budget < 1) {
+    spdlog::error("eval: --episodes, --jobs and --step-budget must be >= 1");
+    return 2;
+  }
+  if (!o.verbose) spdlog::set_level(spdlog::level::warn);
+  eval::EpisodeRunConfig rc;
+  rc.method = *method;
+  rc.protocol = o.protocol == "multion" ? eval::Protocol::kMultiOn : eval::Protocol::kRealWorld;
+  rc.step_budget = o.step_budget;
+  rc.image_px = o.image_px;
+  rc.map.grid.size_x = o.grid_cells;
+  rc.map.grid.size_y = o.grid_cells;
+  rc.map.grid.cell_size_m = o.cell_m;
+  rc.map.feature_dim = o.feature_dim;
+
+  const int jobs = std::min(o.jobs, o.episodes);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> lines(static_cast<std::size_t>(o.episodes));
+  std::vector<int> fds;
+  std::vector<pid_t> pids;
+  std::fflush(stdout);
+  std::fflush(stderr);
+  for (int j = 0; j < jobs; ++j) {
+    int p[2];
+    if (pipe(p) != 0) {
+      spdlog::error("eval: pipe failed: {}", std::strerror(errno));
+      return 1;
+    }
+    const pid_t pid = fork();
+    if (pid < 0) {
+      spdlog::error("eval: fork failed: {}", std::strerror(errno));
+      return 1;
+    }
+    if (pid == 0) {
+      close(p[0]);
+      for (int k = j; k < o.episodes; k += jobs) {
+        std::string line = std::to_string(k) + " " + runOne(o, rc, k) + "\n";
+        std::size_t off = 0;
+        while (off < line.size()) {
+          const ssize_t w = write(p[1], line.data() + off, line.size() - off);
+          if (w <= 0) {
+            if (errno == EINTR) continue;
+            _exit(1);
+          }
+          off += static_cast<std::size_t>(w);
+        }
+      }
+      close(p[1]);
+      _exit(0);
+    }
+    close(p[1]);
+    fds.push_back(p[0]);
+    pids.push_back(pid);
+  }
+  std::vector<std::string> partial(fds.size());
+  int done = 0, errors = 0, open = static_cast<int>(fds.size());
+  progressBar(0, o.episodes, 0, 0.0);
+  while (open > 0) {
+    std::vector<pollfd> pf;
+    for (int fd : fds) pf.push_back({fd, POLLIN, 0});
+    if (poll(pf.data(), pf.size(), 1000) < 0 && errno != EINTR) break;
+    for (std::size_t i = 0; i < pf.size(); ++i) {
+      if (fds[i] < 0 || !(pf[i].revents & (POLLIN | POLLHUP))) continue;
+      char buf[65536];
+      const ssize_t n = read(fds[i], buf, sizeof buf);
+      if (n <= 0) {
+        close(fds[i]);
+        fds[i] = -1;
+        --open;
+        continue;
+      }
+      partial[i].append(buf, static_cast<std::size_t>(n));
+      std::size_t nl;
+      while ((nl = partial[i].find('\n')) != std::string::npos) {
+        const std::string line = partial[i].substr(0, nl);
+        partial[i].erase(0, nl + 1);
+        const auto sp = line.find(' ');
+        const int k = std::atoi(line.substr(0, sp).c_str());
+        if (k >= 0 && k < o.episodes) {
+          lines[static_cast<std::size_t>(k)] = line.substr(sp + 1);
+          ++done;
+          if (line.find("\"error\"") != std::string::npos) ++errors;
+        }
+      }
+    }
+    progressBar(done, o.episodes, errors,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  for (pid_t pid : pids) waitpid(pid, nullptr, 0);
+  std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::vector<eval::EpisodeResult> results;
+  nlohmann::json per = nlohmann::json::array();
+  nlohmann::json errs = nlohmann::json::array();
+  double episode_wall = 0.0;
+  int total_steps = 0;
+  for (int k = 0; k < o.episodes; ++k) {
+    const std::string& l = lines[static_cast<std::size_t>(k)];
+    eval::EpisodeResult r;
+    if (l.empty() || l.find("\"error\"") != std::string::npos || !eval::episodeFromJson(l, r)) {
+      errs.push_back(l.empty() ? nlohmann::json({{"episode_id", k}, {"error", "no result"}})
+                               : nlohmann::json::parse(l, nullptr, false));
+      continue;
+    }
+    episode_wall += r.wall_s;
+    total_steps += r.total_steps;
+    results.push_back(r);
+    per.push_back(nlohmann::json::parse(l));
+  }
+  const eval::Summary s = eval::summarize(results);
+  nlohmann::json out;
+  out["simulated"] = true;
+  out["command"] = {{"episodes", o.episodes}, {"seed", o.seed},
+                    {"method", o.method},     {"protocol", o.protocol},
+                    {"jobs", jobs},           {"step_budget", o.step_budget},
+                    {"image_px", o.image_px}, {"grid_cells", o.grid_cells},
+                    {"cell_m", o.cell_m},     {"feature_dim", o.feature_dim}};
+  out["summary"] = nlohmann::json::parse(eval::summaryToJson(s));
+  out["wall_s"] = wall;
+  out["mean_episode_wall_s"] = results.empty() ? 0.0 : episode_wall / results.size();
+  out["total_agent_steps"] = total_steps;
+  out["episodes"] = per;
+  out["errors"] = errs;
+  std::ofstream f(o.json_path);
+  f << out.dump(1) << "\n";
+  if (!f) {
+    spdlog::error("eval: cannot write \"{}\"", o.json_path);
+    return 1;
+  }
+  std::printf(
+      "eval (SIMULATED) method %s protocol %s: %d episodes (%d errors), %d/%d targets attempted\n"
+      "  SRAT %.3f  Progress %.3f  Success %.3f  FP %.3f  TNF %.3f  per-object SR %.3f  SPL %.3f\n"
+      "  %.1f s wall, %d agent steps; wrote %s\n",
+      o.method.c_str(), o.protocol.c_str(), s.episodes, static_cast<int>(errs.size()), s.attempted,
+      s.targets, s.srat, s.progress, s.success, s.fp_rate, s.tnf_rate, s.per_object_sr, s.spl, wall,
+      total_steps, o.json_path.c_str());
+  for (const auto& [kind, row] : s.by_kind) {
+    std::printf("  %-14s attempted %3d/%3d  SR %.2f  FP %.2f  TNF %.2f\n", kind.c_str(),
+                row.attempted, row.targets,
+                row.attempted ? static_cast<double>(row.success) / row.attempted : 0.0,
+                row.attempted ? static_cast<double>(row.false_positive) / row.attempted : 0.0,
+                row.attempted ? static_cast<double>(row.not_found) / row.attempted : 0.0);
+  }
+  return errs.empty() ? 0 : 3;
+}
+
+void setupEval(CLI::App& app) {
+  auto opt = std::make_shared<EvalOptions>();
+  auto* cmd = app.add_subcommand(
+      "eval",
+      "SIMULATION ONLY: MultiON-style evaluation on seeded simulated houses (episodes in "
+      "parallel processes, simulated time)");
+  cmd->add_option("--episodes", opt->episodes, "Number of episodes (house seed = seed + k)");
+  cmd->add_option("--seed", opt->seed, "First house seed");
+  cmd->add_option("--method", opt->method, "divnav | onemap (baseline: primary target only)");
+  cmd->add_option("--protocol", opt->protocol,
+                  "multion (a wrong FOUND or a give-up ends the episode) | realworld (all 3 "
+                  "targets attempted)");
+  cmd->add_option("--json", opt->json_path, "Output JSON file");
+  cmd->add_option("--jobs,-j", opt->jobs, "Worker processes");
+  cmd->add_option("--step-budget", opt->step_budget, "Agent steps per target");
+  cmd->add_option("--image-px", opt->image_px, "Square camera image size");
+  cmd->add_option("--grid-cells", opt->grid_cells, "Map cells per side");
+  cmd->add_option("--cell-m", opt->cell_m, "Map cell size (m)");
+  cmd->add_option("--feature-dim", opt->feature_dim, "Embedding dimension (sim encoder + map)");
+  cmd->add_flag("--verbose,-v", opt->verbose, "Log every stage's messages");
+  cmd->callback([opt] { divnav::cli::setExitCode(runEval(*opt)); });
+}
+
+}  // namespace
+
+DIVNAV_CLI_COMMAND(setupEval);
