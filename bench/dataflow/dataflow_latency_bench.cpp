@@ -66,7 +66,7 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
-std::vector<std::string> stageYaml(const Config& c, const fs::path& dir) {
+std::vector<std::string> stageYaml(const Config& c, const fs::path& /*dir*/) {
   const std::string map = "map: {preset: sim, size_x: " + std::to_string(c.size) +
                           ", size_y: " + std::to_string(c.size) +
                           ", feature_dim: " + std::to_string(c.dim) + "}";
@@ -74,8 +74,7 @@ std::vector<std::string> stageYaml(const Config& c, const fs::path& dir) {
   auto phase = [&](double f) { return "phase_ms: " + std::to_string(f * c.period_ms); };
   return {
       "{type: integrate, " + period + ", " + phase(0.0) + ", " + map + "}",
-      "{type: update, " + period + ", " + phase(0.16) + ", " + map +
-          ", checkpoint_every_ticks: 0, checkpoint_path: " + (dir / "bench.ckpt").string() + "}",
+      "{type: update, " + period + ", " + phase(0.16) + ", " + map + "}",  // no checkpoint
       "{type: query, " + period + ", " + phase(0.32) + ", full_refresh_ticks: 8, " + map + "}",
       "{type: blend, " + period + ", " + phase(0.48) + "}",
       "{type: select, " + period + ", " + phase(0.64) + ", " + map + "}",
@@ -186,7 +185,11 @@ void feed(Endpoint& e, const Config& c) {
   e.publishQuery(c);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(c.period_ms * 1e6));
-  auto next = std::chrono::steady_clock::now();
+  // Frames just before the integrate stage's tick (phase 0 on the absolute CLOCK_MONOTONIC grid
+  // all stages share), so the latency is the graph's, not a random wait for the first tick.
+  const auto now = std::chrono::steady_clock::now().time_since_epoch();
+  auto next = std::chrono::steady_clock::time_point((now / period + 1) * period) -
+              std::chrono::milliseconds(2);
   for (int k = 0; k < c.frames; ++k) {
     std::this_thread::sleep_until(next);
     e.publishFrame(c, k);
@@ -317,23 +320,24 @@ int runDds(const Config& c, const fs::path& dir, bool multi, std::map<std::strin
   // The children's hop lines: "[proc] hop divnav/X: n=.. p50_us=.. p99_us=.. max_us=..
   // mean_bytes=..".
   const std::regex re(
-      R"(hop divnav/(\w+): n=(\d+) p50_us=([\d.]+) p99_us=([\d.]+) max_us=[\d.]+ mean_bytes=(\d+))");
+      R"(\[([\w.-]+)\] hop divnav/(\w+): n=(\d+) p50_us=([\d.]+) p99_us=([\d.]+) max_us=[\d.]+ mean_bytes=(\d+))");
   auto addHops = [&](const std::string& text) {
     for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) {
-      const int n = std::stoi((*it)[2]);
+      const int n = std::stoi((*it)[3]);
       if (n == 0) continue;
-      Hop h{std::stod((*it)[3]), std::stod((*it)[4]), std::stod((*it)[5]), n};
-      hops[(*it)[1]] = h;
-      std::printf("  hop %-20s n %4d  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg\n",
-                  std::string((*it)[1]).c_str(), n, h.p50_us, h.p99_us, h.bytes);
+      Hop h{std::stod((*it)[4]), std::stod((*it)[5]), std::stod((*it)[6]), n};
+      hops[(*it)[2]] = h;
+      std::printf("  hop %-20s into %-10s n %4d  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg\n",
+                  std::string((*it)[2]).c_str(), std::string((*it)[1]).c_str(), n, h.p50_us,
+                  h.p99_us, h.bytes);
     }
   };
   for (auto& [pid, log] : r.children) addHops(readFile(log));
   const bridge::HopSummary own = (*bridges)->find(topics::kCombined.name)->hopSummary();
   if (own.count > 0) {
     hops["combined_map"] = Hop{own.p50_us, own.p99_us, own.mean_bytes, static_cast<int>(own.count)};
-    std::printf("  hop %-20s n %4zu  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg\n", "combined_map",
-                own.count, own.p50_us, own.p99_us, own.mean_bytes);
+    std::printf("  hop %-20s into %-10s n %4zu  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg\n",
+                "combined_map", "bench", own.count, own.p50_us, own.p99_us, own.mean_bytes);
   }
   return 0;
 }
