@@ -57,6 +57,7 @@ struct Config {
   int grid_cols = 8;
   int queries = 3;
   bool ddsperf = false;
+  double lead_ms = 50.0;  // frames are published this long before the integrate stage's tick
 };
 
 std::string readFile(const std::string& path) {
@@ -185,11 +186,12 @@ void feed(Endpoint& e, const Config& c) {
   e.publishQuery(c);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(c.period_ms * 1e6));
-  // Frames just before the integrate stage's tick (phase 0 on the absolute CLOCK_MONOTONIC grid
-  // all stages share), so the latency is the graph's, not a random wait for the first tick.
+  // Frames lead_ms before the integrate stage's tick (phase 0 on the absolute CLOCK_MONOTONIC
+  // grid all stages share), so the latency is the graph's, not a random wait for the first tick;
+  // the lead must cover the observation's DDS hop or the frame waits one more period.
   const auto now = std::chrono::steady_clock::now().time_since_epoch();
   auto next = std::chrono::steady_clock::time_point((now / period + 1) * period) -
-              std::chrono::milliseconds(2);
+              std::chrono::microseconds(static_cast<std::int64_t>(c.lead_ms * 1e3));
   for (int k = 0; k < c.frames; ++k) {
     std::this_thread::sleep_until(next);
     e.publishFrame(c, k);
@@ -357,13 +359,16 @@ int main(int argc, char** argv) {
   app.add_option("--height", c.height, "image height (px)");
   app.add_option("--patch-rows", c.grid_rows, "patch grid rows");
   app.add_option("--patch-cols", c.grid_cols, "patch grid cols");
+  app.add_option("--lead-ms", c.lead_ms, "publish frames this long before integrate's tick");
   app.add_flag("--ddsperf", c.ddsperf, "run ddsperf ping/pong at each topic's payload size");
   CLI11_PARSE(app, argc, argv);
   const fs::path dir = fs::temp_directory_path() / ("divnav-bench-df-" + std::to_string(getpid()));
   fs::create_directories(dir);
-  std::printf("# map %dx%d dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at %.0f ms\n",
-              c.size, c.size, c.dim, c.width, c.height, c.grid_rows, c.grid_cols, c.queries,
-              c.frames, c.period_ms);
+  std::printf(
+      "# map %dx%d dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at %.0f ms, "
+      "lead %.0f ms; stage phases 0/16/32/48/64 %% of the period\n",
+      c.size, c.size, c.dim, c.width, c.height, c.grid_rows, c.grid_cols, c.queries, c.frames,
+      c.period_ms, c.lead_ms);
   std::map<std::string, Hop> hops;
   std::stringstream ms(modes);
   for (std::string m; std::getline(ms, m, ',');) {
