@@ -388,6 +388,21 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
   return ActionKind::kTurnLeft;
 }
 
+const DetectionItem* MissionStage::targetDetection(const ObservationMsg& obs) const {
+  if (!detections_ || detections_->header.source_seq != obs.header.source_seq) return nullptr;
+  const DetectionItem* best = nullptr;
+  double best_d = 0.75;
+  for (const DetectionItem& d : detections_->items) {
+    if (!d.has_position) continue;
+    const double dist = nav::distanceM(d.position_W[0], d.position_W[1], target_.x_m, target_.y_m);
+    if (dist <= best_d) {
+      best_d = dist;
+      best = &d;
+    }
+  }
+  return best;
+}
+
 void MissionStage::sendValidation(const ObservationMsg& obs) {
   Loan<ValidationRequestMsg> r = validation_out_.loan();
   if (!r) {
@@ -406,21 +421,20 @@ void MissionStage::sendValidation(const ObservationMsg& obs) {
   r->candidate_W[0] = target_.x_m;
   r->candidate_W[1] = target_.y_m;
   r->candidate_W[2] = target_z_;
-  // The box: this frame's detection nearest to the target if one is close, else the projection
-  // of a cube around the target point.
+  // The box: this frame's detection nearest to the target if one is close, else the latest frame
+  // with such a detection, else the projection of a cube around the target point.
   bool have_box = false;
-  if (detections_ && detections_->header.source_seq == obs.header.source_seq) {
-    double best = 0.75;
-    for (const DetectionItem& d : detections_->items) {
-      if (!d.has_position) continue;
-      const double dist =
-          nav::distanceM(d.position_W[0], d.position_W[1], target_.x_m, target_.y_m);
-      if (dist <= best) {
-        best = dist;
-        r->box = d.detection.box;
-        have_box = true;
-      }
-    }
+  if (const DetectionItem* d = targetDetection(obs)) {
+    r->box = d->detection.box;
+    have_box = true;
+  } else if (held_.valid) {
+    r->header = held_.header;
+    r->width_px = held_.width_px;
+    r->height_px = held_.height_px;
+    r->rgb = held_.rgb;
+    r->labels = held_.labels;
+    r->box = held_.box;
+    have_box = true;
   }
   if (!have_box) {
     Eigen::Matrix4d T_C_W = Eigen::Matrix4d::Identity();  // rigid inverse
@@ -544,6 +558,20 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
     }
     spdlog::info("{}: \"{}\": detection at ({:.2f}, {:.2f}) passed the consensus filter", name(),
                  instruction_, target_.x_m, target_.y_m);
+  }
+  if (out->has_target && (out->state == nav::MissionState::kApproaching ||
+                          out->state == nav::MissionState::kValidating)) {
+    if (const DetectionItem* d = targetDetection(obs)) {
+      held_.valid = true;
+      held_.header = obs.header;
+      held_.width_px = obs.width_px;
+      held_.height_px = obs.height_px;
+      held_.rgb = obs.rgb;
+      held_.labels = obs.labels;
+      held_.box = d->detection.box;
+    }
+  } else {
+    held_.valid = false;
   }
   if (out->mark_searched) {
     rejected_.push_back({out->searched_place, std::max(out->searched_radius_m, 0.5)});

@@ -161,6 +161,19 @@ class MissionStage final : public dataflow::Stage {
   std::vector<nav::MapDetection> map_detections_;
   std::vector<double> detection_z_;
   std::vector<Rejected> rejected_;
+  /// The latest frame in which the approached object was detected (a low object leaves the
+  /// view when the robot is close: validation then uses this frame).
+  struct HeldView {
+    bool valid = false;
+    dataflow::MsgHeader header;
+    int width_px = 0, height_px = 0;
+    std::vector<std::uint8_t> rgb;
+    std::vector<std::uint32_t> labels;
+    PixelBox box;
+  };
+  HeldView held_;
+  /// The detection of the current frame within 0.75 m of the target (nullptr if none).
+  const dataflow::DetectionItem* targetDetection(const dataflow::ObservationMsg& obs) const;
   std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
   int look_turns_ = 0;
   std::optional<nav::ValidationVerdict> verdict_;

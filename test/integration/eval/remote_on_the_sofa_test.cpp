@@ -1,0 +1,113 @@
+// SIMULATION ONLY. End to end through every stage (sim, decompose, validate, encode, detect,
+// integrate, update, query, blend, select, mission) in lockstep: a room with a remote on a table
+// (seen first) and a remote on a sofa. "find the remote on the sofa": DIV-Nav (Q = {remote, sofa},
+// S_comb, validation) finds the remote on the sofa; the OneMap baseline (primary target only, no
+// validation) calls FOUND on the remote on the table.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "divnav/eval/episode_runner.hpp"
+
+namespace divnav::eval {
+namespace {
+
+std::uint32_t addBox(sim::Scene& s, const std::string& category, sim::InstanceKind kind,
+                     const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  sim::Instance inst;
+  inst.category = category;
+  inst.kind = kind;
+  inst.room_id = 0;
+  inst.parts = {sim::Box{a, b}};
+  if (kind != sim::InstanceKind::kStructure)
+    inst.relations.push_back({sim::RelationType::kIn, 0, 0});
+  return s.addInstance(inst);
+}
+
+struct Room {
+  std::shared_ptr<const sim::Scene> scene;
+  std::uint32_t table_remote = 0;
+  std::uint32_t sofa_remote = 0;
+};
+
+// 6 x 4 m living room; table [1, 2] x [1.5, 2.5], sofa [4, 5.5] x [1.5, 2.4]; each with a remote
+// near its south edge (reachable within 0.5 m).
+Room makeRoom() {
+  sim::Scene s;
+  sim::Room r;
+  r.id = 0;
+  r.type = sim::RoomType::kLivingRoom;
+  r.x_max_m = 6.0;
+  r.y_max_m = 4.0;
+  s.rooms.push_back(r);
+  addBox(s, "floor", sim::InstanceKind::kStructure, {0, 0, -0.05}, {6, 4, 0});
+  addBox(s, "ceiling", sim::InstanceKind::kStructure, {0, 0, 2.5}, {6, 4, 2.55});
+  sim::Instance wall;
+  wall.category = "wall";
+  wall.kind = sim::InstanceKind::kStructure;
+  wall.room_id = 0;
+  const double t = 0.05;
+  wall.parts = {sim::Box{{0, 0, 0}, {6, t, 2.5}}, sim::Box{{0, 4 - t, 0}, {6, 4, 2.5}},
+                sim::Box{{0, 0, 0}, {t, 4, 2.5}}, sim::Box{{6 - t, 0, 0}, {6, 4, 2.5}}};
+  s.addInstance(wall);
+  const auto table =
+      addBox(s, "table", sim::InstanceKind::kFurniture, {1.0, 1.5, 0.0}, {2.0, 2.5, 0.75});
+  const auto sofa =
+      addBox(s, "sofa", sim::InstanceKind::kFurniture, {4.0, 1.5, 0.0}, {5.5, 2.4, 0.45});
+  Room room;
+  room.table_remote =
+      addBox(s, "remote", sim::InstanceKind::kObject, {1.4, 1.55, 0.75}, {1.6, 1.7, 0.78});
+  room.sofa_remote =
+      addBox(s, "remote", sim::InstanceKind::kObject, {4.6, 1.55, 0.45}, {4.8, 1.7, 0.48});
+  s.instances[room.table_remote - 1].relations.push_back({sim::RelationType::kOn, table, -1});
+  s.instances[room.sofa_remote - 1].relations.push_back({sim::RelationType::kOn, sofa, -1});
+  room.scene = std::make_shared<const sim::Scene>(std::move(s));
+  return room;
+}
+
+EpisodeResult run(graph::MissionMethod method, const Room& room) {
+  sim::Episode ep;
+  ep.start = {1.5, 0.5, 1.5708};  // facing the table (and its remote)
+  sim::EpisodeTarget target;
+  target.instruction = "find the remote on the sofa";
+  target.kind = sim::InstructionKind::kRelation;
+  target.instance_id = room.sofa_remote;
+  target.category = "remote";
+  target.relation = "on";
+  target.reference = "sofa";
+  target.ambiguous_category = true;
+  ep.targets = {target};
+  EpisodeRunConfig c;
+  c.method = method;
+  c.protocol = Protocol::kRealWorld;
+  c.map.grid.size_x = 128;
+  c.map.grid.size_y = 128;
+  c.map.feature_dim = 64;
+  c.image_px = 256;
+  c.step_budget = 150;
+  c.validator_false_reject = 0.0;  // a noise-free validator: the test is about the method
+  c.validator_false_accept = 0.0;
+  auto r = runEpisode(room.scene, ep, c);
+  EXPECT_TRUE(r.hasValue()) << r.status().toString();
+  return r ? *r : EpisodeResult{};
+}
+
+TEST(RemoteOnTheSofa, DivNavFindsItTheBaselineCallsFoundOnTheOtherRemote) {
+  const Room room = makeRoom();
+  const EpisodeResult divnav = run(graph::MissionMethod::kDivNav, room);
+  const EpisodeResult onemap = run(graph::MissionMethod::kOneMap, room);
+  ASSERT_EQ(divnav.targets.size(), 1u);
+  ASSERT_EQ(onemap.targets.size(), 1u);
+  EXPECT_EQ(divnav.targets[0].outcome, TargetOutcome::kSuccess)
+      << targetOutcomeName(divnav.targets[0].outcome) << " after " << divnav.targets[0].steps
+      << " steps, " << divnav.targets[0].validations << " validations, termination "
+      << divnav.targets[0].termination << ", found at " << divnav.targets[0].found_distance_m;
+  EXPECT_EQ(onemap.targets[0].outcome, TargetOutcome::kFalsePositive)
+      << targetOutcomeName(onemap.targets[0].outcome) << " after " << onemap.targets[0].steps
+      << " steps, termination " << onemap.targets[0].termination << ", found at "
+      << onemap.targets[0].found_distance_m;
+  EXPECT_EQ(onemap.targets[0].validations, 0);  // the baseline does not validate
+}
+
+}  // namespace
+}  // namespace divnav::eval
