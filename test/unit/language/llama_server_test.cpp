@@ -111,6 +111,13 @@ class LlamaServer : public testing::Test {
 
 constexpr ReplyLimits kLimits{2, 16};
 
+/// UTF-8 code points (continuation bytes 10xxxxxx not counted).
+std::size_t codePoints(const std::string& s) {
+  std::size_t n = 0;
+  for (const unsigned char c : s) n += (c & 0xC0) != 0x80 ? 1 : 0;
+  return n;
+}
+
 TEST_F(LlamaServer, ReplyFollowsTheDecompositionSchema) {
   auto rules = Lexicon::loadFile(kDataDir + "/lexicon.yaml");
   ASSERT_TRUE(rules.hasValue());
@@ -137,7 +144,10 @@ TEST_F(LlamaServer, ReplyFollowsTheDecompositionSchema) {
   ASSERT_TRUE(reply.is_object()) << *content;
   EXPECT_EQ(reply.size(), 2u) << *content;
   ASSERT_TRUE(reply["primary"].is_string()) << *content;
-  EXPECT_LE(reply["primary"].get<std::string>().size(), kLimits.max_text_bytes);
+  // JSON Schema's maxLength counts characters (code points), not bytes: random weights emit
+  // non-ASCII text, so 16 characters can be more than 16 bytes (the decomposer's own byte limit
+  // then rejects the reply on its length, which the next test accepts as a rejection on meaning).
+  EXPECT_LE(codePoints(reply["primary"].get<std::string>()), kLimits.max_text_bytes) << *content;
   ASSERT_TRUE(reply["targets"].is_array()) << *content;
   EXPECT_GE(reply["targets"].size(), 1u);
   EXPECT_LE(reply["targets"].size(), kLimits.max_targets);
@@ -147,6 +157,9 @@ TEST_F(LlamaServer, ReplyFollowsTheDecompositionSchema) {
     ASSERT_TRUE(t.is_object());
     EXPECT_EQ(t.size(), 4u) << t.dump();
     EXPECT_TRUE(t["text"].is_string());
+    if (t["text"].is_string()) {
+      EXPECT_LE(codePoints(t["text"].get<std::string>()), kLimits.max_text_bytes) << t.dump();
+    }
     EXPECT_TRUE(t["primary"].is_boolean());
     EXPECT_TRUE(t["kind"] == "explicit" || t["kind"] == "inferred" || t["kind"] == "implied");
     EXPECT_NE(std::find(relations.begin(), relations.end(), t["relation"]), relations.end())
