@@ -520,15 +520,23 @@ TEST(DataflowDds, MalformedSamplesAreRejectedCountedAndTheStagesKeepRunning) {
   o->cx_px = 32;
   o->cy_px = 24;
   for (int i = 0; i < 4; ++i) o->T_W_C[i * 5] = 1.0;
+  // Observations are a sensor topic (KEEP_LAST 1): send one bad sample at a time and wait until
+  // it was refused, or a newer one would replace it in the reader's cache before it is looked at.
+  int refused = 0;
+  auto sendBad = [&]() {
+    ++refused;
+    return obs_w.write(o.get()).isOk() &&
+           waitUntil([&] { return health.get("integrate.bridge").rejected >= refused + 0u; }, 5000);
+  };
   dds::lend(o->depth_m, depth.data(), depth.size() - 1);  // wrong size
   dds::lend(o->rgb, rgb.data(), rgb.size());
-  ASSERT_TRUE(obs_w.write(o.get()));
+  EXPECT_TRUE(sendBad()) << run.logs();
   dds::lend(o->depth_m, depth.data(), depth.size());
   o->T_W_C[3] = std::nan("");  // NaN pose
-  ASSERT_TRUE(obs_w.write(o.get()));
+  EXPECT_TRUE(sendBad()) << run.logs();
   o->T_W_C[3] = 0.0;
   o->T_W_C[0] = 2.0;  // not rigid
-  ASSERT_TRUE(obs_w.write(o.get()));
+  EXPECT_TRUE(sendBad()) << run.logs();
 
   std::vector<std::uint32_t> cells = {5, 200000};  // second outside the 128 x 128 grid
   std::vector<float> c = {1.0f, 1.0f}, feat(2 * kDim, 0.1f);
@@ -550,8 +558,6 @@ TEST(DataflowDds, MalformedSamplesAreRejectedCountedAndTheStagesKeepRunning) {
   dds::lend(m->features, feat.data(), feat.size() - 1);
   ASSERT_TRUE(meas_w.write(m.get()));  // sizes that disagree
 
-  EXPECT_TRUE(waitUntil([&] { return health.get("integrate.bridge").rejected >= 3; }, 5000))
-      << run.logs();
   EXPECT_TRUE(waitUntil([&] { return health.get("update.bridge").rejected >= 3; }, 5000))
       << run.logs();
   EXPECT_NE(run.logs().find("rejected sample"), std::string::npos);
