@@ -78,7 +78,8 @@ class StageRegistry {
 };
 
 /// integrate, update, query, blend, select. Keys:
-///   integrate: map
+///   integrate: map, integration (sim | robot; default: robot when the map has the robot preset's
+///              cell size, else sim)
 ///   update:    map, checkpoint_path, checkpoint_every_ticks, footprint_half_size_m,
 ///              footprint_bonus
 ///   query:     map, full_refresh_ticks
