@@ -56,6 +56,17 @@ TEST(Bus, OneProducerPerTopicAndOneTypePerName) {
   EXPECT_FALSE(bus.subscribe<Msg>("t", TopicKind::kStream, Delivery::kQueue).hasValue());
 }
 
+TEST(Bus, TheProducersPoolSizeWinsWhoeverCreatedTheTopic) {
+  Bus bus;
+  ASSERT_TRUE(bus.subscribe<Msg>("t", TopicKind::kKeyedState, Delivery::kQueue).hasValue());
+  auto pub = bus.advertise<Msg>("t", TopicKind::kKeyedState, "test", /*max_slots=*/500);
+  ASSERT_TRUE(pub.hasValue());
+  std::vector<Loan<Msg>> held;
+  for (int i = 0; i < 500; ++i) held.push_back(pub->loan());
+  for (const auto& l : held) EXPECT_TRUE(l);
+  EXPECT_FALSE(pub->loan());
+}
+
 TEST(Bus, AReaderHoldingEveryBufferMakesThePublisherDropNotBlock) {
   Bus bus;
   auto pub = bus.advertise<Msg>("t", TopicKind::kStream, "test", /*max_slots=*/2);

@@ -35,6 +35,7 @@ class Bus {
                         (*topic)->producer() + "); '" + std::string(who) + "' cannot publish it");
     }
     (*topic)->setProducer(std::string(who));
+    (*topic)->raiseMaxSlots(max_slots);  // a subscriber may have created it with the default
     return Publisher<T>(*topic);
   }
 

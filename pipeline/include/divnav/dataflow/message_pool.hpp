@@ -77,6 +77,14 @@ class MessagePool {
     return slots_.back().get();
   }
 
+  /// Set-up only (before the producer runs): raises the slot limit.
+  void raiseMaxSlots(std::size_t max_slots) {
+    if (max_slots > max_slots_) {
+      max_slots_ = max_slots;
+      slots_.reserve(max_slots);
+    }
+  }
+
   std::size_t slotCount() const noexcept { return slots_.size(); }
   std::size_t maxSlots() const noexcept { return max_slots_; }
 

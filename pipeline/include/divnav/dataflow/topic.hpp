@@ -127,6 +127,9 @@ class LocalTopic final : public TopicBase {
     return mailboxes_.back().get();
   }
   void addSink(Sink sink) { sinks_.push_back(std::move(sink)); }
+  /// The producer's pool size wins over the default a subscriber created the topic with.
+  void raiseMaxSlots(std::size_t max_slots) { pool_.raiseMaxSlots(max_slots); }
+  std::size_t maxSlots() const noexcept { return pool_.maxSlots(); }
   void setProducer(std::string who) {
     has_producer_ = true;
     producer_ = std::move(who);
