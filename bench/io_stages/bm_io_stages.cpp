@@ -4,6 +4,10 @@
 // server (no model: the plumbing cost only).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <cstdlib>
+#include <thread>
+
 #include <spdlog/spdlog.h>
 
 #include <nlohmann/json.hpp>
@@ -80,9 +84,15 @@ struct Rig {
   }
   ~Rig() { exec.stop(); }
   bool roundTrip() {
-    for (int i = 0; i < 10'000'000; ++i) {
+    // Spin first (fast backends), then poll every millisecond, for at most about 3 minutes.
+    for (int i = 0; i < 200'000; ++i) {
       exec.step();
       if (out.take()) return true;
+    }
+    for (int i = 0; i < 180'000; ++i) {
+      exec.step();
+      if (out.take()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     return false;
   }
@@ -195,10 +205,43 @@ void BM_ValidateLvlmScriptedServerAsync(benchmark::State& state) {
 }
 BENCHMARK(BM_ValidateLvlmScriptedServerAsync)->Unit(benchmark::kMillisecond);
 
+// A real server (e.g. deploy/llama-server-test.sh's llama-server): only when DIVNAV_BENCH_LVLM_URL
+// is set (".../v1"). 3 requests each; a model without vision makes validate fail fast (ok=false).
+void registerRealServer() {
+  const char* url = std::getenv("DIVNAV_BENCH_LVLM_URL");
+  if (url == nullptr) return;
+  const std::string base(url);
+  benchmark::RegisterBenchmark("BM_DecomposeLvlmRealServerAsync",
+                               [base](benchmark::State& state) {
+                                 DecomposeStageConfig c;
+                                 c.backend = DecomposeBackend::kLvlm;
+                                 c.lvlm.base_url = base;
+                                 c.lvlm.max_attempts = 1;
+                                 c.lvlm.max_tokens = 400;
+                                 c.lvlm.http.total_timeout_ms = 120000;
+                                 decompose(state, c, nullptr);
+                               })
+      ->Iterations(3)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(
+      "BM_ValidateLvlmRealServerAsync",
+      [base](benchmark::State& state) {
+        LvlmConfig lvlm;
+        lvlm.base_url = base;
+        lvlm.max_attempts = 1;
+        lvlm.http.total_timeout_ms = 120000;
+        validate(state, *ValidateStage::createLvlm("validate", ValidateStageConfig{}, lvlm),
+                 nullptr);
+      })
+      ->Iterations(3)
+      ->Unit(benchmark::kMillisecond);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::warn);  // the stages log every request at info
+  registerRealServer();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
