@@ -9,6 +9,7 @@
 
 #include "divnav/core/rigid_pose.hpp"
 #include "divnav/dataflow/topics.hpp"
+#include "divnav/graph/stage_registry.hpp"
 
 namespace divnav::graph {
 
@@ -676,6 +677,47 @@ void MissionStage::tick(const TickContext&) {
   pose_ = poseOf(*o);
   health().setLastSourceSeq(o->header.source_seq);
   onObservation(*o);
+}
+
+Status registerMissionStage(StageRegistry& registry) {
+  return registry.add("mission", [](const YAML::Node& n) -> Expected<std::unique_ptr<Stage>> {
+    ConfigFields f(n, "stage 'mission'");
+    std::string name = "mission";
+    if (Status s = f.get("name", name); !s) return s;
+    MissionStageConfig cfg;
+    auto map_node = f.child("map");
+    if (!map_node) return map_node.status();
+    auto map = parseMapConfig(*map_node, f.where());
+    if (!map) return map.status();
+    cfg.map = *map;
+    std::string instructions, method = "divnav";
+    if (Status s = f.get("instructions", instructions); !s) return s;
+    if (Status s = f.get("method", method); !s) return s;
+    if (Status s = f.get("step_budget", cfg.mission.step_budget); !s) return s;
+    if (Status s = f.get("continue_after_not_found", cfg.mission.continue_after_not_found); !s) {
+      return s;
+    }
+    if (Status s = f.get("consensus_top_percent", cfg.consensus_top_percent); !s) return s;
+    if (Status s = f.get("look_around_turns", cfg.look_around_turns); !s) return s;
+    if (Status s = f.finish(); !s) return s;
+    std::size_t start = 0;
+    while (start <= instructions.size() && !instructions.empty()) {
+      const std::size_t bar = instructions.find('|', start);
+      cfg.instructions.push_back(instructions.substr(start, bar - start));
+      if (bar == std::string::npos) break;
+      start = bar + 1;
+    }
+    auto m = missionMethodFromName(method);
+    if (!m) {
+      return Status(ErrorCode::kInvalidArgument,
+                    f.where() + ": method must be divnav or onemap, not '" + method + "'");
+    }
+    cfg.method = *m;
+    if (Status s = cfg.validate(); !s) {
+      return Status(s.code(), f.where() + ": " + s.message());
+    }
+    return std::unique_ptr<Stage>(std::make_unique<MissionStage>(name, cfg));
+  });
 }
 
 }  // namespace divnav::graph

@@ -5,6 +5,7 @@
 
 #include "divnav/graph/blend_stage.hpp"
 #include "divnav/graph/integrate_stage.hpp"
+#include "divnav/graph/mission_stage.hpp"
 #include "divnav/graph/query_stage.hpp"
 #include "divnav/graph/select_stage.hpp"
 #include "divnav/graph/update_stage.hpp"
@@ -281,6 +282,7 @@ Status registerBuiltinStages(StageRegistry& registry) {
   if (Status s = registerCoreStages(registry); !s) return s;
   if (Status s = registerSimStages(registry); !s) return s;
   if (Status s = registerLanguageStages(registry); !s) return s;
+  if (Status s = registerMissionStage(registry); !s) return s;
   // Other stage types (sim, encode, detect, decompose, validate, mission) register here, one line
   // each: if (Status s = registerXStages(registry); !s) return s;
   return Status::ok();

@@ -8,6 +8,7 @@
 
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/graph/mission_stage.hpp"
+#include "divnav/graph/stage_registry.hpp"
 
 namespace divnav::graph {
 namespace {
@@ -451,6 +452,19 @@ TEST(MissionStage, InvalidConfigFailsToConnect) {
   MissionStageConfig c;  // no instructions
   MissionStage s("mission", c);
   EXPECT_FALSE(s.connect(bus).isOk());
+}
+
+TEST(MissionStage, RegistryCreatesItFromYaml) {
+  StageRegistry r;
+  ASSERT_TRUE(registerMissionStage(r).isOk());
+  auto s = r.create("mission", YAML::Load("{instructions: 'find the cup|find the towel', method: "
+                                          "onemap, step_budget: 100, map: {size_x: 64, size_y: "
+                                          "64}}"));
+  ASSERT_TRUE(s.hasValue()) << s.status().toString();
+  EXPECT_EQ((*s)->name(), "mission");
+  EXPECT_FALSE(r.create("mission", YAML::Load("{instructions: 'x', bogus: 1}")).hasValue());
+  EXPECT_FALSE(r.create("mission", YAML::Load("{method: divnav}")).hasValue());  // none
+  EXPECT_FALSE(r.create("mission", YAML::Load("{instructions: 'x', method: other}")).hasValue());
 }
 
 }  // namespace

@@ -52,6 +52,8 @@
 
 namespace divnav::graph {
 
+class StageRegistry;
+
 enum class MissionMethod { kDivNav, kOneMap };
 const char* missionMethodName(MissionMethod method) noexcept;
 std::optional<MissionMethod> missionMethodFromName(std::string_view name) noexcept;
@@ -193,5 +195,10 @@ class MissionStage final : public dataflow::Stage {
   std::uint64_t planned_map_seq_ = 0;
   std::uint64_t map_seq_ = 0;
 };
+
+/// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
+/// instructions ("first|second|third", required), method (divnav | onemap), step_budget,
+/// continue_after_not_found, consensus_top_percent, look_around_turns.
+Status registerMissionStage(StageRegistry& registry);
 
 }  // namespace divnav::graph
