@@ -30,13 +30,21 @@ Status checkExactKeys(const json& obj, const std::string& where,
   return Status::ok();
 }
 
+/// Characters (UTF-8 code points) of s: what JSON Schema's maxLength counts, so a reply that
+/// honours the schema is never refused for its length. 64 code points fit the 256-byte IDL texts.
+std::size_t codePoints(const std::string& s) {
+  std::size_t n = 0;
+  for (char c : s) n += (static_cast<unsigned char>(c) & 0xC0) != 0x80 ? 1 : 0;
+  return n;
+}
+
 /// A bounded text without control characters, normalised to lower-case words.
 Expected<std::string> checkedText(const json& v, const std::string& where, std::size_t max_bytes) {
   if (!v.is_string()) return reject(where + " is not a string");
   const std::string raw = v.get<std::string>();
   if (raw.empty()) return reject(where + " is empty");
-  if (raw.size() > max_bytes) {
-    return reject(where + " is longer than " + std::to_string(max_bytes) + " bytes");
+  if (codePoints(raw) > max_bytes) {
+    return reject(where + " is longer than " + std::to_string(max_bytes) + " characters");
   }
   for (char c : raw) {
     const auto u = static_cast<unsigned char>(c);
@@ -127,7 +135,7 @@ Expected<Decomposition> parseDecompositionReply(std::string_view content,
       target.proximity = true;
     } else {
       if (target.relation.empty()) return reject(where + " has no relation to the primary");
-      if (target.relation.size() > limits.max_text_bytes)
+      if (codePoints(target.relation) > limits.max_text_bytes)
         return reject(where + ".relation is too long");
       const auto prox = lex.relationProximity(target.relation);
       if (!prox)

@@ -23,9 +23,10 @@ using dataflow::TopicKind;
 
 dds::QosBuilder qosFor(TopicKind kind, const BridgeOptions& o) {
   dds::QosBuilder q;
+  q.livelinessAutomatic(o.liveliness_lease_ms);
   switch (kind) {
     case TopicKind::kSensor:
-      q.reliable(o.max_blocking_ms).keepLast(1).volatileDurability();
+      q.reliable(o.max_blocking_ms).keepLast(1).volatileDurability().deadline(o.sensor_deadline_ms);
       break;
     case TopicKind::kStream:
     case TopicKind::kEvent:
@@ -183,6 +184,28 @@ class ReaderBridge final : public TopicBridge {
 
   static constexpr std::size_t kMaxHops = 100000;
   dds_entity_t readerHandle() const noexcept override { return reader_.handle(); }
+
+  void checkPeers() override {
+    dds_requested_deadline_missed_status_t d{};
+    if (dds_get_requested_deadline_missed_status(reader_.handle(), &d) >= 0 &&
+        d.total_count_change > 0) {
+      const auto n = stats_.deadline_missed.fetch_add(d.total_count_change) + d.total_count_change;
+      if (shouldLog(n)) {
+        spdlog::warn(
+            "[bridge {}] no sample within the deadline ({} misses so far): is the "
+            "producer stalled?",
+            topic_, n);
+      }
+    }
+    dds_liveliness_changed_status_t l{};
+    if (dds_get_liveliness_changed_status(reader_.handle(), &l) >= 0 &&
+        l.not_alive_count_change > 0) {
+      const auto n =
+          stats_.writers_lost.fetch_add(l.not_alive_count_change) + l.not_alive_count_change;
+      spdlog::warn("[bridge {}] a writer lost liveliness ({} so far): producer process dead?",
+                   topic_, n);
+    }
+  }
   std::uint32_t matched() const noexcept override {
     dds_subscription_matched_status_t st{};
     if (dds_get_subscription_matched_status(reader_.handle(), &st) < 0) return 0;
@@ -324,9 +347,10 @@ void BridgeSet::logHopSummaries(const std::string& process) const {
     const auto& st = b->stats();
     spdlog::info(
         "[{}] hop divnav/{}: n={} p50_us={:.1f} p99_us={:.1f} max_us={:.1f} mean_bytes={:.0f} "
-        "rejected={} pool_exhausted={}",
+        "rejected={} pool_exhausted={} deadline_missed={} writers_lost={}",
         process, b->topic(), h.count, h.p50_us, h.p99_us, h.max_us, h.mean_bytes,
-        st.rejected.load(), st.pool_exhausted.load());
+        st.rejected.load(), st.pool_exhausted.load(), st.deadline_missed.load(),
+        st.writers_lost.load());
   }
 }
 
@@ -419,6 +443,9 @@ void BridgeSet::run() {
     // A local topic out of buffers: its samples wait in DDS (the read condition stays triggered),
     // so poll instead of spinning on the waitset until the subscriber frees a buffer.
     if (blocked) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    for (const auto& b : bridges_) {
+      if (!b->isWriter()) b->checkPeers();
+    }
   }
 }
 

@@ -576,6 +576,25 @@ TEST(DataflowDds, MalformedSamplesAreRejectedCountedAndTheStagesKeepRunning) {
   EXPECT_TRUE(run.stopAll()) << run.logs();
 }
 
+TEST(DataflowDds, AStalledSensorIsNoticedThroughTheDeadline) {
+  DdsRun run;
+  run.startProcess("integrate", {integrateCfg()});
+  const dds::Participant& p = run.participant();
+  auto obs_topic = *dds::Topic<divnav_msg_Observation>::create(p, "divnav/observation");
+  const auto sensor_qos = bridge::qosFor(TopicKind::kSensor, bridge::BridgeOptions{});
+  auto obs_w = *dds::Writer<divnav_msg_Observation>::create(p, obs_topic, sensor_qos.get());
+  ASSERT_TRUE(waitUntil([&] { return obs_w.publicationMatched()->current_count > 0; }, 10000));
+  const std::string kStalled = "no sample within the deadline";
+  dds::Sample<divnav_msg_Observation> o;  // content does not matter: the bridge rejects it
+  ASSERT_TRUE(obs_w.write(o.get()));
+  // Not before the deadline (2.5 s): the message must come from the missed deadline, not the write.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  EXPECT_EQ(run.logs().find(kStalled), std::string::npos) << run.logs();
+  EXPECT_TRUE(waitUntil([&] { return run.logs().find(kStalled) != std::string::npos; }, 8000))
+      << run.logs();
+  EXPECT_TRUE(run.stopAll()) << run.logs();
+}
+
 TEST(DataflowDds, LauncherRestartsACrashedProcessAndStopsAllOnSigint) {
   DdsRun run;  // domain, tag and temp dir; the launcher itself is the child here
   HealthMonitor health(run.participant());

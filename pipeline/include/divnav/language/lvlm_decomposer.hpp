@@ -16,7 +16,7 @@ namespace divnav {
 
 struct ReplyLimits {
   std::size_t max_targets = 8;      ///< Longest accepted `targets` array.
-  std::size_t max_text_bytes = 64;  ///< Longest accepted target text.
+  std::size_t max_text_bytes = 64;  ///< Longest accepted target text, in characters (maxLength).
 };
 
 /// Checks an LVLM reply (the content string) strictly and turns it into a Decomposition.

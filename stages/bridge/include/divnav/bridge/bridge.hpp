@@ -38,6 +38,13 @@ struct BridgeOptions {
   std::uint32_t chunk_cells = 1024;
   /// How long a reliable write may block when the readers' buffers are full.
   std::int64_t max_blocking_ms = 1000;
+  /// Sensor topics (observation, patch embeddings, detections) promise a sample at least this
+  /// often (writer) and expect one (reader): 4 periods of 625 ms. A miss is counted and logged on
+  /// the receiving side (a stalled camera, encoder or detector).
+  std::int64_t sensor_deadline_ms = 2500;
+  /// Automatic liveliness lease on every topic: a reader notices a dead writer process this long
+  /// after its last sign of life (counted and logged).
+  std::int64_t liveliness_lease_ms = 3000;
 };
 
 /// The QoS a topic of `kind` uses (writer and reader alike; readers add ignore-local).
@@ -45,11 +52,13 @@ dds::QosBuilder qosFor(dataflow::TopicKind kind, const BridgeOptions& options);
 
 /// Counters of one bridged topic (relaxed atomics: statistics).
 struct TopicBridgeStats {
-  std::atomic<std::uint64_t> written{0};         ///< Local messages sent (whole messages).
-  std::atomic<std::uint64_t> write_failed{0};    ///< Not sent (over a bound, DDS error).
-  std::atomic<std::uint64_t> received{0};        ///< Messages published into the local topic.
-  std::atomic<std::uint64_t> rejected{0};        ///< Samples refused by validation.
-  std::atomic<std::uint64_t> pool_exhausted{0};  ///< Times the receive side waited for a buffer.
+  std::atomic<std::uint64_t> written{0};          ///< Local messages sent (whole messages).
+  std::atomic<std::uint64_t> write_failed{0};     ///< Not sent (over a bound, DDS error).
+  std::atomic<std::uint64_t> received{0};         ///< Messages published into the local topic.
+  std::atomic<std::uint64_t> rejected{0};         ///< Samples refused by validation.
+  std::atomic<std::uint64_t> pool_exhausted{0};   ///< Times the receive side waited for a buffer.
+  std::atomic<std::uint64_t> deadline_missed{0};  ///< Sensor input silent past its deadline.
+  std::atomic<std::uint64_t> writers_lost{0};     ///< Matched writers that lost liveliness.
 };
 
 /// Per-hop latency of a received topic: sender's local publish (header.publish_ns, CLOCK_MONOTONIC,
@@ -79,6 +88,8 @@ class TopicBridge {
   /// samples stay in the DDS reader cache and are taken once the subscriber lets go (backpressure
   /// instead of loss).
   virtual bool drain() { return false; }
+  /// Receive thread: counts and logs missed deadlines and writers that lost liveliness.
+  virtual void checkPeers() {}
   /// Writer side: waits until matched readers acknowledged everything (shutdown).
   virtual Status flush(std::int64_t /*timeout_ms*/) { return Status::ok(); }
   /// Receive side, after BridgeSet::stop(): hop latencies recorded so far (up to 100000).
