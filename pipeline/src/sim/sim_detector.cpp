@@ -88,7 +88,7 @@ Status SimDetector::detect(const EncoderInput& input, const std::vector<std::str
   std::sort(visible_.begin(), visible_.end());  // deterministic order
   class_categories_.resize(classes.size());
   for (std::size_t c = 0; c < classes.size(); ++c)
-    class_categories_[c] = canonicalCategory(classes[c]);
+    class_categories_[c] = detectorCategory(classes[c]);
 
   for (std::size_t c = 0; c < classes.size(); ++c) {
     const std::string& wanted = class_categories_[c];

@@ -1,6 +1,7 @@
 // SIMULATION ONLY: the simulated world's vocabulary tables.
 #include "divnav/sim/vocabulary.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <unordered_map>
 
@@ -183,6 +184,24 @@ std::string canonicalCategory(std::string_view phrase) {
   const auto& lookup = categoryLookup();
   const auto it = lookup.find(normalisePhrase(phrase));
   return it == lookup.end() ? std::string() : it->second;
+}
+
+std::string detectorCategory(std::string_view phrase) {
+  std::string category = canonicalCategory(phrase);
+  if (!category.empty()) return category;
+  const std::vector<std::string> words = tokenizeWords(normalisePhrase(phrase));
+  auto isAttribute = [](const std::string& w) {
+    for (const auto* list : {&colourWords(), &materialWords(), &sizeWords()}) {
+      if (std::find(list->begin(), list->end(), w) != list->end()) return true;
+    }
+    return false;
+  };
+  std::size_t first = 0;
+  while (first < words.size() && isAttribute(words[first])) ++first;
+  if (first == 0 || first == words.size()) return {};
+  std::string rest;
+  for (std::size_t i = first; i < words.size(); ++i) rest += (rest.empty() ? "" : " ") + words[i];
+  return canonicalCategory(rest);
 }
 
 bool similarCategories(std::string_view a, std::string_view b) {

@@ -88,6 +88,22 @@ TEST(SimDetector, SynonymsDetectAndSimilarCategoriesConfuse) {
   EXPECT_EQ(run(*det, sofa, "toilet", 5, 1000).hit, 0.0);
 }
 
+TEST(SimDetector, AttributeWordsDoNotHideTheCategory) {
+  EXPECT_EQ(detectorCategory("brown chair"), "chair");
+  EXPECT_EQ(detectorCategory("the small red wood chair"), canonicalCategory("chair"));
+  EXPECT_EQ(detectorCategory("couch"), canonicalCategory("couch"));  // names stay as they are
+  EXPECT_EQ(detectorCategory("brown"), "");
+  EXPECT_EQ(detectorCategory("brown unicorn"), "");
+  const Scene s = testing::makeTwoRemotesRoom();
+  SimDetectorConfig c;
+  c.false_positive_rate = 0.0;
+  auto det = SimDetector::create(s, c);
+  ASSERT_TRUE(det.hasValue());
+  const auto sofa = blockImage(5, 20, 20, 80, 80);
+  const double p = det->recall(3600, 0.0);
+  EXPECT_NEAR(run(*det, sofa, "large grey couch", 5, 3000).hit, p, 0.03);
+}
+
 TEST(SimDetector, FalsePositivesAtTheConfiguredRateAndBoxesAreTight) {
   const Scene s = testing::makeTwoRemotesRoom();
   SimDetectorConfig c;

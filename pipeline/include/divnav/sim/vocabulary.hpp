@@ -50,6 +50,11 @@ const CategoryInfo* findCategory(std::string_view name);
 /// Canonical category of a phrase that is exactly a category name, synonym or fine-grained name
 /// (case-insensitive, surrounding spaces and a leading article ignored); "" if none.
 std::string canonicalCategory(std::string_view phrase);
+/// The category an open-vocabulary detector looks for in `phrase`: canonicalCategory(phrase), or,
+/// if the phrase is not a name itself, that of the phrase without its leading colour, material and
+/// size words ("brown chair" -> chair). Real detectors are weak on attributes; telling the brown
+/// chair from the others is left to the map and the validator. Empty if nothing is known.
+std::string detectorCategory(std::string_view phrase);
 /// True if both categories are in the same non-empty similarity group (and differ).
 bool similarCategories(std::string_view a, std::string_view b);
 
