@@ -63,7 +63,6 @@ TEST(Mailbox, ProducerAndConsumerThreadsLoseNothingInQueueMode) {
   MessagePool<Msg> pool(256);
   Mailbox<Msg> box(Delivery::kQueue);
   constexpr int kCount = 20000;
-  std::atomic<bool> done{false};
   long long sum = 0;
   int received = 0;
   std::thread consumer([&] {
@@ -74,8 +73,8 @@ TEST(Mailbox, ProducerAndConsumerThreadsLoseNothingInQueueMode) {
         ++expected;
         sum += m->value;
         ++received;
-      } else if (done.load()) {
-        if (!box.take()) break;
+      } else {
+        std::this_thread::yield();  // the producer delivers every value eventually
       }
     }
   });
@@ -94,7 +93,6 @@ TEST(Mailbox, ProducerAndConsumerThreadsLoseNothingInQueueMode) {
     MessageRef<Msg> r(s);
     ++v;
   }
-  done.store(true);
   consumer.join();
   EXPECT_EQ(received, kCount);
   EXPECT_EQ(sum, static_cast<long long>(kCount) * (kCount + 1) / 2);

@@ -40,5 +40,20 @@ TEST(MessagePool, GrowsToItsLimitThenRefuses) {
   EXPECT_NE(pool.acquire(), nullptr);
 }
 
+TEST(MessagePool, AReferenceMayOutliveItsPool) {
+  MessageRef<Payload> survivor;
+  {
+    MessagePool<Payload> pool(4);
+    PoolSlot<Payload>* a = pool.acquire();
+    ASSERT_NE(a, nullptr);
+    a->value.values.assign(10, 1.5f);
+    survivor = MessageRef<Payload>(a);
+    MessageRef<Payload> released(pool.acquire());  // a free slot: freed with the pool
+  }
+  ASSERT_TRUE(survivor);
+  EXPECT_EQ(survivor->values.size(), 10u);  // still valid (ASan would flag a use after free)
+  survivor.reset();                         // the last reference frees the orphaned slot
+}
+
 }  // namespace
 }  // namespace divnav::dataflow

@@ -91,7 +91,14 @@ TEST(StageThread, TwoStagesOnTheirOwnThreadsExchangeEveryMessage) {
     while (p.health().snapshot().ticks < 20)
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     tp.stopAndJoin();
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // consumer drains
+    // Two more consumer ticks (at least one begun after the producer stopped) drain the rest,
+    // however slow the machine.
+    const auto ticks_at_stop = c.health().snapshot().ticks;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (c.health().snapshot().ticks < ticks_at_stop + 2 &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
     tc.stopAndJoin();
   }
   EXPECT_TRUE(c.stopped);

@@ -65,7 +65,7 @@ class Mailbox {
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
 
  private:
-  static void release(PoolSlot<T>* p) noexcept { p->refs.fetch_sub(1, std::memory_order_acq_rel); }
+  static void release(PoolSlot<T>* p) noexcept { releaseSlot(p); }
 
   Delivery delivery_;
   std::atomic<PoolSlot<T>*> latest_{nullptr};

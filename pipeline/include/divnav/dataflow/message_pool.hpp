@@ -18,6 +18,16 @@ struct PoolSlot {
   std::atomic<int> refs{0};
 };
 
+/// Set in refs by a pool destroyed while the slot is still referenced: the last reference frees
+/// it. So a stage may outlive the bus whose messages it holds (teardown order does not matter).
+inline constexpr int kOrphanedSlot = 1 << 30;
+
+/// Drops one reference to `slot`, freeing an orphaned slot with its last reference.
+template <typename T>
+void releaseSlot(PoolSlot<T>* slot) noexcept {
+  if (slot->refs.fetch_sub(1, std::memory_order_acq_rel) == kOrphanedSlot + 1) delete slot;
+}
+
 /// A shared, read-only reference to a published message. Move-only; releases on destruction.
 template <typename T>
 class MessageRef {
@@ -40,7 +50,7 @@ class MessageRef {
   const T* operator->() const noexcept { return &slot_->value; }
   const T* get() const noexcept { return slot_ != nullptr ? &slot_->value : nullptr; }
   void reset() noexcept {
-    if (slot_ != nullptr) slot_->refs.fetch_sub(1, std::memory_order_acq_rel);
+    if (slot_ != nullptr) releaseSlot(slot_);
     slot_ = nullptr;
   }
 
@@ -58,6 +68,12 @@ class MessagePool {
   }
   MessagePool(const MessagePool&) = delete;
   MessagePool& operator=(const MessagePool&) = delete;
+  ~MessagePool() {
+    for (auto& s : slots_) {
+      // Still referenced: hand the slot over to its last reference.
+      if (s->refs.fetch_add(kOrphanedSlot, std::memory_order_acq_rel) != 0) (void)s.release();
+    }
+  }
 
   /// A free slot with refs == 1 (the caller's), or nullptr if all max_slots are in use. Prefers
   /// recycling (round robin) over growing, so buffers stay warm.

@@ -59,14 +59,14 @@ class Loan {
  public:
   Loan() = default;
   ~Loan() {
-    if (slot_ != nullptr) slot_->refs.fetch_sub(1, std::memory_order_acq_rel);
+    if (slot_ != nullptr) releaseSlot(slot_);
   }
   Loan(const Loan&) = delete;
   Loan& operator=(const Loan&) = delete;
   Loan(Loan&& o) noexcept : slot_(std::exchange(o.slot_, nullptr)) {}
   Loan& operator=(Loan&& o) noexcept {
     if (this != &o) {
-      if (slot_ != nullptr) slot_->refs.fetch_sub(1, std::memory_order_acq_rel);
+      if (slot_ != nullptr) releaseSlot(slot_);
       slot_ = std::exchange(o.slot_, nullptr);
     }
     return *this;
@@ -108,7 +108,7 @@ class LocalTopic final : public TopicBase {
     int lost = 0;
     for (auto& m : mailboxes_) lost += m->deliver(s) ? 0 : 1;
     for (auto& sink : sinks_) sink(s->value);
-    s->refs.fetch_sub(1, std::memory_order_acq_rel);  // the producer's reference
+    releaseSlot(s);  // the producer's reference
     return lost;
   }
 
