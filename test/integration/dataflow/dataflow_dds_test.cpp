@@ -35,6 +35,7 @@
 #include "divnav/integrators/feature_integrator.hpp"
 #include "divnav/map/belief_map.hpp"
 #include "divnav/query/similarity_engine.hpp"
+#include "graph_sequence.hpp"
 #include "synthetic_frames.hpp"
 
 extern char** environ;
@@ -46,58 +47,17 @@ using namespace dataflow;
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
-constexpr int kDim = 16;
+constexpr int kDim = testing::kSequenceDim;
 constexpr int kFrames = 8;
 constexpr int kQueries = 3;
 
 // ---- the input sequence and the library result --------------------------------------------------
 
-BeliefMapConfig smallMap() {
-  BeliefMapConfig c = BeliefMapConfig::simulation();
-  c.grid.size_x = 128;
-  c.grid.size_y = 128;
-  c.feature_dim = kDim;
-  return c;
-}
-
-testing::SyntheticFrame frame(int k) {
-  const Eigen::Matrix4d T = testing::levelCameraPose(0.3 * k, 0.1 * k, 1.2, 0.25 * k);
-  return testing::makeWallFrame(64, 48, 2.0f + 0.2f * static_cast<float>(k % 3), T, 6, 8, kDim,
-                                static_cast<std::uint32_t>(100 + k));
-}
-
-std::vector<float> queryEmbeddings(int count) {
-  std::vector<float> q(static_cast<std::size_t>(count) * kDim);
-  for (int i = 0; i < count; ++i) {
-    double n2 = 0;
-    for (int k = 0; k < kDim; ++k) {
-      q[i * kDim + k] = testing::hashUniform(7000 + i * kDim + k);
-      n2 += q[i * kDim + k] * q[i * kDim + k];
-    }
-    for (int k = 0; k < kDim; ++k) q[i * kDim + k] /= static_cast<float>(std::sqrt(n2));
-  }
-  return q;
-}
-
-/// FeatureIntegrator + BeliefMap::integrate + the first frame's footprint bonus +
-/// SimilarityEngine::combined(): what the stages must reproduce.
+testing::SyntheticFrame frame(int k) { return testing::sequenceFrame(k); }
+std::vector<float> queryEmbeddings(int count) { return testing::sequenceQueries(count); }
+/// What the stages must reproduce (test/support/graph_sequence.hpp).
 std::vector<float> referenceCombined(int frames) {
-  const BeliefMapConfig cfg = smallMap();
-  FeatureIntegrator integrator(cfg.grid, kDim, IntegrationConfig::simulation());
-  BeliefMap map = std::move(*BeliefMap::create(cfg));
-  CellMeasurements m;
-  for (int k = 0; k < frames; ++k) {
-    const auto f = frame(k);
-    EXPECT_TRUE(integrator.integrate(f.input, m).isOk());
-    EXPECT_TRUE(map.integrate(m).isOk());
-    if (k == 0) {
-      EXPECT_TRUE(map.addPrecisionBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
-    }
-  }
-  SimilarityEngine engine(cfg);
-  EXPECT_TRUE(engine.setQueries(queryEmbeddings(kQueries), kQueries).isOk());
-  engine.update(map);
-  return engine.combined();
+  return testing::sequenceCombined(frames, kQueries);
 }
 
 template <typename T>

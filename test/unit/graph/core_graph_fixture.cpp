@@ -4,17 +4,9 @@
 
 namespace divnav::graph::testing {
 
-using divnav::testing::hashUniform;
-using divnav::testing::levelCameraPose;
-using divnav::testing::makeWallFrame;
-
-BeliefMapConfig smallMap() {
-  BeliefMapConfig c = BeliefMapConfig::simulation();
-  c.grid.size_x = 128;
-  c.grid.size_y = 128;
-  c.feature_dim = kDim;
-  return c;
-}
+BeliefMapConfig smallMap() { return divnav::testing::sequenceMap(); }
+divnav::testing::SyntheticFrame frame(int k) { return divnav::testing::sequenceFrame(k); }
+std::vector<float> queryEmbeddings(int count) { return divnav::testing::sequenceQueries(count); }
 
 UpdateStageConfig updateConfig(const std::string& checkpoint) {
   UpdateStageConfig c;
@@ -25,24 +17,6 @@ UpdateStageConfig updateConfig(const std::string& checkpoint) {
 }
 
 // A camera walking and turning in front of walls: frames overlap, so cells are fused repeatedly.
-divnav::testing::SyntheticFrame frame(int k) {
-  const Eigen::Matrix4d T = levelCameraPose(0.3 * k, 0.1 * k, 1.2, 0.25 * k);
-  return makeWallFrame(64, 48, 2.0f + 0.2f * static_cast<float>(k % 3), T, 6, 8, kDim,
-                       static_cast<std::uint32_t>(100 + k));
-}
-
-std::vector<float> queryEmbeddings(int count) {
-  std::vector<float> q(static_cast<std::size_t>(count) * kDim);
-  for (int i = 0; i < count; ++i) {
-    double n2 = 0;
-    for (int k = 0; k < kDim; ++k) {
-      q[i * kDim + k] = hashUniform(7000 + i * kDim + k);
-      n2 += q[i * kDim + k] * q[i * kDim + k];
-    }
-    for (int k = 0; k < kDim; ++k) q[i * kDim + k] /= static_cast<float>(std::sqrt(n2));
-  }
-  return q;
-}
 
 void fillObservation(const divnav::testing::SyntheticFrame& f, std::uint64_t seq,
                      ObservationMsg& o) {

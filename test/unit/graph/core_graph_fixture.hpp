@@ -12,13 +12,14 @@
 #include "divnav/graph/query_stage.hpp"
 #include "divnav/graph/select_stage.hpp"
 #include "divnav/graph/update_stage.hpp"
+#include "graph_sequence.hpp"
 #include "synthetic_frames.hpp"
 
 namespace divnav::graph::testing {
 
 using namespace dataflow;
 
-inline constexpr int kDim = 16;
+inline constexpr int kDim = divnav::testing::kSequenceDim;
 
 /// A loan the test needs (the pools here are never exhausted; throwing keeps GCC's null analysis
 /// quiet).

@@ -25,28 +25,6 @@ namespace {
 using namespace dataflow;
 using namespace graph::testing;
 
-// The library path the stages must reproduce.
-std::vector<float> referenceCombined(int frames, int query_count, BeliefMap* out_map = nullptr) {
-  const BeliefMapConfig cfg = smallMap();
-  FeatureIntegrator integrator(cfg.grid, kDim, IntegrationConfig::simulation());
-  BeliefMap map = std::move(*BeliefMap::create(cfg));
-  CellMeasurements m;
-  for (int k = 0; k < frames; ++k) {
-    const auto f = frame(k);
-    EXPECT_TRUE(integrator.integrate(f.input, m).isOk());
-    EXPECT_TRUE(map.integrate(m).isOk());
-    if (k == 0) {
-      EXPECT_TRUE(map.addPrecisionBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
-    }
-  }
-  SimilarityEngine engine(cfg);
-  const auto q = queryEmbeddings(query_count);
-  EXPECT_TRUE(engine.setQueries(q, query_count).isOk());
-  engine.update(map);
-  if (out_map != nullptr) *out_map = std::move(map);
-  return engine.combined();
-}
-
 TEST(CoreStages, CombinedMapEqualsTheLibraryBitwise) {
   for (int query_count : {1, 3}) {
     Graph g(query_count);
@@ -57,7 +35,7 @@ TEST(CoreStages, CombinedMapEqualsTheLibraryBitwise) {
       g.step();
       EXPECT_EQ(g.last_source_seq, static_cast<std::uint64_t>(k) + 1);  // through in one tick
     }
-    const std::vector<float> ref = referenceCombined(kFrames, query_count);
+    const std::vector<float> ref = divnav::testing::sequenceCombined(kFrames, query_count);
     ASSERT_EQ(g.s_comb.size(), ref.size());
     int nonzero = 0;
     for (std::size_t i = 0; i < ref.size(); ++i) {
