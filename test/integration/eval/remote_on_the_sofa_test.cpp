@@ -8,21 +8,12 @@
 #include <memory>
 
 #include "divnav/eval/episode_runner.hpp"
+#include "sim_test_scenes.hpp"
 
 namespace divnav::eval {
 namespace {
 
-std::uint32_t addBox(sim::Scene& s, const std::string& category, sim::InstanceKind kind,
-                     const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  sim::Instance inst;
-  inst.category = category;
-  inst.kind = kind;
-  inst.room_id = 0;
-  inst.parts = {sim::Box{a, b}};
-  if (kind != sim::InstanceKind::kStructure)
-    inst.relations.push_back({sim::RelationType::kIn, 0, 0});
-  return s.addInstance(inst);
-}
+using sim::testing::addBox;
 
 struct Room {
   std::shared_ptr<const sim::Scene> scene;
@@ -33,23 +24,7 @@ struct Room {
 // 6 x 4 m living room; table [1, 2] x [1.5, 2.5], sofa [4, 5.5] x [1.5, 2.4]; each with a remote
 // near its south edge (reachable within 0.5 m).
 Room makeRoom() {
-  sim::Scene s;
-  sim::Room r;
-  r.id = 0;
-  r.type = sim::RoomType::kLivingRoom;
-  r.x_max_m = 6.0;
-  r.y_max_m = 4.0;
-  s.rooms.push_back(r);
-  addBox(s, "floor", sim::InstanceKind::kStructure, {0, 0, -0.05}, {6, 4, 0});
-  addBox(s, "ceiling", sim::InstanceKind::kStructure, {0, 0, 2.5}, {6, 4, 2.55});
-  sim::Instance wall;
-  wall.category = "wall";
-  wall.kind = sim::InstanceKind::kStructure;
-  wall.room_id = 0;
-  const double t = 0.05;
-  wall.parts = {sim::Box{{0, 0, 0}, {6, t, 2.5}}, sim::Box{{0, 4 - t, 0}, {6, 4, 2.5}},
-                sim::Box{{0, 0, 0}, {t, 4, 2.5}}, sim::Box{{6 - t, 0, 0}, {6, 4, 2.5}}};
-  s.addInstance(wall);
+  sim::Scene s = sim::testing::makeEmptyRoom();
   const auto table =
       addBox(s, "table", sim::InstanceKind::kFurniture, {1.0, 1.5, 0.0}, {2.0, 2.5, 0.75});
   const auto sofa =
