@@ -2,18 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
-#include <ctime>
-
-#include "divnav/dataflow/msg_header.hpp"
 #include "divnav/dataflow/topic_kind.hpp"
 
 namespace divnav::dataflow {
-
-std::int64_t monotonicNowNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 std::string_view toString(TopicKind kind) noexcept {
   switch (kind) {

@@ -3,7 +3,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <string>
 
 #include "divnav/core/rigid_pose.hpp"
@@ -16,12 +15,6 @@ void fillHeader(divnav_msg_Header& header, std::int64_t source_stamp_ns, std::ui
   header.source_seq = source_seq;
   header.seq = seq;
   header.publish_ns = monotonicNowNs();
-}
-
-std::int64_t monotonicNowNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 Expected<ObservationView> viewObservation(const divnav_msg_Observation& msg) {

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "divnav/runtime/clock.hpp"
+
 namespace divnav::dataflow {
 
 struct MsgHeader {
@@ -14,7 +16,6 @@ struct MsgHeader {
   std::int64_t publish_ns = 0;       ///< Set by Publisher::publish: CLOCK_MONOTONIC at publish.
 };
 
-/// CLOCK_MONOTONIC in nanoseconds (the same clock in every process of one host).
-std::int64_t monotonicNowNs() noexcept;
+using runtime::monotonicNowNs;  ///< CLOCK_MONOTONIC ns (runtime/clock.hpp).
 
 }  // namespace divnav::dataflow

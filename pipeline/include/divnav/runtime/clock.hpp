@@ -11,6 +11,10 @@
 
 namespace divnav::runtime {
 
+/// CLOCK_MONOTONIC in nanoseconds: the same clock in every process of one host, so stamps taken
+/// in one process (message headers) can be compared in another.
+std::int64_t monotonicNowNs() noexcept;
+
 /// Nanoseconds on some monotonic time line. All periods and stamps in the runtime use it.
 class Clock {
  public:

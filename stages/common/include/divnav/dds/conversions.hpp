@@ -15,6 +15,7 @@
 #include "divnav/core/patch_grid.hpp"
 #include "divnav/core/rgb_image.hpp"
 #include "divnav/core/status.hpp"
+#include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/stage_health.hpp"
 
 namespace divnav::dds {
@@ -40,8 +41,7 @@ void lend(Seq& seq, Element* data, std::size_t count) noexcept {
 /// Sets a Header: own seq, source stamp/seq, publish time (CLOCK_MONOTONIC now).
 void fillHeader(divnav_msg_Header& header, std::int64_t source_stamp_ns, std::uint64_t source_seq,
                 std::uint64_t seq);
-/// CLOCK_MONOTONIC in nanoseconds (same-host latency stamps).
-std::int64_t monotonicNowNs() noexcept;
+using runtime::monotonicNowNs;  ///< CLOCK_MONOTONIC ns (same-host latency stamps).
 
 /// An Observation as pipeline views (pointing into the sample: valid while it lives).
 struct ObservationView {
