@@ -37,7 +37,6 @@ void BlendStage::tick(const TickContext&) {
       size_y_ = m->grid_size_y;
       dense_.assign(static_cast<std::size_t>(layers_) * size_x_ * size_y_, 0.0f);
       combined_.assign(static_cast<std::size_t>(size_x_) * size_y_, 0.0f);
-      layer_ptrs_.resize(layers_);
       complete_ = true;
       any = false;  // earlier windows of this tick belonged to the old query
     }
@@ -57,8 +56,16 @@ void BlendStage::tick(const TickContext&) {
   lost("similarity windows", similarity_.dropped() - lost_before);
   if (!any || !complete_) return;
 
+  // S_comb over the window, row by row (the kernel blends contiguous runs), kept even when no
+  // buffer is free to publish it: the dense S_comb never goes stale.
   const std::size_t cells = static_cast<std::size_t>(size_x_) * size_y_;
-  for (int l = 0; l < layers_; ++l) layer_ptrs_[l] = dense_.data() + l * cells;
+  const std::size_t width = static_cast<std::size_t>(x1 - x0);
+  row_ptrs_.resize(layers_);
+  for (int iy = y0; iy < y1; ++iy) {
+    const std::size_t offset = static_cast<std::size_t>(iy) * size_x_ + x0;
+    for (int l = 0; l < layers_; ++l) row_ptrs_[l] = dense_.data() + l * cells + offset;
+    blendMinMax(row_ptrs_.data(), layers_, width, config_.alpha, combined_.data() + offset);
+  }
   Loan<MapWindowMsg> msg = out_.loan();
   if (!msg) {
     lost("combined-map buffers (pool exhausted)", 1);
@@ -73,17 +80,10 @@ void BlendStage::tick(const TickContext&) {
   msg->alpha = config_.alpha;
   msg->full = full;
   msg->values.resize(static_cast<std::size_t>(msg->window.cells()));
-  std::vector<const float*>& rows = layer_ptrs_;
   float* dst = msg->values.data();
-  // Row by row over the window: the kernel blends contiguous runs.
-  std::vector<const float*>& row_ptrs = row_ptrs_;
-  row_ptrs.resize(layers_);
   for (int iy = y0; iy < y1; ++iy) {
-    const std::size_t offset = static_cast<std::size_t>(iy) * size_x_ + x0;
-    for (int l = 0; l < layers_; ++l) row_ptrs[l] = rows[l] + offset;
-    blendMinMax(row_ptrs.data(), layers_, static_cast<std::size_t>(x1 - x0), config_.alpha,
-                combined_.data() + offset);
-    dst = std::copy(combined_.data() + offset, combined_.data() + offset + (x1 - x0), dst);
+    const float* row = combined_.data() + static_cast<std::size_t>(iy) * size_x_ + x0;
+    dst = std::copy(row, row + width, dst);
   }
   health().setLastSourceSeq(header.source_seq);
   out_.publish(std::move(msg));

@@ -428,6 +428,7 @@ Status BridgeSet::start() {
 
 void BridgeSet::run() {
   dds_attach_t triggered[32];
+  std::int64_t last_peer_check_ns = 0;
   while (!stop_.load(std::memory_order_acquire)) {
     const dds_return_t n = dds_waitset_wait(waitset_, triggered, 32, DDS_MSECS(200));
     if (n < 0) {
@@ -443,8 +444,14 @@ void BridgeSet::run() {
     // A local topic out of buffers: its samples wait in DDS (the read condition stays triggered),
     // so poll instead of spinning on the waitset until the subscriber frees a buffer.
     if (blocked) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    for (const auto& b : bridges_) {
-      if (!b->isWriter()) b->checkPeers();
+    // Deadline / liveliness statuses: every 200 ms at most (the waitset's timeout), not after
+    // every sample.
+    const std::int64_t now = dataflow::monotonicNowNs();
+    if (now - last_peer_check_ns >= 200'000'000) {
+      last_peer_check_ns = now;
+      for (const auto& b : bridges_) {
+        if (!b->isWriter()) b->checkPeers();
+      }
     }
   }
 }

@@ -32,8 +32,7 @@ class BlendStage final : public dataflow::Stage {
   dataflow::Publisher<dataflow::MapWindowMsg> out_;
   std::vector<float> dense_;  ///< layers x cells of the current query.
   std::vector<float> combined_;
-  std::vector<const float*> layer_ptrs_;
-  std::vector<const float*> row_ptrs_;
+  std::vector<const float*> row_ptrs_;  ///< One row of every S_i (blend scratch).
   std::uint64_t query_id_ = 0;
   int layers_ = 0;
   int size_x_ = 0;

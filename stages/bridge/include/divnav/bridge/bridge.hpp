@@ -88,7 +88,7 @@ class TopicBridge {
   /// samples stay in the DDS reader cache and are taken once the subscriber lets go (backpressure
   /// instead of loss).
   virtual bool drain() { return false; }
-  /// Receive thread: counts and logs missed deadlines and writers that lost liveliness.
+  /// Receive thread (every 200 ms): counts and logs missed deadlines and lost writers.
   virtual void checkPeers() {}
   /// Writer side: waits until matched readers acknowledged everything (shutdown).
   virtual Status flush(std::int64_t /*timeout_ms*/) { return Status::ok(); }
