@@ -18,7 +18,6 @@
 #include <limits>
 #include <map>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -583,11 +582,15 @@ TEST(DataflowDds, LauncherRestartsACrashedProcessAndStopsAllOnSigint) {
   ASSERT_TRUE(waitUntil([&] { return health.get("integrate").ticks > 2; }, 10000)) << readFile(log);
   ASSERT_TRUE(waitUntil([&] { return health.get("blend").ticks > 2; }, 10000)) << readFile(log);
   // The robot process's pid from the launcher's log, then crash it.
-  const std::regex started(R"(started robot \(pid (\d+)\))");
-  std::smatch m;
+  // Plain parsing rather than std::regex: GCC 12's libstdc++ regex trips -Wmaybe-uninitialized
+  // at -O1 with the sanitizers (a false positive, fatal under -Werror).
   const std::string text = readFile(log);
-  ASSERT_TRUE(std::regex_search(text, m, started)) << text;
-  ::kill(std::stoi(m[1]), SIGKILL);
+  const std::string marker = "started robot (pid ";
+  const auto at = text.find(marker);
+  ASSERT_NE(at, std::string::npos) << text;
+  const pid_t robot = static_cast<pid_t>(std::stol(text.substr(at + marker.size())));
+  ASSERT_GT(robot, 0) << text;
+  ::kill(robot, SIGKILL);
   ASSERT_TRUE(waitUntil(
       [&] { return readFile(log).find("restarting robot (1 of 2)") != std::string::npos; }, 5000))
       << readFile(log);
