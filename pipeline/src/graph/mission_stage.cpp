@@ -326,12 +326,22 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
   nav::PlanResult plan;
   if (new_goal || planned_map_seq_ != map_seq_ || !follower_.hasPath()) {
     nav::AStarPlanner& p = planner_;
-    plan = p.planWorld(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m, path_);
+    // An object may be seen across space not yet mapped as navigable: head for the reachable
+    // cell nearest to it and replan as the map grows.
+    plan = is_object ? p.planWorldTowards(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m, path_)
+                     : p.planWorld(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m, path_);
     planned_goal_ = goal;
     planned_is_object_ = is_object;
     planned_map_seq_ = map_seq_;
     if (plan.ok()) {
+      const bool had_end = !waypoints_.empty();
+      const nav::Waypoint old_end = had_end ? waypoints_.back() : nav::Waypoint{};
       nav::pathToWaypoints(p.grid(), path_, waypoints_);
+      if (is_object && !new_goal && had_end &&
+          nav::distanceM(old_end.x_m, old_end.y_m, waypoints_.back().x_m, waypoints_.back().y_m) >
+              0.05) {
+        look_turns_ = 0;  // the map opened a way closer to the object: look around there again
+      }
       if (Status s = follower_.setPath(waypoints_); !s) {
         follower_.clearPath();
         blocked = true;
@@ -354,8 +364,14 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
     const double end_to_object = nav::distanceM(end.x_m, end.y_m, goal.x_m, goal.y_m);
     if (to_end <= 0.2) {
       arrived = end_to_object <= config_.object_reach_m;
-      blocked = !arrived;
-      return ActionKind::kStop;
+      if (arrived) return ActionKind::kStop;
+      // As close as the map allows for now: look around so the map can grow towards the object
+      // (each new map replans); blocked after a full look-around without a better path end.
+      if (++look_turns_ > config_.look_around_turns) {
+        blocked = true;
+        return ActionKind::kStop;
+      }
+      return ActionKind::kTurnLeft;
     }
   }
   auto act = follower_.nextAction(pose_);
@@ -380,7 +396,15 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
     if (err < -half_turn) return ActionKind::kTurnRight;
     return ActionKind::kMoveForward;
   }
-  // A search goal reached: look around, then move on.
+  // A search goal reached: face the goal point first (a cluster's peak may lie on the furniture
+  // beside the path end), then look around, then move on.
+  if (look_turns_ == 0 && nav::distanceM(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m) > 0.25) {
+    const double err =
+        nav::wrapAngleRad(std::atan2(goal.y_m - pose_.y_m, goal.x_m - pose_.x_m) - pose_.yaw_rad);
+    const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
+    if (err > half_turn) return ActionKind::kTurnLeft;
+    if (err < -half_turn) return ActionKind::kTurnRight;
+  }
   if (++look_turns_ >= config_.look_around_turns) {
     visited_.push_back(goal);
     look_turns_ = 0;
@@ -539,6 +563,11 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   in.consensus_threshold = consensus_.threshold();
   in.approach_blocked = approach_blocked_ && before == nav::MissionState::kApproaching;
   in.arrived = arrived_ && before == nav::MissionState::kApproaching;
+  const DetectionItem* sighting =
+      before == nav::MissionState::kApproaching ? targetDetection(obs) : nullptr;
+  if (sighting != nullptr) {
+    in.refined_target = nav::Waypoint{sighting->position_W[0], sighting->position_W[1]};
+  }
   in.verdict = verdict_;
   verdict_.reset();
   auto out = machine_.step(in);
@@ -559,6 +588,9 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
     }
     spdlog::info("{}: \"{}\": detection at ({:.2f}, {:.2f}) passed the consensus filter", name(),
                  instruction_, target_.x_m, target_.y_m);
+  } else if (sighting != nullptr && out->has_target) {
+    target_ = out->target;  // refined by the newer sighting
+    target_z_ = sighting->position_W[2];
   }
   if (out->has_target && (out->state == nav::MissionState::kApproaching ||
                           out->state == nav::MissionState::kValidating)) {
@@ -644,6 +676,10 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
       distance = nav::distanceM(pose_.x_m, pose_.y_m, target_.x_m, target_.y_m);
       bool blocked = false, arrived = false;
       action = followTo(target_, true, h, blocked, arrived);
+      if (blocked) {
+        spdlog::info("{}: \"{}\": cannot get within {:.1f} m of ({:.2f}, {:.2f}); place marked",
+                     name(), instruction_, config_.object_reach_m, target_.x_m, target_.y_m);
+      }
       approach_blocked_ = blocked;
       arrived_ = arrived;
       break;

@@ -291,29 +291,26 @@ PlanResult AStarPlanner::planWorld(double start_x_m, double start_y_m, double go
   return plan(*s, *g, out);
 }
 
-PlanResult AStarPlanner::plan(CellIndex start, CellIndex goal, Path& out) noexcept {
+PlanResult AStarPlanner::planWorldTowards(double start_x_m, double start_y_m, double goal_x_m,
+                                          double goal_y_m, Path& out) noexcept {
   out.clear();
   PlanResult r;
   if (!has_map_) return r;
-  if (!grid_.contains(start)) {
+  const auto s = grid_.cellAt(start_x_m, start_y_m);
+  if (!s) {
     r.error = PlanError::kStartOutOfBounds;
     return r;
   }
-  if (!grid_.contains(goal)) {
+  const auto g = grid_.cellAt(goal_x_m, goal_y_m);
+  if (!g) {
     r.error = PlanError::kGoalOutOfBounds;
     return r;
   }
-  if (!snap(start)) {
-    r.error = PlanError::kStartOccupied;
-    return r;
-  }
-  if (!snap(goal)) {
-    r.error = PlanError::kGoalOccupied;
-    return r;
-  }
-  r.start = start;
-  r.goal = goal;
+  return planTowards(*s, *g, out);
+}
 
+bool AStarPlanner::search(std::int32_t s, std::int32_t t, CellIndex goal, bool use_heuristic,
+                          PlanResult& r) noexcept {
   if (search_ == std::numeric_limits<std::uint32_t>::max()) {
     std::fill(seen_.begin(), seen_.end(), 0u);
     std::fill(closed_.begin(), closed_.end(), 0u);
@@ -323,17 +320,16 @@ PlanResult AStarPlanner::plan(CellIndex start, CellIndex goal, Path& out) noexce
   const int nx = grid_.size_x, ny = grid_.size_y;
   const double cell = grid_.cell_size_m;
   auto heuristic = [&](int ix, int iy) {
+    if (!use_heuristic) return 0.0;
     const int dx = std::abs(ix - goal.ix), dy = std::abs(iy - goal.iy);
     const int lo = std::min(dx, dy), hi = std::max(dx, dy);
     return ((hi - lo) + kSqrt2 * lo) * cell;
   };
-  const std::int32_t s = grid_.linear(start);
-  const std::int32_t t = grid_.linear(goal);
   heap_size_ = 0;
   seen_[s] = id;
   g_[s] = 0.0;
   parent_[s] = -1;
-  heapPush(s, heuristic(start.ix, start.iy));
+  heapPush(s, heuristic(s % nx, s / nx));
   bool found = false;
   while (heap_size_ > 0) {
     const std::int32_t i = heapPop();
@@ -371,12 +367,11 @@ PlanResult AStarPlanner::plan(CellIndex start, CellIndex goal, Path& out) noexce
   // Leave heap_pos_ clean for the next search (cells still queued keep a position otherwise).
   for (std::size_t k = 0; k < heap_size_; ++k) heap_pos_[heap_[k]] = -1;
   heap_size_ = 0;
-  if (!found) {
-    r.error = (config_.max_expansions > 0 && r.expansions >= config_.max_expansions)
-                  ? PlanError::kTimeout
-                  : PlanError::kNoPath;
-    return r;
-  }
+  return found;
+}
+
+void AStarPlanner::extractPath(std::int32_t t, PlanResult& r, Path& out) const {
+  const double cell = grid_.cell_size_m;
   r.error = PlanError::kNone;
   r.cost = g_[t];
   for (std::int32_t i = t; i != -1; i = parent_[i]) out.cells.push_back(grid_.fromLinear(i));
@@ -387,7 +382,77 @@ PlanResult AStarPlanner::plan(CellIndex start, CellIndex goal, Path& out) noexce
         out.cells[k].ix != out.cells[k - 1].ix && out.cells[k].iy != out.cells[k - 1].iy;
     out.length_m += (diagonal ? kSqrt2 : 1.0) * cell;
   }
+}
+
+PlanResult AStarPlanner::plan(CellIndex start, CellIndex goal, Path& out) noexcept {
+  out.clear();
+  PlanResult r;
+  if (!has_map_) return r;
+  if (!grid_.contains(start)) {
+    r.error = PlanError::kStartOutOfBounds;
+    return r;
+  }
+  if (!grid_.contains(goal)) {
+    r.error = PlanError::kGoalOutOfBounds;
+    return r;
+  }
+  if (!snap(start)) {
+    r.error = PlanError::kStartOccupied;
+    return r;
+  }
+  if (!snap(goal)) {
+    r.error = PlanError::kGoalOccupied;
+    return r;
+  }
+  r.start = start;
+  r.goal = goal;
+  const std::int32_t t = grid_.linear(goal);
+  if (!search(grid_.linear(start), t, goal, true, r)) {
+    r.error = (config_.max_expansions > 0 && r.expansions >= config_.max_expansions)
+                  ? PlanError::kTimeout
+                  : PlanError::kNoPath;
+    return r;
+  }
+  extractPath(t, r, out);
   return r;
+}
+
+PlanResult AStarPlanner::planTowards(CellIndex start, CellIndex goal, Path& out) noexcept {
+  PlanResult r = plan(start, goal, out);
+  if (r.error != PlanError::kGoalOccupied && r.error != PlanError::kNoPath) return r;
+  // Unreachable goal: Dijkstra over the start's whole component, then the closed cell nearest
+  // to the goal (ties: the cheaper one, then the lower index, so the answer is unique).
+  out.clear();
+  PlanResult p;
+  p.start = start;
+  if (!snap(p.start)) {  // cannot happen after kGoalOccupied / kNoPath; kept for safety
+    p.error = PlanError::kStartOccupied;
+    return p;
+  }
+  search(grid_.linear(p.start), -1, goal, false, p);
+  if (config_.max_expansions > 0 && p.expansions >= config_.max_expansions) {
+    p.error = PlanError::kTimeout;
+    return p;
+  }
+  const std::uint32_t id = search_;  // the stamp of the search just run
+  const int nx = grid_.size_x;
+  std::int32_t best = -1;
+  std::int64_t best_d2 = std::numeric_limits<std::int64_t>::max();
+  const auto n = static_cast<std::int32_t>(closed_.size());
+  for (std::int32_t i = 0; i < n; ++i) {
+    if (closed_[i] != id) continue;
+    const std::int64_t dx = i % nx - goal.ix, dy = i / nx - goal.iy;
+    const std::int64_t d2 = dx * dx + dy * dy;
+    if (d2 < best_d2 || (d2 == best_d2 && g_[i] < g_[best])) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  // best >= 0: the start itself is closed.
+  p.goal = grid_.fromLinear(best);
+  p.partial = true;
+  extractPath(best, p, out);
+  return p;
 }
 
 }  // namespace divnav::nav

@@ -183,6 +183,10 @@ Expected<MissionOutput> MissionStateMachine::step(const MissionInput& in) noexce
 
   // Approaching (also right after a detection in this step): arrive, or give up on the target.
   if (state_ == MissionState::kApproaching) {
+    if (in.refined_target && std::isfinite(in.refined_target->x_m) &&
+        std::isfinite(in.refined_target->y_m) && phase_steps_ > 0) {
+      target_ = *in.refined_target;
+    }
     const double d = distanceM(in.pose.x_m, in.pose.y_m, target_.x_m, target_.y_m);
     if (d <= config_.approach_radius_m || in.arrived) {
       state_ = MissionState::kValidating;

@@ -57,7 +57,9 @@ Expected<ValidationResult> SimValidator::groundTruth(const ValidationRequest& re
   ValidationResult result;
   const std::string primary_text =
       request.decomposition.primary.empty() ? std::string() : request.decomposition.primary;
-  const std::string primary = canonicalCategory(primary_text);
+  // "blue bottle": the category, then the attributes as part of the constraint.
+  const AttributedCategory parts = splitAttributes(primary_text);
+  const std::string& primary = parts.category;
   if (primary.empty()) {
     result.reason = "simulated validator: primary target \"" + primary_text +
                     "\" is not a category the simulator knows";
@@ -76,10 +78,11 @@ Expected<ValidationResult> SimValidator::groundTruth(const ValidationRequest& re
     return result;
   }
   std::string skipped;
-  bool any_constraint = false;
+  bool any_constraint = !parts.attributes.empty();
   const Instance* satisfying = nullptr;
   for (const Instance* inst : candidates) {
-    bool all = true;
+    const Attributes& a = inst->attributes;
+    bool all = attributesMatch(parts.attributes, a.colour, a.material, a.size);
     for (const DecomposedTarget& t : request.decomposition.targets) {
       if (t.is_primary || t.relation.empty()) continue;
       const auto holds = relationHolds(*scene_, *inst, t.relation, t.text);

@@ -186,9 +186,10 @@ std::string canonicalCategory(std::string_view phrase) {
   return it == lookup.end() ? std::string() : it->second;
 }
 
-std::string detectorCategory(std::string_view phrase) {
-  std::string category = canonicalCategory(phrase);
-  if (!category.empty()) return category;
+AttributedCategory splitAttributes(std::string_view phrase) {
+  AttributedCategory out;
+  out.category = canonicalCategory(phrase);
+  if (!out.category.empty()) return out;
   const std::vector<std::string> words = tokenizeWords(normalisePhrase(phrase));
   auto isAttribute = [](const std::string& w) {
     for (const auto* list : {&colourWords(), &materialWords(), &sizeWords()}) {
@@ -198,10 +199,22 @@ std::string detectorCategory(std::string_view phrase) {
   };
   std::size_t first = 0;
   while (first < words.size() && isAttribute(words[first])) ++first;
-  if (first == 0 || first == words.size()) return {};
+  if (first == 0 || first == words.size()) return out;
   std::string rest;
   for (std::size_t i = first; i < words.size(); ++i) rest += (rest.empty() ? "" : " ") + words[i];
-  return canonicalCategory(rest);
+  out.category = canonicalCategory(rest);
+  if (!out.category.empty()) out.attributes.assign(words.begin(), words.begin() + first);
+  return out;
+}
+
+std::string detectorCategory(std::string_view phrase) { return splitAttributes(phrase).category; }
+
+bool attributesMatch(const std::vector<std::string>& words, const std::string& colour,
+                     const std::string& material, const std::string& size) {
+  for (const std::string& w : words) {
+    if (w != colour && w != material && w != size) return false;
+  }
+  return true;
 }
 
 bool similarCategories(std::string_view a, std::string_view b) {

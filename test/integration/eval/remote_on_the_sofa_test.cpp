@@ -5,6 +5,7 @@
 // validation) calls FOUND on the remote on the table.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <memory>
 
 #include "divnav/eval/episode_runner.hpp"
@@ -40,7 +41,7 @@ Room makeRoom() {
   return room;
 }
 
-EpisodeResult run(graph::MissionMethod method, const Room& room) {
+EpisodeResult run(graph::MissionMethod method, const Room& room, std::uint64_t noise_seed) {
   sim::Episode ep;
   ep.start = {1.5, 0.5, 1.5708};  // facing the table (and its remote)
   sim::EpisodeTarget target;
@@ -62,26 +63,35 @@ EpisodeResult run(graph::MissionMethod method, const Room& room) {
   c.step_budget = 150;
   c.validator_false_reject = 0.0;  // a noise-free validator: the test is about the method
   c.validator_false_accept = 0.0;
+  c.noise_seed = noise_seed;  // detector and encoder noise
   auto r = runEpisode(room.scene, ep, c);
   EXPECT_TRUE(r.hasValue()) << r.status().toString();
   return r ? *r : EpisodeResult{};
 }
 
+// The detector is noisy (recall falls with distance), so one run can miss the far remote by bad
+// luck: the claim is checked over several noise seeds, with a required majority.
 TEST(RemoteOnTheSofa, DivNavFindsItTheBaselineCallsFoundOnTheOtherRemote) {
   const Room room = makeRoom();
-  const EpisodeResult divnav = run(graph::MissionMethod::kDivNav, room);
-  const EpisodeResult onemap = run(graph::MissionMethod::kOneMap, room);
-  ASSERT_EQ(divnav.targets.size(), 1u);
-  ASSERT_EQ(onemap.targets.size(), 1u);
-  EXPECT_EQ(divnav.targets[0].outcome, TargetOutcome::kSuccess)
-      << targetOutcomeName(divnav.targets[0].outcome) << " after " << divnav.targets[0].steps
-      << " steps, " << divnav.targets[0].validations << " validations, termination "
-      << divnav.targets[0].termination << ", found at " << divnav.targets[0].found_distance_m;
-  EXPECT_EQ(onemap.targets[0].outcome, TargetOutcome::kFalsePositive)
-      << targetOutcomeName(onemap.targets[0].outcome) << " after " << onemap.targets[0].steps
-      << " steps, termination " << onemap.targets[0].termination << ", found at "
-      << onemap.targets[0].found_distance_m;
-  EXPECT_EQ(onemap.targets[0].validations, 0);  // the baseline does not validate
+  constexpr int kSeeds = 6;
+  int divnav_found = 0, onemap_wrong = 0;
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+    const EpisodeResult divnav = run(graph::MissionMethod::kDivNav, room, seed);
+    const EpisodeResult onemap = run(graph::MissionMethod::kOneMap, room, seed);
+    ASSERT_EQ(divnav.targets.size(), 1u);
+    ASSERT_EQ(onemap.targets.size(), 1u);
+    const TargetResult& d = divnav.targets[0];
+    const TargetResult& o = onemap.targets[0];
+    std::printf("noise seed %d: divnav %s (%d steps, %d validations, %s), onemap %s (%d steps)\n",
+                static_cast<int>(seed), targetOutcomeName(d.outcome), d.steps, d.validations,
+                d.termination.c_str(), targetOutcomeName(o.outcome), o.steps);
+    divnav_found += d.outcome == TargetOutcome::kSuccess;
+    onemap_wrong += o.outcome == TargetOutcome::kFalsePositive;
+    EXPECT_NE(d.outcome, TargetOutcome::kFalsePositive) << "seed " << seed;  // validated
+    EXPECT_EQ(o.validations, 0);  // the baseline does not validate
+  }
+  EXPECT_GE(divnav_found, kSeeds - 1);
+  EXPECT_GE(onemap_wrong, kSeeds - 1);
 }
 
 }  // namespace

@@ -55,22 +55,23 @@ Grid randomGrid(std::mt19937& rng, int nx, int ny, double density) {
   return g;
 }
 
-/// Reference: plain Dijkstra with the same step costs and move rules as the planner.
-double dijkstraCost(const AStarPlanner& planner, const Grid& g, CellIndex s, CellIndex t,
-                    bool corner_cutting) {
+/// Reference: plain Dijkstra with the same step costs and move rules as the planner; the cost
+/// from s to every cell (inf where unreachable), stopping early once t (-1: never) is settled.
+std::vector<double> dijkstraAll(const AStarPlanner& planner, const Grid& g, CellIndex s, int ti,
+                                bool corner_cutting) {
   const int nx = g.geometry.size_x, ny = g.geometry.size_y;
   const double cell = g.geometry.cell_size_m;
   std::vector<double> dist(g.navigable.size(), std::numeric_limits<double>::infinity());
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  const int si = s.iy * nx + s.ix, ti = t.iy * nx + t.ix;
+  const int si = s.iy * nx + s.ix;
   dist[si] = 0.0;
   q.push({0.0, si});
   while (!q.empty()) {
     auto [d, i] = q.top();
     q.pop();
     if (d > dist[i]) continue;
-    if (i == ti) return d;
+    if (i == ti) return dist;
     const int ix = i % nx, iy = i / nx;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -89,7 +90,13 @@ double dijkstraCost(const AStarPlanner& planner, const Grid& g, CellIndex s, Cel
         }
       }
   }
-  return std::numeric_limits<double>::infinity();
+  return dist;
+}
+
+double dijkstraCost(const AStarPlanner& planner, const Grid& g, CellIndex s, CellIndex t,
+                    bool corner_cutting) {
+  const int ti = t.iy * g.geometry.size_x + t.ix;
+  return dijkstraAll(planner, g, s, ti, corner_cutting)[static_cast<std::size_t>(ti)];
 }
 
 /// Checks a path's connectivity, navigability, corner rule and recomputes its cost.
@@ -212,6 +219,84 @@ TEST(AStarPlanner, MatchesDijkstraOnRandomGrids) {
   // The sweep must exercise both outcomes.
   EXPECT_GT(found, 500);
   EXPECT_GT(not_found, 20);
+}
+
+TEST(AStarPlanner, PlanTowardsEndsAtTheReachableCellNearestAnUnreachableGoal) {
+  int partial = 0, full = 0;
+  for (int seed = 0; seed < 200; ++seed) {
+    std::mt19937 rng(5000 + seed);
+    const double density = 0.1 + 0.3 * (seed % 5) / 4.0;
+    Grid g = randomGrid(rng, 36, 28, density);
+    PlannerConfig cfg;
+    cfg.allow_corner_cutting = seed % 4 == 0;
+    cfg.obstacle_cost_weight = (seed % 3) * 2.0;
+    cfg.snap_radius_m = 0.2;
+    AStarPlanner planner(cfg);
+    ASSERT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
+    std::uniform_int_distribution<int> x(0, 35), y(0, 27);
+    for (int q = 0; q < 4; ++q) {
+      const CellIndex start{x(rng), y(rng)}, goal{x(rng), y(rng)};
+      Path direct, towards;
+      const PlanResult d = planner.plan(start, goal, direct);
+      const PlanResult t = planner.planTowards(start, goal, towards);
+      if (d.error != PlanError::kGoalOccupied && d.error != PlanError::kNoPath) {
+        // Anything else is exactly plan()'s answer.
+        EXPECT_EQ(t.error, d.error) << "seed " << seed;
+        EXPECT_FALSE(t.partial);
+        EXPECT_EQ(towards.cells, direct.cells);
+        if (d.ok()) ++full;
+        continue;
+      }
+      ASSERT_TRUE(t.ok()) << "seed " << seed << " " << planErrorName(t.error);
+      EXPECT_TRUE(t.partial);
+      // Brute force: every reachable cell, nearest to the goal, ties by cost then index.
+      const std::vector<double> dist =
+          dijkstraAll(planner, g, t.start, -1, cfg.allow_corner_cutting);
+      int best = -1;
+      long best_d2 = 0;
+      for (int i = 0; i < static_cast<int>(dist.size()); ++i) {
+        if (std::isinf(dist[static_cast<std::size_t>(i)])) continue;
+        const long dx = i % 36 - goal.ix, dy = i / 36 - goal.iy, d2 = dx * dx + dy * dy;
+        if (best < 0 || d2 < best_d2 ||
+            (d2 == best_d2 &&
+             dist[static_cast<std::size_t>(i)] < dist[static_cast<std::size_t>(best)])) {
+          best = i;
+          best_d2 = d2;
+        }
+      }
+      ASSERT_GE(best, 0);
+      EXPECT_EQ(t.goal, (CellIndex{best % 36, best / 36})) << "seed " << seed;
+      const double ref = dist[static_cast<std::size_t>(best)];
+      EXPECT_NEAR(t.cost, ref, 1e-9 * std::max(1.0, ref)) << "seed " << seed;
+      ASSERT_FALSE(towards.cells.empty());
+      EXPECT_EQ(towards.cells.front(), t.start);
+      EXPECT_EQ(towards.cells.back(), t.goal);
+      EXPECT_NEAR(checkPath(planner, g, towards, cfg.allow_corner_cutting), t.cost, 1e-9);
+      ++partial;
+    }
+  }
+  EXPECT_GT(partial, 100);
+  EXPECT_GT(full, 100);
+}
+
+TEST(AStarPlanner, PlanTowardsStopsAtAWallBeforeAnUnmappedGoal) {
+  // A corridor y = 0..4 open for x < 20; beyond, nothing navigable (unmapped). Goal at (30, 2).
+  Grid g = emptyGrid(40, 5);
+  for (int iy = 0; iy < 5; ++iy)
+    for (int ix = 20; ix < 40; ++ix) g.navigable[static_cast<std::size_t>(iy) * 40 + ix] = 0;
+  AStarPlanner planner;
+  ASSERT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
+  Path p;
+  EXPECT_EQ(planner.plan({2, 2}, {30, 2}, p).error, PlanError::kGoalOccupied);
+  const PlanResult r = planner.planTowards({2, 2}, {30, 2}, p);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r.partial);
+  EXPECT_EQ(r.goal, (CellIndex{19, 2}));
+  EXPECT_EQ(p.cells.back(), (CellIndex{19, 2}));
+  // Out-of-grid goals and blocked starts are still errors.
+  EXPECT_EQ(planner.planTowards({2, 2}, {40, 2}, p).error, PlanError::kGoalOutOfBounds);
+  EXPECT_EQ(planner.planWorldTowards(0.25, 0.25, 1e9, 0.25, p).error, PlanError::kGoalOutOfBounds);
+  EXPECT_EQ(planner.planTowards({30, 2}, {2, 2}, p).error, PlanError::kStartOccupied);
 }
 
 TEST(AStarPlanner, ProximityCostKeepsThePathAwayFromObstacles) {

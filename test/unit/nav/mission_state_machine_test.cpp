@@ -114,6 +114,33 @@ TEST(MissionStateMachine, DetectionWithinRadiusGoesStraightToValidation) {
   EXPECT_TRUE(out.request_validation);
 }
 
+TEST(MissionStateMachine, ACloserSightingRefinesTheApproachTarget) {
+  Driver d;
+  ASSERT_TRUE(d.sm.begin(1).isOk());
+  d.detections = {det(3.0, 0.0, 0.9f, 0.9f)};  // first sighting, far away
+  auto out = d.step();
+  ASSERT_EQ(out.state, MissionState::kApproaching);
+  d.detections.clear();
+  // At 2.55 m: 0.45 m from the first sighting, but the object is really at 3.2.
+  d.in.pose = {2.55, 0.0, 0.0};
+  d.in.refined_target = Waypoint{3.2, 0.0};
+  out = d.step();
+  EXPECT_EQ(out.state, MissionState::kApproaching);  // 0.65 m from the refined target
+  EXPECT_DOUBLE_EQ(out.target.x_m, 3.2);
+  d.in.refined_target = Waypoint{std::numeric_limits<double>::quiet_NaN(), 0.0};  // ignored
+  out = d.step();
+  EXPECT_DOUBLE_EQ(out.target.x_m, 3.2);
+  d.in.refined_target.reset();
+  d.in.pose = {2.75, 0.0, 0.0};
+  out = d.step();
+  EXPECT_EQ(out.state, MissionState::kValidating);
+  // Not approaching any more: a refinement changes nothing.
+  d.in.refined_target = Waypoint{9.0, 9.0};
+  out = d.step();
+  EXPECT_EQ(out.state, MissionState::kValidating);
+  EXPECT_DOUBLE_EQ(out.target.x_m, 3.2);
+}
+
 TEST(MissionStateMachine, RejectionMarksThePlaceAndIgnoresItsDetections) {
   Driver d;
   ASSERT_TRUE(d.sm.begin(1).isOk());

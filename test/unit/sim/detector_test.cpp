@@ -94,6 +94,13 @@ TEST(SimDetector, AttributeWordsDoNotHideTheCategory) {
   EXPECT_EQ(detectorCategory("couch"), canonicalCategory("couch"));  // names stay as they are
   EXPECT_EQ(detectorCategory("brown"), "");
   EXPECT_EQ(detectorCategory("brown unicorn"), "");
+  const AttributedCategory split = splitAttributes("the small red wood chair");
+  EXPECT_EQ(split.category, canonicalCategory("chair"));
+  EXPECT_EQ(split.attributes, (std::vector<std::string>{"small", "red", "wood"}));
+  EXPECT_TRUE(splitAttributes("couch").attributes.empty());
+  EXPECT_TRUE(attributesMatch({"small", "red"}, "red", "wood", "small"));
+  EXPECT_FALSE(attributesMatch({"small", "blue"}, "red", "wood", "small"));
+  EXPECT_TRUE(attributesMatch({}, "", "", ""));
   const Scene s = testing::makeTwoRemotesRoom();
   SimDetectorConfig c;
   c.false_positive_rate = 0.0;

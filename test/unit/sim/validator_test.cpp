@@ -63,6 +63,42 @@ TEST(SimValidator, GroundTruthChecksPresenceAndTheRecordedRelation) {
   EXPECT_FALSE(val->groundTruth(req)->primary_present);
 }
 
+TEST(SimValidator, AttributesOfThePrimaryTargetArePartOfTheConstraint) {
+  Scene s = testing::makeTwoRemotesRoom();
+  s.instances[5].attributes.colour = "blue";  // remote 6, on the table
+  s.instances[6].attributes.colour = "red";   // remote 7, on the sofa
+  s.instances[6].attributes.size = "small";
+  auto val = SimValidator::create(s, SimValidatorConfig{});
+  ASSERT_TRUE(val.hasValue());
+  const auto blue = remoteImage(6), red = remoteImage(7);
+  ValidationRequest req;
+  req.box = {38, 38, 62, 62};
+  Decomposition d = remoteOn("table");
+  d.primary = "blue remote";
+  d.targets[0].text = "blue remote";
+  d.targets.resize(1);  // no relation: the attribute alone
+  req.decomposition = d;
+  req.image.labels = {blue.data(), 100, 100};
+  auto r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_TRUE(r->confirmed()) << r->reason;
+  req.image.labels = {red.data(), 100, 100};
+  r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_TRUE(r->primary_present) << r->reason;  // a remote is there, just not a blue one
+  EXPECT_FALSE(r->constraint_holds) << r->reason;
+  req.decomposition.primary = "small red remote";
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  // Attribute and relation together: the blue remote is on the table, not on the sofa.
+  req.decomposition = remoteOn("sofa");
+  req.decomposition.primary = "blue remote";
+  req.image.labels = {blue.data(), 100, 100};
+  EXPECT_FALSE(val->groundTruth(req)->constraint_holds);
+  req.decomposition = remoteOn("table");
+  req.decomposition.primary = "blue remote";
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+}
+
 TEST(SimValidator, ErrorRatesAsConfigured) {
   const Scene s = testing::makeTwoRemotesRoom();
   SimValidatorConfig c;

@@ -69,9 +69,11 @@ struct MissionStageConfig {
   /// Snap radius for plans to a detected object (objects stand on or in occupied cells).
   double object_snap_radius_m = 1.2;
   /// Approaching: reaching the end of the path to the object counts as arrival when it is within
-  /// this distance of the object (the nearest navigable point may be further than 0.5 m from the
-  /// centre of an object in the middle of a table).
-  double object_reach_m = 1.0;
+  /// this distance of the object (the success radius; a larger value made FOUNDs land 0.5-1 m
+  /// away, which the evaluation counts as false positives). The approached position is refined
+  /// by every newer sighting; a path end further away is a partial path (the map has not opened
+  /// a way yet): look around there, replan, and give up after look_around_turns.
+  double object_reach_m = 0.5;
   double face_tolerance_deg = 20.0;  ///< Before validating, turn until the object is this close
                                      ///< to the optical axis.
   double box_half_size_m = 0.2;  ///< Projected box around the object when no detection box fits.

@@ -40,6 +40,9 @@ struct [[nodiscard]] PlanResult {
   CellIndex goal;               ///< The goal cell after snapping.
   double cost = 0.0;            ///< Path cost (when ok()).
   std::int64_t expansions = 0;  ///< Cells expanded.
+  /// planTowards() only: the goal was unreachable and the path ends at the reachable cell
+  /// nearest to it (`goal` is that cell).
+  bool partial = false;
   bool ok() const noexcept { return error == PlanError::kNone; }
   explicit operator bool() const noexcept { return ok(); }
   /// The error as a Status (kOk when ok()).
@@ -70,6 +73,14 @@ class AStarPlanner {
   PlanResult planWorld(double start_x_m, double start_y_m, double goal_x_m, double goal_y_m,
                        Path& out) noexcept;
 
+  /// Like plan(), but when the goal has no navigable cell within the snap radius or is not
+  /// connected to the start (kGoalOccupied / kNoPath), plans instead to the cell of the start's
+  /// connected component nearest to the goal (Euclidean; ties to the cheaper path, then the lower
+  /// linear index) and sets PlanResult::partial. Used to approach an object seen across space
+  /// not yet mapped as navigable. Costs one Dijkstra over the component in that case.
+  PlanResult planTowards(CellIndex start, CellIndex goal, Path& out) noexcept;
+  PlanResult planWorldTowards(double start_x_m, double start_y_m, double goal_x_m, double goal_y_m,
+                              Path& out) noexcept;
   /// m(cell) of the current map (linear index; 0 <= linear < cellCount()).
   float costMultiplier(std::int32_t linear) const noexcept { return multiplier_[linear]; }
   /// Distance (metres) to the nearest occupied cell; +inf on a grid without obstacles.
@@ -80,6 +91,11 @@ class AStarPlanner {
 
  private:
   bool snap(CellIndex& c) const noexcept;
+  /// One search from s: A* (use_heuristic, towards `goal`) or Dijkstra; stops when t (-1: never)
+  /// is expanded. Leaves g_/parent_/closed_ stamped with search_. True if t was expanded.
+  bool search(std::int32_t s, std::int32_t t, CellIndex goal, bool use_heuristic,
+              PlanResult& r) noexcept;
+  void extractPath(std::int32_t t, PlanResult& r, Path& out) const;
   void heapPush(std::int32_t cell, double f) noexcept;
   void heapDecrease(std::int32_t cell, double f) noexcept;
   std::int32_t heapPop() noexcept;

@@ -7,6 +7,7 @@
 ///   kSearching   --passing detection-->           kApproaching (target = the detection)
 ///   kSearching   --no candidate for patience steps, or step budget spent--> kTerminatedNotFound
 ///   kApproaching --within approach_radius_m-->    kValidating (a validation request is issued)
+///                (the target may be refined by newer sightings while approaching)
 ///   kApproaching --blocked or approach timeout--> kSearching (place rejected)
 ///   kValidating  --verdict confirmed-->           kFound (call FOUND)
 ///   kValidating  --verdict rejected or timeout--> kSearching (place rejected)
@@ -73,6 +74,10 @@ struct MissionInput {
   /// The driver reached the closest reachable point to the approach target (e.g. the end of a
   /// path to an object in the middle of a table): counts as arrival like approach_radius_m.
   bool arrived = false;
+  /// Approaching: a newer sighting of the approached object (the driver matches it, e.g. by
+  /// distance). It replaces the target before the arrival test: a position seen from close by is
+  /// more accurate than the far first sighting. Ignored in other states or if not finite.
+  std::optional<Waypoint> refined_target;
   std::optional<ValidationVerdict> verdict;  ///< The validator's answer, when it arrives.
 };
 

@@ -55,6 +55,16 @@ std::string canonicalCategory(std::string_view phrase);
 /// size words ("brown chair" -> chair). Real detectors are weak on attributes; telling the brown
 /// chair from the others is left to the map and the validator. Empty if nothing is known.
 std::string detectorCategory(std::string_view phrase);
+/// A phrase split like detectorCategory(): its category and the attribute words that had to be
+/// stripped to find it ("small blue bottle" -> bottle, {small, blue}; "mantel clock" -> clock, {}).
+struct AttributedCategory {
+  std::string category;                 ///< "" if nothing is known.
+  std::vector<std::string> attributes;  ///< Colour, material and size words, in phrase order.
+};
+AttributedCategory splitAttributes(std::string_view phrase);
+/// True if every attribute word names the instance's colour, material or size.
+bool attributesMatch(const std::vector<std::string>& words, const std::string& colour,
+                     const std::string& material, const std::string& size);
 /// True if both categories are in the same non-empty similarity group (and differ).
 bool similarCategories(std::string_view a, std::string_view b);
 
