@@ -11,3 +11,6 @@ foreach(lib divnav_core divnav_map divnav_perception divnav_mapping divnav_io di
     target_link_libraries(divnav PRIVATE ${lib})
   endif()
 endforeach()
+# `divnav demo` (multi-process) falls back to the source tree's loopback Cyclone config.
+target_compile_definitions(divnav PRIVATE
+  DIVNAV_DEFAULT_DDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclone/loopback.xml")

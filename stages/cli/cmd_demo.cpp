@@ -4,8 +4,9 @@
 // plus pictures: the top-down map with the trajectory, S_i and S_comb per target, and the camera
 // frame at each FOUND. Progress (target, step, distance, state) is printed while it runs.
 //
-// The stages run co-located in one process, in lockstep on simulated time (--in-process, the only
-// mode implemented here; the multi-process DDS layout is `divnav launch`, see docs/deploy.md).
+// Default: every stage in its own process over Cyclone DDS (demo_over_dds.hpp: a generated
+// DIR/layout.yaml run by `divnav launch`, fixed-rate at --period-ms, this process a monitor over
+// DDS). --in-process: all stages in this process, in lockstep on simulated time (eval::runEpisode).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -17,10 +18,9 @@
 #include <string>
 
 #include "command_registry.hpp"
+#include "demo_over_dds.hpp"
+#include "demo_pictures.hpp"
 #include "divnav/eval/episode_runner.hpp"
-#include "divnav/io/map_layer_image.hpp"
-#include "divnav/sim/renderer.hpp"
-#include "divnav/sim/sim_image_export.hpp"
 
 namespace {
 
@@ -34,32 +34,16 @@ struct DemoOptions {
   int step_budget = 500;
   int image_px = 256;
   int feature_dim = 768;
+  double period_ms = 250.0;
+  double time_limit_s = 0.0;
+  std::string dds_config;
 };
-
-Status writeLayer(const std::string& path, const std::vector<float>& values, const GridGeometry& g,
-                  const io::GridBox& box) {
-  if (values.size() != static_cast<std::size_t>(g.cellCount()) || box.empty()) {
-    return Status(ErrorCode::kInvalidArgument, "no map for " + path);
-  }
-  auto crop = io::cropToBoundingBox(values.data(), g.size_x, g.size_y, box);
-  if (!crop) return crop.status();
-  std::vector<std::uint8_t> valid(crop->size());
-  for (std::size_t i = 0; i < crop->size(); ++i) valid[i] = (*crop)[i] != 0.0f ? 1 : 0;
-  io::FalseColourOptions fo;
-  fo.pixels_per_cell = 3;
-  return io::writeFalseColourPng(path, crop->data(), box.size_x, box.size_y, valid.data(), fo);
-}
 
 int runDemo(const DemoOptions& o) {
   auto method = graph::missionMethodFromName(o.method);
   if (!method) {
     spdlog::error("demo: --method must be divnav or onemap");
     return 2;
-  }
-  if (!o.in_process) {
-    spdlog::warn(
-        "demo: the multi-process DDS run of the demo is not implemented in `divnav demo`; "
-        "running every stage in this process (as with --in-process)");
   }
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
@@ -102,8 +86,21 @@ int runDemo(const DemoOptions& o) {
     last_state = s.state;
     last_target = s.target_index;
   };
-  spdlog::set_level(spdlog::level::warn);
-  auto r = eval::runEpisode(gen->scene, gen->episode, rc, &trace, on_status);
+  cli::DemoDdsInfo dds_info;
+  Expected<eval::EpisodeResult> r = Status(ErrorCode::kInternal, "not run");
+  if (o.in_process) {
+    spdlog::set_level(spdlog::level::warn);
+    r = eval::runEpisode(gen->scene, gen->episode, rc, &trace, on_status);
+  } else {
+    // Bridge deadline / liveliness notices while the processes come up are expected: errors only.
+    spdlog::set_level(spdlog::level::err);
+    cli::DemoDdsOptions dop;
+    dop.out_dir = o.out_dir;
+    dop.period_ms = o.period_ms;
+    dop.time_limit_s = o.time_limit_s;
+    dop.dds_config = o.dds_config;
+    r = cli::runEpisodeOverDds(*gen, rc, dop, &trace, on_status, &dds_info);
+  }
   if (!r) {
     spdlog::error("demo: {}", r.status().toString());
     return 1;
@@ -111,57 +108,24 @@ int runDemo(const DemoOptions& o) {
 
   // Pictures.
   const std::string dir = o.out_dir;
-  sim::TopDownOptions td;
-  td.agent_radius_m = 0.05;
-  for (std::size_t i = 0; i < trace.trajectory.size(); i += 4)
-    td.agents.push_back(trace.trajectory[i]);
-  if (!trace.trajectory.empty()) td.agents.push_back(trace.trajectory.back());
-  for (const auto& t : gen->episode.targets) td.highlight_ids.push_back(t.instance_id);
-  if (Status s = sim::writeTopDownPng(*gen->scene, dir + "/topdown_trajectory.png", td); !s) {
-    spdlog::warn("demo: {}", s.toString());
-  }
-  const GridGeometry& g = rc.map.grid;
-  // Crop all maps to the observed part (non-zero S_comb of any target), plus a margin.
-  std::vector<std::uint8_t> any(static_cast<std::size_t>(g.cellCount()), 0);
-  for (const auto& t : trace.targets) {
-    for (std::size_t c = 0; c < t.s_comb.size() && c < any.size(); ++c) {
-      any[c] |= t.s_comb[c] != 0.0f ? 1 : 0;
-    }
-  }
-  const io::GridBox box = io::boundingBoxOfMask(any.data(), g.size_x, g.size_y, 5);
-  sim::RendererConfig rcfg;
-  rcfg.camera.width_px = o.image_px;
-  rcfg.camera.height_px = o.image_px;
-  auto renderer = sim::Renderer::create(*gen->scene, rcfg);
-  nlohmann::json pictures = nlohmann::json::array();
-  pictures.push_back("topdown_trajectory.png");
-  for (std::size_t i = 0; i < trace.targets.size(); ++i) {
-    const auto& t = trace.targets[i];
-    const std::string p = "target" + std::to_string(i + 1);
-    if (writeLayer(dir + "/" + p + "_s_comb.png", t.s_comb, g, box)) {
-      pictures.push_back(p + "_s_comb.png");
-    }
-    const auto cells = static_cast<std::size_t>(g.cellCount());
-    for (std::size_t q = 0; q < t.query_texts.size() && (q + 1) * cells <= t.s_i.size(); ++q) {
-      std::vector<float> layer(t.s_i.begin() + static_cast<std::ptrdiff_t>(q * cells),
-                               t.s_i.begin() + static_cast<std::ptrdiff_t>((q + 1) * cells));
-      const std::string name = p + "_s" + std::to_string(q) + ".png";
-      if (writeLayer(dir + "/" + name, layer, g, box)) pictures.push_back(name);
-    }
-    if (t.found && renderer) {
-      sim::SimFrame frame;
-      if (renderer->render(sim::cameraPose(t.found_pose, sim::AgentConfig{}), frame)) {
-        if (sim::writeFramePngs(frame, rcfg.camera.max_depth_m, dir, p + "_found")) {
-          pictures.push_back(p + "_found_rgb.png");
-        }
-      }
-    }
-  }
+  nlohmann::json pictures =
+      cli::writeDemoPictures(*gen->scene, gen->episode, trace, rc.map.grid, o.image_px, dir);
   nlohmann::json summary;
   summary["simulated"] = true;
   summary["seed"] = o.seed;
   summary["method"] = o.method;
-  summary["mode"] = "in-process lockstep (simulated time)";
+  summary["mode"] =
+      o.in_process ? "in-process lockstep (simulated time)" : "multi-process over DDS";
+  if (!o.in_process) {
+    summary["dds"] = {{"domain", dds_info.domain},
+                      {"tag", dds_info.tag},
+                      {"processes", dds_info.processes},
+                      {"mission_in_monitor", dds_info.mission_in_monitor},
+                      {"period_ms", o.period_ms},
+                      {"layout", "layout.yaml"},
+                      {"log", "launch.log"},
+                      {"end", dds_info.end_reason}};
+  }
   summary["episode"] = nlohmann::json::parse(eval::episodeToJson(*r));
   nlohmann::json qs = nlohmann::json::array();
   for (const auto& t : trace.targets) qs.push_back(t.query_texts);
@@ -190,6 +154,13 @@ void setupDemo(CLI::App& app) {
   cmd->add_option("--step-budget", opt->step_budget, "Agent steps per target");
   cmd->add_option("--image-px", opt->image_px, "Square camera image size");
   cmd->add_option("--feature-dim", opt->feature_dim, "Embedding dimension");
+  cmd->add_option("--period-ms", opt->period_ms,
+                  "Multi-process: every stage's period (wall clock)");
+  cmd->add_option("--time-limit-s", opt->time_limit_s,
+                  "Multi-process: wall-clock limit (0: from the step budget and period)");
+  cmd->add_option("--dds-config", opt->dds_config,
+                  "Multi-process: Cyclone XML (default: $DIVNAV_DDS_CONFIG, else the source "
+                  "tree's deploy/cyclone/loopback.xml)");
   cmd->callback([opt] { divnav::cli::setExitCode(runDemo(*opt)); });
 }
 

@@ -1,0 +1,551 @@
+#include "demo_over_dds.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "divnav/bridge/bridge.hpp"
+#include "divnav/dataflow/action_msg.hpp"
+#include "divnav/dataflow/bus.hpp"
+#include "divnav/dataflow/candidates_msg.hpp"
+#include "divnav/dataflow/detections_msg.hpp"
+#include "divnav/dataflow/ground_truth_msg.hpp"
+#include "divnav/dataflow/instruction_msg.hpp"
+#include "divnav/dataflow/layers_msg.hpp"
+#include "divnav/dataflow/map_window_msg.hpp"
+#include "divnav/dataflow/mission_status_msg.hpp"
+#include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/query_set_msg.hpp"
+#include "divnav/dataflow/stage_thread.hpp"
+#include "divnav/dataflow/topics.hpp"
+#include "divnav/dataflow/validation_msgs.hpp"
+#include "divnav/dds/participant.hpp"
+#include "divnav/eval/geodesic.hpp"
+#include "divnav/graph/mission_stage.hpp"
+#include "divnav/runtime/clock.hpp"
+#include "divnav/runtime/shutdown.hpp"
+#include "divnav/sim/sim_random.hpp"
+
+#ifndef DIVNAV_DEFAULT_DDS_CONFIG
+#define DIVNAV_DEFAULT_DDS_CONFIG ""
+#endif
+
+namespace divnav::cli {
+
+namespace fs = std::filesystem;
+using namespace dataflow;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The mission stage publishes `path`, which the DDS bridge has no codec for (stages/bridge), so a
+/// `divnav process` with the mission refuses to start. Until that codec exists the mission runs in
+/// this process on a local bus, relayed to and from the DDS topics (see runEpisodeOverDds).
+constexpr bool kMissionOwnProcess = false;
+
+/// Copies every message of one topic from one bus to another (this thread is the only consumer
+/// of `in` and the only producer of `out`).
+template <typename T>
+struct Relay {
+  Subscription<T> in;
+  Publisher<T> out;
+  Status connect(Bus& from, Bus& to, const topics::TopicName& t) {
+    if (Status s = from.subscribe(in, t, Delivery::kQueue); !s) return s;
+    return to.advertise(out, t, "demo-relay");
+  }
+  void pump() {
+    while (auto m = in.take()) {
+      auto l = out.loan();
+      if (!l) return;  // every slot held downstream: drop (the bus counts it)
+      *l = *m;
+      out.publish(std::move(l));
+    }
+  }
+};
+
+/// A stage seed key takes a non-negative int: the runner's derived 64-bit seed, folded.
+int seedKey(std::uint64_t seed, const char* tag) {
+  return static_cast<int>(sim::deriveSeed(seed, tag) & 0x7fffffffULL);
+}
+
+/// The layout: one process per stage, phases spread over the period in pipeline order.
+YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunConfig& rc,
+                      const DemoDdsOptions& o, const std::string& dir, int domain,
+                      const std::string& cyclone) {
+  const double period = o.period_ms;
+  // sim, encode, detect, integrate, update, query, blend, select, mission.
+  auto phase = [&](int slot) { return period * slot / 9.0; };
+  const std::string scene = dir + "/scene.json";
+  YAML::Node map;
+  map["preset"] = "sim";
+  map["feature_dim"] = rc.map.feature_dim;
+  auto stage = [&](const char* type, int slot) {
+    YAML::Node s;
+    s["type"] = type;
+    s["period_ms"] = period;
+    s["phase_ms"] = phase(slot);
+    return s;
+  };
+  std::vector<YAML::Node> stages;
+  {
+    YAML::Node s = stage("sim", 0);
+    s["scene_path"] = scene;
+    s["episodes_path"] = dir + "/episode.json";
+    s["generate_episode"] = false;
+    s["episode_index"] = 0;
+    s["width_px"] = rc.image_px;
+    s["height_px"] = rc.image_px;
+    s["noise_seed"] = seedKey(rc.noise_seed, "renderer");
+    s["publish_ground_truth"] = true;
+    stages.push_back(s);
+  }
+  {
+    YAML::Node s = stage("encode", 1);
+    s["scene_path"] = scene;
+    s["dim"] = rc.map.feature_dim;
+    s["noise_seed"] = seedKey(rc.noise_seed, "encoder");
+    stages.push_back(s);
+  }
+  {
+    YAML::Node s = stage("detect", 2);
+    s["scene_path"] = scene;
+    s["seed"] = seedKey(rc.noise_seed, "detector");
+    stages.push_back(s);
+  }
+  {
+    YAML::Node s = stage("decompose", 0);
+    s["scene_path"] = scene;
+    s["dim"] = rc.map.feature_dim;
+    s["noise_seed"] = seedKey(rc.noise_seed, "encoder");
+    stages.push_back(s);
+  }
+  {
+    YAML::Node s = stage("validate", 7);
+    s["backend"] = "sim";
+    s["scene_path"] = scene;
+    s["false_reject_rate"] = rc.validator_false_reject;
+    s["false_accept_rate"] = rc.validator_false_accept;
+    s["seed"] = seedKey(rc.noise_seed, "validator");
+    stages.push_back(s);
+  }
+  const char* core[] = {"integrate", "update", "query", "blend", "select"};
+  for (int i = 0; i < 5; ++i) {
+    YAML::Node s = stage(core[i], 3 + i);
+    if (std::string(core[i]) != "blend") s["map"] = YAML::Clone(map);
+    stages.push_back(s);
+  }
+  {
+    YAML::Node s = stage("mission", 8);
+    s["map"] = YAML::Clone(map);
+    std::string joined;
+    for (const auto& t : gen.episode.targets) joined += (joined.empty() ? "" : "|") + t.instruction;
+    s["instructions"] = joined;
+    s["method"] = graph::missionMethodName(rc.method);
+    s["step_budget"] = rc.step_budget;
+    s["continue_after_not_found"] = rc.protocol == eval::Protocol::kRealWorld;
+    if (kMissionOwnProcess) stages.push_back(s);
+  }
+  YAML::Node layout;
+  layout["name"] = "demo";
+  layout["restart_limit"] = 1;
+  layout["stop_timeout_ms"] = 5000;
+  layout["dds"]["domain"] = domain;
+  layout["dds"]["config"] = cyclone;
+  for (const auto& s : stages) {
+    YAML::Node p;
+    p["name"] = s["type"].as<std::string>();
+    p["stages"].push_back(s);
+    layout["processes"].push_back(p);
+  }
+  return layout;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// `divnav launch LAYOUT` as a child in its own process group (a terminal's Ctrl-C reaches only
+/// the demo, which stops the launcher), SIGINT to it if the demo dies, output to `log`.
+Expected<pid_t> spawnLauncher(const std::string& layout, const std::string& work_dir,
+                              const std::string& log) {
+  std::error_code ec;
+  const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
+  if (ec) return Status(ErrorCode::kIo, "cannot find the divnav binary: " + ec.message());
+  std::vector<std::string> args = {exe, "launch", layout, "--work-dir", work_dir};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Status(ErrorCode::kIo, "cannot open '" + log + "'");
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd);
+    return Status(ErrorCode::kInternal, "fork failed");
+  }
+  if (pid == 0) {  // only async-signal-safe calls until exec
+    ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGINT);
+    if (::getppid() != parent) ::_exit(127);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(fd);
+  return pid;
+}
+
+/// SIGINT to the launcher (it stops every process: SIGTERM, SIGKILL after stop_timeout_ms), then
+/// SIGKILL to its process group if it is still there after `timeout_s`. Returns its exit status.
+int stopLauncher(pid_t pid, double timeout_s) {
+  int status = 0;
+  if (::waitpid(pid, &status, WNOHANG) == pid) return status;
+  ::kill(pid, SIGINT);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  while (Clock::now() < deadline) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return status;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  spdlog::warn("demo: the launcher did not stop within {} s; killing its process group", timeout_s);
+  ::kill(-pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return status;
+}
+
+}  // namespace
+
+Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& gen,
+                                                const eval::EpisodeRunConfig& rc,
+                                                const DemoDdsOptions& o, eval::EpisodeTrace* trace,
+                                                const eval::StatusCallback& on_status,
+                                                DemoDdsInfo* info) {
+  const auto t0 = Clock::now();
+  const sim::Scene& scene = *gen.scene;
+  const sim::Episode& episode = gen.episode;
+  const int n_targets = static_cast<int>(episode.targets.size());
+  if (n_targets == 0) return Status(ErrorCode::kInvalidArgument, "demo: episode without targets");
+  if (!(o.period_ms >= 20.0)) return Status(ErrorCode::kInvalidArgument, "--period-ms >= 20");
+  const std::string dir = fs::absolute(o.out_dir).lexically_normal().string();
+
+  // Scene and episode files for the scene-backed stages.
+  if (Status s = sim::saveScene(scene, dir + "/scene.json"); !s) return s;
+  if (Status s = sim::saveEpisodes({episode}, dir + "/episode.json"); !s) return s;
+
+  // A run of our own: fresh discovery tag (inherited by the launcher) and domain id.
+  std::string cyclone = o.dds_config;
+  if (cyclone.empty()) {
+    if (const char* env = std::getenv("DIVNAV_DDS_CONFIG"); env != nullptr) cyclone = env;
+  }
+  if (cyclone.empty()) cyclone = DIVNAV_DEFAULT_DDS_CONFIG;
+  if (cyclone.empty() || !fs::exists(cyclone)) {
+    return Status(ErrorCode::kInvalidArgument,
+                  "demo: no Cyclone config (pass --dds-config deploy/cyclone/loopback.xml)");
+  }
+  cyclone = fs::absolute(cyclone).string();
+  std::random_device rd;
+  const std::string tag = "divnav-demo-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
+  const int domain = 1 + static_cast<int>((static_cast<unsigned>(::getpid()) + rd()) % 200);
+  ::setenv("DIVNAV_DDS_TAG", tag.c_str(), 1);
+
+  const YAML::Node layout = makeLayout(gen, rc, o, dir, domain, cyclone);
+  const std::string layout_path = dir + "/layout.yaml";
+  {
+    YAML::Emitter em;
+    em << layout;
+    std::ofstream out(layout_path);
+    out << "# divnav demo (SIMULATION): one process per stage over DDS; run by `divnav demo`.\n"
+        << em.c_str() << "\n";
+    if (!out) return Status(ErrorCode::kIo, "cannot write '" + layout_path + "'");
+  }
+  DemoDdsInfo local_info;
+  DemoDdsInfo& inf = info ? *info : local_info;
+  inf.domain = domain;
+  inf.tag = tag;
+  inf.layout_path = layout_path;
+  inf.log_path = dir + "/launch.log";
+  inf.processes = static_cast<int>(layout["processes"].size());
+  inf.mission_in_monitor = !kMissionOwnProcess;
+
+  // The monitor: our own bus whose topics are all bridged from DDS.
+  auto dom = dds::Domain::create(static_cast<dds_domainid_t>(domain), readFile(cyclone));
+  if (!dom) return dom.status();
+  auto participant = dds::Participant::create(static_cast<dds_domainid_t>(domain));
+  if (!participant) return participant.status();
+  Bus bus;
+  Subscription<MissionStatusMsg> status_in;
+  Subscription<GroundTruthMsg> gt_in;
+  Subscription<ObservationMsg> obs_in;
+  Subscription<QuerySetMsg> qs_in;
+  Subscription<MapWindowMsg> sim_in, comb_in;
+  Subscription<ValidationRequestMsg> val_in;
+  for (Status s : {bus.subscribe(status_in, topics::kMissionStatus, Delivery::kQueue),
+                   bus.subscribe(gt_in, topics::kGroundTruth, Delivery::kLatest),
+                   bus.subscribe(obs_in, topics::kObservation, Delivery::kLatest),
+                   bus.subscribe(qs_in, topics::kQuerySet, Delivery::kLatest),
+                   bus.subscribe(sim_in, topics::kSimilarity, Delivery::kQueue),
+                   bus.subscribe(comb_in, topics::kCombined, Delivery::kQueue),
+                   bus.subscribe(val_in, topics::kValidationRequest, Delivery::kQueue)}) {
+    if (!s) return s;
+  }
+  // The mission on its own local bus (see kMissionOwnProcess), relayed to the DDS bus.
+  Bus mission_bus;
+  std::unique_ptr<graph::MissionStage> mission;
+  Relay<QuerySetMsg> r_qs;
+  Relay<CandidatesMsg> r_cand;
+  Relay<LayersMsg> r_layers;
+  Relay<MapWindowMsg> r_comb;
+  Relay<DetectionsMsg> r_det;
+  Relay<ObservationMsg> r_obs;
+  Relay<ValidationResultMsg> r_verdict;
+  Relay<InstructionMsg> r_instr;
+  Relay<ActionMsg> r_action;
+  Relay<ValidationRequestMsg> r_vreq;
+  Relay<MissionStatusMsg> r_status;
+  auto pumpAll = [&] {
+    r_qs.pump();
+    r_cand.pump();
+    r_layers.pump();
+    r_comb.pump();
+    r_det.pump();
+    r_obs.pump();
+    r_verdict.pump();
+    r_instr.pump();
+    r_action.pump();
+    r_vreq.pump();
+    r_status.pump();
+  };
+  if (!kMissionOwnProcess) {
+    graph::MissionStageConfig mc;
+    mc.map = rc.map;
+    mc.method = rc.method;
+    for (const auto& t : episode.targets) mc.instructions.push_back(t.instruction);
+    mc.mission.step_budget = rc.step_budget;
+    mc.mission.continue_after_not_found = rc.protocol == eval::Protocol::kRealWorld;
+    mission = std::make_unique<graph::MissionStage>("mission", mc);
+    runtime::SchedulerConfig sched;
+    sched.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
+    sched.phase_ns = static_cast<std::int64_t>(o.period_ms * 1e6 * 8 / 9);
+    mission->setSchedule(sched);
+    if (Status s = mission->connect(mission_bus); !s) return s;
+    for (Status s : {r_qs.connect(bus, mission_bus, topics::kQuerySet),
+                     r_cand.connect(bus, mission_bus, topics::kCandidates),
+                     r_layers.connect(bus, mission_bus, topics::kLayers),
+                     r_comb.connect(bus, mission_bus, topics::kCombined),
+                     r_det.connect(bus, mission_bus, topics::kDetections),
+                     r_obs.connect(bus, mission_bus, topics::kObservation),
+                     r_verdict.connect(bus, mission_bus, topics::kValidationResult),
+                     r_instr.connect(mission_bus, bus, topics::kInstruction),
+                     r_action.connect(mission_bus, bus, topics::kAction),
+                     r_vreq.connect(mission_bus, bus, topics::kValidationRequest),
+                     r_status.connect(mission_bus, bus, topics::kMissionStatus)}) {
+      if (!s) return s;
+    }
+    mission_bus.freeze();
+    if (Status s = mission->start(); !s) return s;
+  }
+  bridge::BridgeOptions bo;
+  bo.sensor_deadline_ms = std::max<std::int64_t>(2500, static_cast<std::int64_t>(o.period_ms * 4));
+  auto bridges = bridge::BridgeSet::attach(bus, *participant, bo, nullptr);
+  if (!bridges) return bridges.status();
+  bus.freeze();
+  if (Status s = (*bridges)->start(); !s) return s;
+
+  runtime::installShutdownHandlers();
+  auto spawned = spawnLauncher(layout_path, dir + "/launch", inf.log_path);
+  if (!spawned) {
+    (*bridges)->stop();
+    return spawned.status();
+  }
+  pid_t launcher = *spawned;
+  runtime::SteadyClock steady;
+  std::unique_ptr<StageThread> mission_thread;
+  if (mission) mission_thread = std::make_unique<StageThread>(*mission, steady);
+  std::printf(
+      "demo: %d processes over DDS%s (domain %d, tag %s, period %.0f ms); layout %s, log %s\n",
+      inf.processes, mission ? " + the mission stage in this process" : "", domain, tag.c_str(),
+      o.period_ms, layout_path.c_str(), inf.log_path.c_str());
+  std::fflush(stdout);
+
+  // --- evaluation, as eval::runEpisode does it -------------------------------------------------
+  eval::GeodesicField field(scene, sim::AgentConfig{}, 0.1);
+  eval::EpisodeResult result;
+  result.episode_id = episode.id;
+  result.scene_seed = scene.seed;
+  result.method = graph::missionMethodName(rc.method);
+  result.targets.resize(static_cast<std::size_t>(n_targets));
+  for (int i = 0; i < n_targets; ++i) {
+    auto& r = result.targets[static_cast<std::size_t>(i)];
+    r.instruction = episode.targets[static_cast<std::size_t>(i)].instruction;
+    r.kind = eval::kindLabel(episode.targets[static_cast<std::size_t>(i)].kind);
+  }
+  eval::EpisodeTrace local_trace;
+  eval::EpisodeTrace& tr = trace ? *trace : local_trace;
+  tr.targets.assign(static_cast<std::size_t>(n_targets), {});
+  for (int i = 0; i < n_targets; ++i) {
+    tr.targets[static_cast<std::size_t>(i)].instruction =
+        episode.targets[static_cast<std::size_t>(i)].instruction;
+  }
+  // Dense S_i / S_comb and the query texts per query id (windows of a new query never overwrite
+  // the maps of the previous one).
+  std::map<std::uint64_t, std::vector<float>> s_i, s_comb;
+  std::map<std::uint64_t, std::vector<std::string>> texts;
+  std::map<int, std::uint64_t> query_of_target;
+  std::vector<int> last_step(static_cast<std::size_t>(n_targets), 0);
+  MessageRef<GroundTruthMsg> gt;
+  MessageRef<ObservationMsg> obs;
+  int current = -1;
+  int found_seen = 0;
+  double start_path = 0.0;
+  std::uint64_t validations = 0, validations_at_start = 0;
+  bool finished = false;
+
+  auto finishTarget = [&](int index, eval::TargetOutcome outcome, const std::string& why) {
+    auto& r = result.targets[static_cast<std::size_t>(index)];
+    r.outcome = outcome;
+    r.termination = why;
+    r.steps = last_step[static_cast<std::size_t>(index)];
+    r.path_length_m = gt ? gt->path_length_m - start_path : 0.0;
+    r.validations = static_cast<int>(validations - validations_at_start);
+    auto& t = tr.targets[static_cast<std::size_t>(index)];
+    const auto q = query_of_target.find(index);
+    if (q != query_of_target.end()) {
+      t.s_comb = s_comb[q->second];
+      t.s_i = s_i[q->second];
+      t.query_texts = texts[q->second];
+    }
+  };
+  auto markFound = [&](int idx) {
+    const auto& target = episode.targets[static_cast<std::size_t>(idx)];
+    const double d = gt ? eval::GeodesicField::footprintDistance(scene, target.instance_id,
+                                                                 gt->agent_x_m, gt->agent_y_m)
+                        : -1.0;
+    result.targets[static_cast<std::size_t>(idx)].found_distance_m = d;
+    const bool ok = d >= 0.0 && d <= rc.success_radius_m;
+    finishTarget(idx, ok ? eval::TargetOutcome::kSuccess : eval::TargetOutcome::kFalsePositive,
+                 "found");
+    auto& t = tr.targets[static_cast<std::size_t>(idx)];
+    t.found = true;
+    if (obs) {
+      t.frame_width = obs->width_px;
+      t.frame_height = obs->height_px;
+      t.found_rgb = obs->rgb;
+    }
+    if (gt) t.found_pose = {gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad};
+    ++found_seen;
+  };
+
+  const double limit_s = o.time_limit_s > 0
+                             ? o.time_limit_s
+                             : n_targets * (rc.step_budget + 100) * o.period_ms / 1000.0 + 60.0;
+  inf.end_reason = "time limit";
+  std::uint64_t last_gt_seq = ~0ULL;
+  for (;;) {
+    if (runtime::shutdownRequested()) {
+      inf.end_reason = "interrupted";
+      break;
+    }
+    if (std::chrono::duration<double>(Clock::now() - t0).count() > limit_s) break;
+    int wstatus = 0;
+    if (::waitpid(launcher, &wstatus, WNOHANG) == launcher) {
+      inf.end_reason = "launcher exited";
+      launcher = -1;
+      break;
+    }
+    pumpAll();
+    if (auto g = gt_in.take()) {
+      gt = std::move(g);
+      if (gt->header.seq != last_gt_seq) {
+        last_gt_seq = gt->header.seq;
+        tr.trajectory.push_back({gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad});
+      }
+    }
+    if (auto ob = obs_in.take()) obs = std::move(ob);
+    if (auto q = qs_in.take()) texts[q->query_id] = q->texts;
+    while (auto w = sim_in.take()) applyWindow(*w, s_i[w->query_id]);
+    while (auto w = comb_in.take()) applyWindow(*w, s_comb[w->query_id]);
+    while (auto v = val_in.take()) ++validations;
+    while (auto st = status_in.take()) {
+      if (on_status) on_status(*st);
+      if (st->finished) finished = true;
+      const int idx = st->target_index;
+      if (idx < 0 || idx >= n_targets) continue;
+      if (st->state != "complete") query_of_target[idx] = st->query_id;
+      last_step[static_cast<std::size_t>(idx)] =
+          std::max(last_step[static_cast<std::size_t>(idx)], static_cast<int>(st->step));
+      if (idx != current && st->state != "complete") {
+        // A previous target whose end we did not see (a state sample overwritten).
+        if (current >= 0 && result.targets[static_cast<std::size_t>(current)].termination.empty()) {
+          if (st->found > found_seen) {
+            markFound(current);
+          } else {
+            finishTarget(current, eval::TargetOutcome::kNotFound, "terminated_not_found");
+          }
+        }
+        current = idx;
+        start_path = gt ? gt->path_length_m : 0.0;
+        validations_at_start = validations;
+        if (gt) {
+          result.targets[static_cast<std::size_t>(idx)].shortest_m = field.shortestToInstance(
+              gt->agent_x_m, gt->agent_y_m,
+              episode.targets[static_cast<std::size_t>(idx)].instance_id, rc.success_radius_m);
+        }
+      }
+      auto& r = result.targets[static_cast<std::size_t>(idx)];
+      if (!r.termination.empty()) continue;
+      if (st->state == "found") {
+        markFound(idx);
+      } else if (st->state == "terminated_not_found") {
+        finishTarget(idx, eval::TargetOutcome::kNotFound, "terminated_not_found");
+      }
+    }
+    if (finished) {
+      inf.end_reason = "mission finished";
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (current >= 0 && result.targets[static_cast<std::size_t>(current)].termination.empty()) {
+    finishTarget(current, eval::TargetOutcome::kNotFound,
+                 inf.end_reason == "mission finished" ? "terminated_not_found" : "episode_cap");
+  }
+  std::printf("demo: %s after %.1f s; stopping the processes\n", inf.end_reason.c_str(),
+              std::chrono::duration<double>(Clock::now() - t0).count());
+  std::fflush(stdout);
+  if (mission_thread) mission_thread->stopAndJoin();
+  int launcher_status = 0;
+  if (launcher > 0) launcher_status = stopLauncher(launcher, 30.0);
+  (*bridges)->stop(200);
+  for (const auto& r : result.targets) result.total_steps += r.steps;
+  result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (inf.end_reason == "launcher exited") {
+    return Status(ErrorCode::kInternal,
+                  "demo: the launcher exited before the mission finished; see " + inf.log_path);
+  }
+  if (!(WIFEXITED(launcher_status) && WEXITSTATUS(launcher_status) == 0)) {
+    spdlog::warn("demo: the launcher did not exit cleanly (status {}); see {}", launcher_status,
+                 inf.log_path);
+  }
+  return result;
+}
+
+}  // namespace divnav::cli

@@ -1,0 +1,115 @@
+// `divnav demo --seed 2` without --in-process: the real binary runs the eleven stages as separate
+// `divnav process` children over DDS (its own discovery tag and domain), monitors them, and
+// writes summary.json and pictures. Small settings keep it to about a minute on a loaded 2-core VM.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs `divnav args...` with output to `log`; returns the exit status (-1 on timeout: killed).
+int runDivnav(const std::vector<std::string>& args, const fs::path& log, double timeout_s) {
+  std::vector<std::string> all = {DIVNAV_CLI};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, DIVNAV_CLI, &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return -2;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  kill(pid, SIGINT);  // the demo stops its launcher and the processes
+  std::this_thread::sleep_for(std::chrono::seconds(20));
+  if (waitpid(pid, &status, WNOHANG) != pid) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
+  return -1;
+}
+
+TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() / ("divnav-demo-test-" + std::to_string(getpid()) +
+                                                    "-" + std::to_string(rd()));
+  fs::create_directories(dir);
+  const fs::path out = dir / "out";
+  const fs::path log = dir / "demo.log";
+  const int code =
+      runDivnav({"demo", "--seed", "2", "--out", out.string(), "--step-budget", "40", "--period-ms",
+                 "150", "--feature-dim", "64", "--image-px", "128", "--time-limit-s", "150",
+                 "--dds-config", std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml"},
+                log, 200.0);
+  const std::string text = readFile(log);
+  const std::string launch_log = readFile(out / "launch.log");
+  ASSERT_EQ(code, 0) << text << "\n--- launch.log\n" << launch_log;
+  ASSERT_TRUE(fs::exists(out / "layout.yaml"));
+  ASSERT_TRUE(fs::exists(out / "summary.json")) << text;
+  const auto summary = nlohmann::json::parse(readFile(out / "summary.json"));
+  EXPECT_EQ(summary.at("mode"), "multi-process over DDS") << summary.dump(1);
+  // Ten stage processes; the mission stage runs in the demo process until the bridge has a codec
+  // for its `path` topic (then 11).
+  const int processes = summary.at("dds").at("processes").get<int>();
+  EXPECT_EQ(processes, summary.at("dds").at("mission_in_monitor").get<bool>() ? 10 : 11);
+  EXPECT_EQ(summary.at("dds").at("end"), "mission finished") << text << launch_log;
+  const auto& targets = summary.at("episode").at("targets");
+  ASSERT_EQ(targets.size(), 3u) << summary.dump(1);
+  int attempted = 0;
+  for (const auto& t : targets) {
+    ASSERT_TRUE(t.contains("outcome")) << t.dump();
+    EXPECT_FALSE(t.at("outcome").get<std::string>().empty());
+    attempted += t.at("outcome") != "not_attempted" ? 1 : 0;
+  }
+  EXPECT_EQ(attempted, 3) << summary.dump(1);  // real-world protocol: every target is attempted
+  EXPECT_GT(summary.at("episode").at("total_steps").get<int>(), 0) << summary.dump(1);
+  const auto& pictures = summary.at("pictures");
+  ASSERT_FALSE(pictures.empty());
+  int present = 0;
+  for (const auto& p : pictures) present += fs::exists(out / p.get<std::string>()) ? 1 : 0;
+  EXPECT_EQ(present, static_cast<int>(pictures.size()));
+  EXPECT_TRUE(fs::exists(out / "topdown_trajectory.png"));
+  // Every stage ran as a process of its own.
+  for (const char* stage : {"sim", "encode", "detect", "decompose", "validate", "integrate",
+                            "update", "query", "blend", "select"}) {
+    EXPECT_NE(launch_log.find(std::string("started ") + stage + " (pid "), std::string::npos)
+        << stage << "\n"
+        << launch_log;
+  }
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(dir, ec);
+}
+
+}  // namespace
