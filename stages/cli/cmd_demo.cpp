@@ -140,6 +140,11 @@ int runDemo(const DemoOptions& o) {
   }
   std::printf("), %d agent steps, %.1f s; wrote %s/summary.json and %zu pictures\n", r->total_steps,
               r->wall_s, dir.c_str(), pictures.size());
+  if (!o.in_process && dds_info.end_reason != "mission finished") {
+    std::printf("demo: the mission did not finish (%s); exit status 3\n",
+                dds_info.end_reason.c_str());
+    return 3;
+  }
   return 0;
 }
 

@@ -526,7 +526,9 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   }
   if (current >= 0 && result.targets[static_cast<std::size_t>(current)].termination.empty()) {
     finishTarget(current, eval::TargetOutcome::kNotFound,
-                 inf.end_reason == "mission finished" ? "terminated_not_found" : "episode_cap");
+                 inf.end_reason == "mission finished" ? "terminated_not_found"
+                 : inf.end_reason == "interrupted"    ? "interrupted"
+                                                      : "episode_cap");
   }
   std::printf("demo: %s after %.1f s; stopping the processes\n", inf.end_reason.c_str(),
               std::chrono::duration<double>(Clock::now() - t0).count());
