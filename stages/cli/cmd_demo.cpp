@@ -117,13 +117,9 @@ int runDemo(const DemoOptions& o) {
   summary["mode"] =
       o.in_process ? "in-process lockstep (simulated time)" : "multi-process over DDS";
   if (!o.in_process) {
-    summary["dds"] = {{"domain", dds_info.domain},
-                      {"tag", dds_info.tag},
-                      {"processes", dds_info.processes},
-                      {"mission_in_monitor", dds_info.mission_in_monitor},
-                      {"period_ms", o.period_ms},
-                      {"layout", "layout.yaml"},
-                      {"log", "launch.log"},
+    summary["dds"] = {{"domain", dds_info.domain},       {"tag", dds_info.tag},
+                      {"processes", dds_info.processes}, {"period_ms", o.period_ms},
+                      {"layout", "layout.yaml"},         {"log", "launch.log"},
                       {"end", dds_info.end_reason}};
   }
   summary["episode"] = nlohmann::json::parse(eval::episodeToJson(*r));

@@ -54,31 +54,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The mission stage publishes `path`, which the DDS bridge has no codec for (stages/bridge), so a
-/// `divnav process` with the mission refuses to start. Until that codec exists the mission runs in
-/// this process on a local bus, relayed to and from the DDS topics (see runEpisodeOverDds).
-constexpr bool kMissionOwnProcess = false;
-
-/// Copies every message of one topic from one bus to another (this thread is the only consumer
-/// of `in` and the only producer of `out`).
-template <typename T>
-struct Relay {
-  Subscription<T> in;
-  Publisher<T> out;
-  Status connect(Bus& from, Bus& to, const topics::TopicName& t) {
-    if (Status s = from.subscribe(in, t, Delivery::kQueue); !s) return s;
-    return to.advertise(out, t, "demo-relay");
-  }
-  void pump() {
-    while (auto m = in.take()) {
-      auto l = out.loan();
-      if (!l) return;  // every slot held downstream: drop (the bus counts it)
-      *l = *m;
-      out.publish(std::move(l));
-    }
-  }
-};
-
 /// A stage seed key takes a non-negative int: the runner's derived 64-bit seed, folded.
 int seedKey(std::uint64_t seed, const char* tag) {
   return static_cast<int>(sim::deriveSeed(seed, tag) & 0x7fffffffULL);
@@ -159,7 +134,7 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
     s["method"] = graph::missionMethodName(rc.method);
     s["step_budget"] = rc.step_budget;
     s["continue_after_not_found"] = rc.protocol == eval::Protocol::kRealWorld;
-    if (kMissionOwnProcess) stages.push_back(s);
+    stages.push_back(s);
   }
   YAML::Node layout;
   layout["name"] = "demo";
@@ -284,7 +259,6 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   inf.layout_path = layout_path;
   inf.log_path = dir + "/launch.log";
   inf.processes = static_cast<int>(layout["processes"].size());
-  inf.mission_in_monitor = !kMissionOwnProcess;
 
   // The monitor: our own bus whose topics are all bridged from DDS.
   auto dom = dds::Domain::create(static_cast<dds_domainid_t>(domain), readFile(cyclone));
@@ -307,62 +281,6 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
                    bus.subscribe(val_in, topics::kValidationRequest, Delivery::kQueue)}) {
     if (!s) return s;
   }
-  // The mission on its own local bus (see kMissionOwnProcess), relayed to the DDS bus.
-  Bus mission_bus;
-  std::unique_ptr<graph::MissionStage> mission;
-  Relay<QuerySetMsg> r_qs;
-  Relay<CandidatesMsg> r_cand;
-  Relay<LayersMsg> r_layers;
-  Relay<MapWindowMsg> r_comb;
-  Relay<DetectionsMsg> r_det;
-  Relay<ObservationMsg> r_obs;
-  Relay<ValidationResultMsg> r_verdict;
-  Relay<InstructionMsg> r_instr;
-  Relay<ActionMsg> r_action;
-  Relay<ValidationRequestMsg> r_vreq;
-  Relay<MissionStatusMsg> r_status;
-  auto pumpAll = [&] {
-    r_qs.pump();
-    r_cand.pump();
-    r_layers.pump();
-    r_comb.pump();
-    r_det.pump();
-    r_obs.pump();
-    r_verdict.pump();
-    r_instr.pump();
-    r_action.pump();
-    r_vreq.pump();
-    r_status.pump();
-  };
-  if (!kMissionOwnProcess) {
-    graph::MissionStageConfig mc;
-    mc.map = rc.map;
-    mc.method = rc.method;
-    for (const auto& t : episode.targets) mc.instructions.push_back(t.instruction);
-    mc.mission.step_budget = rc.step_budget;
-    mc.mission.continue_after_not_found = rc.protocol == eval::Protocol::kRealWorld;
-    mission = std::make_unique<graph::MissionStage>("mission", mc);
-    runtime::SchedulerConfig sched;
-    sched.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
-    sched.phase_ns = static_cast<std::int64_t>(o.period_ms * 1e6 * 8 / 9);
-    mission->setSchedule(sched);
-    if (Status s = mission->connect(mission_bus); !s) return s;
-    for (Status s : {r_qs.connect(bus, mission_bus, topics::kQuerySet),
-                     r_cand.connect(bus, mission_bus, topics::kCandidates),
-                     r_layers.connect(bus, mission_bus, topics::kLayers),
-                     r_comb.connect(bus, mission_bus, topics::kCombined),
-                     r_det.connect(bus, mission_bus, topics::kDetections),
-                     r_obs.connect(bus, mission_bus, topics::kObservation),
-                     r_verdict.connect(bus, mission_bus, topics::kValidationResult),
-                     r_instr.connect(mission_bus, bus, topics::kInstruction),
-                     r_action.connect(mission_bus, bus, topics::kAction),
-                     r_vreq.connect(mission_bus, bus, topics::kValidationRequest),
-                     r_status.connect(mission_bus, bus, topics::kMissionStatus)}) {
-      if (!s) return s;
-    }
-    mission_bus.freeze();
-    if (Status s = mission->start(); !s) return s;
-  }
   bridge::BridgeOptions bo;
   bo.sensor_deadline_ms = std::max<std::int64_t>(2500, static_cast<std::int64_t>(o.period_ms * 4));
   auto bridges = bridge::BridgeSet::attach(bus, *participant, bo, nullptr);
@@ -377,13 +295,9 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     return spawned.status();
   }
   pid_t launcher = *spawned;
-  runtime::SteadyClock steady;
-  std::unique_ptr<StageThread> mission_thread;
-  if (mission) mission_thread = std::make_unique<StageThread>(*mission, steady);
   std::printf(
-      "demo: %d processes over DDS%s (domain %d, tag %s, period %.0f ms); layout %s, log %s\n",
-      inf.processes, mission ? " + the mission stage in this process" : "", domain, tag.c_str(),
-      o.period_ms, layout_path.c_str(), inf.log_path.c_str());
+      "demo: %d processes over DDS (domain %d, tag %s, period %.0f ms); layout %s, log %s\n",
+      inf.processes, domain, tag.c_str(), o.period_ms, layout_path.c_str(), inf.log_path.c_str());
   std::fflush(stdout);
 
   // --- evaluation, as eval::runEpisode does it -------------------------------------------------
@@ -471,7 +385,6 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
       launcher = -1;
       break;
     }
-    pumpAll();
     if (auto g = gt_in.take()) {
       gt = std::move(g);
       if (gt->header.seq != last_gt_seq) {
@@ -533,7 +446,6 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   std::printf("demo: %s after %.1f s; stopping the processes\n", inf.end_reason.c_str(),
               std::chrono::duration<double>(Clock::now() - t0).count());
   std::fflush(stdout);
-  if (mission_thread) mission_thread->stopAndJoin();
   int launcher_status = 0;
   if (launcher > 0) launcher_status = stopLauncher(launcher, 30.0);
   (*bridges)->stop(200);

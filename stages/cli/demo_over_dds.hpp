@@ -26,7 +26,6 @@ struct DemoDdsInfo {
   std::string log_path;
   std::string end_reason;  ///< mission finished | time limit | interrupted | launcher exited
   int processes = 0;
-  bool mission_in_monitor = false;  ///< The mission stage ran in the demo process (no path codec).
 };
 
 /// Runs the episode over DDS; fills `trace` (pictures) and calls `on_status` per mission status.

@@ -307,6 +307,7 @@ const std::map<std::string, Entry>& registry() {
     m.emplace(t::kSimilarity.name, entry<SimilarityCodec>());
     m.emplace(t::kCombined.name, entry<CombinedCodec>());
     m.emplace(t::kCandidates.name, entry<CandidatesCodec>());
+    m.emplace(t::kPath.name, entry<PathCodec>());
     m.emplace(t::kAction.name, entry<ActionCodec>());
     m.emplace(t::kDetections.name, entry<DetectionsCodec>());
     m.emplace(t::kInstruction.name, entry<InstructionCodec>());

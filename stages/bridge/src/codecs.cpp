@@ -858,6 +858,53 @@ Expected<bool> ValidationResultCodec::decode(const Idl& s, Msg& out) {
 
 // ---- mission ----------------------------------------------------------------------------------
 
+// ---- path -------------------------------------------------------------------------------------
+
+Status PathCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
+  if (m.waypoints.size() > divnav_msg_kMaxPathPoints) {
+    return err(ErrorCode::kOutOfRange, "path: more than kMaxPathPoints waypoints");
+  }
+  toHeader(m.header, s_.header);
+  s_.query_id = m.query_id;
+  s_.has_goal = m.has_goal;
+  s_.goal_is_object = m.goal_is_object;
+  s_.goal_W = {m.goal.x_m, m.goal.y_m};
+  points_.resize(m.waypoints.size());
+  for (std::size_t i = 0; i < m.waypoints.size(); ++i) {
+    points_[i] = {m.waypoints[i].x_m, m.waypoints[i].y_m};
+  }
+  lendVec(s_.points, points_);
+  s_.cost = m.cost;
+  s_.length_m = m.length_m;
+  if (Status s = putStr(s_.plan_error, m.plan_error, "path.plan_error"); !s) return s;
+  return write(s_);
+}
+
+Expected<bool> PathCodec::decode(const Idl& s, Msg& out) {
+  const auto points = seqView(s.points);
+  if (!std::isfinite(s.goal_W.x_W_m) || !std::isfinite(s.goal_W.y_W_m) || !std::isfinite(s.cost) ||
+      !std::isfinite(s.length_m) || s.cost < 0.0 || s.length_m < 0.0) {
+    return err(ErrorCode::kNonFinite, "path: non-finite or negative goal, cost or length");
+  }
+  for (const divnav_msg_PathPoint& p : points) {
+    if (!std::isfinite(p.x_W_m) || !std::isfinite(p.y_W_m)) {
+      return err(ErrorCode::kNonFinite, "path: non-finite waypoint");
+    }
+  }
+  fromHeader(s.header, out.header);
+  out.query_id = s.query_id;
+  out.has_goal = s.has_goal;
+  out.goal_is_object = s.goal_is_object;
+  out.goal = {s.goal_W.x_W_m, s.goal_W.y_W_m};
+  out.waypoints.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    out.waypoints[i] = {points[i].x_W_m, points[i].y_W_m};
+  out.cost = s.cost;
+  out.length_m = s.length_m;
+  out.plan_error = getStr(s.plan_error);
+  return true;
+}
+
 Status MissionStatusCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   toHeader(m.header, s_.header);
   s_.query_id = m.query_id;

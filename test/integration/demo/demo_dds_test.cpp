@@ -80,10 +80,7 @@ TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {
   ASSERT_TRUE(fs::exists(out / "summary.json")) << text;
   const auto summary = nlohmann::json::parse(readFile(out / "summary.json"));
   EXPECT_EQ(summary.at("mode"), "multi-process over DDS") << summary.dump(1);
-  // Ten stage processes; the mission stage runs in the demo process until the bridge has a codec
-  // for its `path` topic (then 11).
-  const int processes = summary.at("dds").at("processes").get<int>();
-  EXPECT_EQ(processes, summary.at("dds").at("mission_in_monitor").get<bool>() ? 10 : 11);
+  EXPECT_EQ(summary.at("dds").at("processes").get<int>(), 11);  // one per stage
   EXPECT_EQ(summary.at("dds").at("end"), "mission finished") << text << launch_log;
   const auto& targets = summary.at("episode").at("targets");
   ASSERT_EQ(targets.size(), 3u) << summary.dump(1);
@@ -103,7 +100,7 @@ TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {
   EXPECT_TRUE(fs::exists(out / "topdown_trajectory.png"));
   // Every stage ran as a process of its own.
   for (const char* stage : {"sim", "encode", "detect", "decompose", "validate", "integrate",
-                            "update", "query", "blend", "select"}) {
+                            "update", "query", "blend", "select", "mission"}) {
     EXPECT_NE(launch_log.find(std::string("started ") + stage + " (pid "), std::string::npos)
         << stage << "\n"
         << launch_log;

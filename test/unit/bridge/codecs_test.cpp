@@ -227,6 +227,32 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   EXPECT_EQ(rc.items[0].source, nav::CandidateSource::kCluster);
   EXPECT_EQ(rc.items[0].cell.iy, 4);
 
+  PathMsg path;
+  path.query_id = 3;
+  path.has_goal = true;
+  path.goal_is_object = true;
+  path.goal = {4.5, -1.25};
+  path.waypoints = {{0.0, 0.0}, {0.1, 0.1}, {0.2, 0.1}};
+  path.cost = 0.4;
+  path.length_m = 0.34;
+  path.plan_error = "none";
+  const PathMsg rp = roundTrip<PathCodec>(path);
+  EXPECT_TRUE(rp.has_goal);
+  EXPECT_TRUE(rp.goal_is_object);
+  EXPECT_EQ(rp.goal.y_m, -1.25);
+  ASSERT_EQ(rp.waypoints.size(), 3u);
+  EXPECT_EQ(rp.waypoints[2].x_m, 0.2);
+  EXPECT_EQ(rp.cost, 0.4);
+  EXPECT_EQ(rp.plan_error, "none");
+  path.waypoints[1].x_m = std::nan("");  // a NaN waypoint is refused
+  PathCodec pc;
+  PathMsg pout;
+  (void)pc.encode(path, [&](const divnav_msg_Path& sample) {
+    PathCodec rx;
+    EXPECT_FALSE(rx.decode(sample, pout).hasValue());
+    return Status::ok();
+  });
+
   ActionMsg a;
   a.kind = ActionKind::kTurnLeft;
   a.action_id = 5;

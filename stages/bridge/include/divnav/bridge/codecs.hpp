@@ -30,6 +30,7 @@
 #include "divnav/dataflow/mission_status_msg.hpp"
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
+#include "divnav/dataflow/path_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/validation_msgs.hpp"
 
@@ -160,6 +161,15 @@ class CandidatesCodec {
  private:
   Idl s_{};
   std::vector<divnav_msg_Candidate> items_;
+};
+
+class PathCodec {
+ public:
+  DIVNAV_BRIDGE_CODEC_API(dataflow::PathMsg, divnav_msg_Path);
+
+ private:
+  Idl s_{};
+  std::vector<divnav_msg_PathPoint> points_;
 };
 
 class ActionCodec {
