@@ -88,6 +88,7 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
     s["height_px"] = rc.image_px;
     s["noise_seed"] = seedKey(rc.noise_seed, "renderer");
     s["publish_ground_truth"] = true;
+    s["latest_action_only"] = true;  // wall clock: a late action is superseded, not queued
     stages.push_back(s);
   }
   {

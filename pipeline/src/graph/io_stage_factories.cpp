@@ -96,7 +96,7 @@ Status readLvlm(ConfigFields& f, LvlmConfig& c) {
 // sim: scene_seed, scene_path, width_px, height_px, hfov_deg, max_depth_m,
 //      depth_noise_std_per_m, dropout_probability, noise_seed, episodes_path, generate_episode,
 //      episode_index, episode_seed, start_x_m, start_y_m, start_yaw_deg (all three or none),
-//      actions_per_tick, publish_ground_truth, forward_step_m, turn_step_deg
+//      actions_per_tick, latest_action_only, publish_ground_truth, forward_step_m, turn_step_deg
 StagePtr makeSim(const YAML::Node& n) {
   ConfigFields f(n, "stage 'sim'");
   std::string name;
@@ -106,20 +106,26 @@ StagePtr makeSim(const YAML::Node& n) {
   if (!scene) return scene.status();
   constexpr double kUnset = 1e300;  // finite, so the getter accepts it as the default
   double sx = kUnset, sy = kUnset, syaw = kUnset;
-  Status s = all(
-      {f.get("width_px", c.renderer.camera.width_px),
-       f.get("height_px", c.renderer.camera.height_px),
-       f.get("hfov_deg", c.renderer.camera.hfov_deg),
-       f.get("max_depth_m", c.renderer.camera.max_depth_m),
-       f.get("depth_noise_std_per_m", c.renderer.depth_noise_std_per_m),
-       readProbability(f, "dropout_probability", c.renderer.dropout_probability),
-       readSeed(f, "noise_seed", c.renderer.noise_seed), f.get("episodes_path", c.episodes_path),
-       f.get("generate_episode", c.generate_episode), f.get("episode_index", c.episode_index),
-       readSeed(f, "episode_seed", c.episodes.seed), f.get("start_x_m", sx), f.get("start_y_m", sy),
-       f.get("start_yaw_deg", syaw), f.get("actions_per_tick", c.actions_per_tick),
-       f.get("publish_ground_truth", c.publish_ground_truth),
-       f.get("forward_step_m", c.agent.forward_step_m),
-       f.get("turn_step_deg", c.agent.turn_step_deg), f.finish()});
+  Status s = all({f.get("width_px", c.renderer.camera.width_px),
+                  f.get("height_px", c.renderer.camera.height_px),
+                  f.get("hfov_deg", c.renderer.camera.hfov_deg),
+                  f.get("max_depth_m", c.renderer.camera.max_depth_m),
+                  f.get("depth_noise_std_per_m", c.renderer.depth_noise_std_per_m),
+                  readProbability(f, "dropout_probability", c.renderer.dropout_probability),
+                  readSeed(f, "noise_seed", c.renderer.noise_seed),
+                  f.get("episodes_path", c.episodes_path),
+                  f.get("generate_episode", c.generate_episode),
+                  f.get("episode_index", c.episode_index),
+                  readSeed(f, "episode_seed", c.episodes.seed),
+                  f.get("start_x_m", sx),
+                  f.get("start_y_m", sy),
+                  f.get("start_yaw_deg", syaw),
+                  f.get("actions_per_tick", c.actions_per_tick),
+                  f.get("latest_action_only", c.latest_action_only),
+                  f.get("publish_ground_truth", c.publish_ground_truth),
+                  f.get("forward_step_m", c.agent.forward_step_m),
+                  f.get("turn_step_deg", c.agent.turn_step_deg),
+                  f.finish()});
   if (!s) return s;
   const int given = (sx != kUnset) + (sy != kUnset) + (syaw != kUnset);
   if (given == 3) {

@@ -131,7 +131,8 @@ Status SimStage::initialEpisode() {
 
 Status SimStage::connect(Bus& bus) {
   auto actions =
-      bus.subscribe<ActionMsg>(topics::kAction.name, topics::kAction.kind, Delivery::kQueue);
+      bus.subscribe<ActionMsg>(topics::kAction.name, topics::kAction.kind,
+                               config_.latest_action_only ? Delivery::kLatest : Delivery::kQueue);
   if (!actions) return actions.status();
   actions_ = *actions;
   auto obs = bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
@@ -264,7 +265,8 @@ void SimStage::tick(const TickContext& ctx) {
     if (!a) break;
     applyAction(*a);
   }
-  if (const std::uint64_t d = actions_.dropped(); d > lost_actions_seen_) {
+  if (const std::uint64_t d = actions_.dropped();
+      !config_.latest_action_only && d > lost_actions_seen_) {  // superseded is not lost
     lost("actions", d - lost_actions_seen_);
     lost_actions_seen_ = d;
   }

@@ -176,6 +176,24 @@ TEST(SimStage, OneActionPerTickTheRestWait) {
   EXPECT_NEAR(rig.stage->pose().x_m, 3.5, 1e-9);
 }
 
+TEST(SimStage, LatestActionOnlyAppliesTheNewestAndSupersedesTheRest) {
+  SimStageConfig c = smallCamera();
+  c.generate_episode = false;
+  c.start_pose = {3.0, 0.8, 0.0};
+  c.latest_action_only = true;
+  auto s = SimStage::create("sim", c, testing::makeTwoRemotesRoom());
+  ASSERT_TRUE(s.hasValue()) << s.status().toString();
+  SimRig rig(std::move(*s));
+  rig.send(ActionKind::kMoveForward);  // late: superseded by the turn planned after it
+  rig.send(ActionKind::kTurnLeft);
+  rig.exec.step();
+  EXPECT_EQ(rig.stage->actionsApplied(), 1u);
+  EXPECT_NEAR(rig.stage->pose().x_m, 3.0, 1e-9);  // did not move forward
+  EXPECT_GT(rig.stage->pose().yaw_rad, 0.0);      // turned left
+  rig.exec.step();
+  EXPECT_EQ(rig.stage->actionsApplied(), 1u);  // nothing left queued
+}
+
 TEST(SimStage, BadActionsAreRejectedAndCountedPoseUnchanged) {
   SimRig rig(roomStage({3.0, 0.8, 0.0}));
   rig.exec.step();

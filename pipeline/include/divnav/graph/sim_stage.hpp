@@ -68,6 +68,10 @@ struct SimStageConfig {
   /// Overrides the episode's start pose when set.
   std::optional<sim::AgentPose> start_pose;
   int actions_per_tick = 1;  ///< Queued actions applied per tick (>= 1).
+  /// Wall-clock runs over DDS: only the newest action is applied, older ones are superseded (a
+  /// late action would otherwise queue behind its successor, and the agent would execute
+  /// commands planned from poses it has already left). Lockstep runs keep the queue.
+  bool latest_action_only = false;
   bool publish_ground_truth = true;
   Status validate() const;
 };
