@@ -319,10 +319,14 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
                                   bool& blocked, bool& arrived) {
   blocked = false;
   arrived = false;
-  const bool new_goal =
-      !planned_goal_ || planned_is_object_ != is_object ||
-      nav::distanceM(goal.x_m, goal.y_m, planned_goal_->x_m, planned_goal_->y_m) > 0.05;
-  if (new_goal) look_turns_ = 0;
+  const double moved_m =
+      planned_goal_ ? nav::distanceM(goal.x_m, goal.y_m, planned_goal_->x_m, planned_goal_->y_m)
+                    : std::numeric_limits<double>::infinity();
+  const bool new_goal = !planned_goal_ || planned_is_object_ != is_object || moved_m > 0.05;
+  // A refined object position (newer sighting, a few cm to decimetres) is the same object: the
+  // look-around count at an unreachable path end goes on, or it would never run out.
+  const bool other_goal = new_goal && (!is_object || moved_m > 0.5);
+  if (other_goal) look_turns_ = 0;
   nav::PlanResult plan;
   if (new_goal || planned_map_seq_ != map_seq_ || !follower_.hasPath()) {
     nav::AStarPlanner& p = planner_;
@@ -335,11 +339,13 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
     planned_map_seq_ = map_seq_;
     if (plan.ok()) {
       const bool had_end = !waypoints_.empty();
-      const nav::Waypoint old_end = had_end ? waypoints_.back() : nav::Waypoint{};
+      const double old_gap_m =
+          had_end ? nav::distanceM(waypoints_.back().x_m, waypoints_.back().y_m, goal.x_m, goal.y_m)
+                  : 0.0;
       nav::pathToWaypoints(p.grid(), path_, waypoints_);
-      if (is_object && !new_goal && had_end &&
-          nav::distanceM(old_end.x_m, old_end.y_m, waypoints_.back().x_m, waypoints_.back().y_m) >
-              0.05) {
+      const double gap_m =
+          nav::distanceM(waypoints_.back().x_m, waypoints_.back().y_m, goal.x_m, goal.y_m);
+      if (is_object && !other_goal && had_end && gap_m < old_gap_m - 0.1) {
         look_turns_ = 0;  // the map opened a way closer to the object: look around there again
       }
       if (Status s = follower_.setPath(waypoints_); !s) {
