@@ -9,7 +9,10 @@ namespace divnav {
 
 std::uint16_t floatToHalf(float value) noexcept {
 #if defined(__F16C__)
-  return static_cast<std::uint16_t>(_cvtss_sh(value, _MM_FROUND_TO_NEAREST_INT));
+  // _mm_cvtps_ph rather than _cvtss_sh: clang's _cvtss_sh macro expands to a compound literal,
+  // which -Wpedantic rejects in C++.
+  const __m128i h = _mm_cvtps_ph(_mm_set_ss(value), _MM_FROUND_TO_NEAREST_INT);
+  return static_cast<std::uint16_t>(_mm_cvtsi128_si32(h) & 0xffff);
 #else
   std::uint32_t x;
   std::memcpy(&x, &value, sizeof x);

@@ -37,7 +37,9 @@ TEST(MessagePool, GrowsToItsLimitThenRefuses) {
   }
   EXPECT_EQ(pool.acquire(), nullptr);
   held.pop_back();
-  EXPECT_NE(pool.acquire(), nullptr);
+  PoolSlot<Payload>* again = pool.acquire();
+  EXPECT_NE(again, nullptr);
+  held.emplace_back(again);  // adopt the reference (an unreleased slot outlives the pool: a leak)
 }
 
 TEST(MessagePool, AReferenceMayOutliveItsPool) {
