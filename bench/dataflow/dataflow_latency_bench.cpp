@@ -82,12 +82,17 @@ std::vector<std::string> stageYaml(const Config& c, const fs::path& /*dir*/) {
   };
 }
 
-/// This program's end of the graph: inputs out, S_comb in (stamped by a sink at local publish).
+/// This program's end of the graph: inputs out, S_comb in (stamped by a collector thread woken
+/// by each delivery).
 struct Endpoint {
   Publisher<ObservationMsg> obs;
   Publisher<PatchEmbeddingsMsg> patches;
   Publisher<QuerySetMsg> qset;
-  std::vector<std::int64_t> latency_ns;  // written by the combined topic's producer thread
+  Subscription<MapWindowMsg> combined_in;
+  runtime::WakeSignal wake;
+  std::thread collector;
+  std::atomic<bool> stop{false};
+  std::vector<std::int64_t> latency_ns;  // written by the collector thread
   std::vector<std::uint8_t> seen;
   std::atomic<std::uint64_t> last_seq{0};
 
@@ -97,19 +102,34 @@ struct Endpoint {
     patches = *bus.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
                                                  topics::kPatchEmbeddings.kind, "bench");
     qset = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "bench");
-    (void)bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
-                                      Delivery::kLatest);
+    bus.setSubscriber(&wake, nullptr);
+    combined_in = *bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
+                                               Delivery::kQueue);
+    bus.setSubscriber(nullptr, nullptr);
     seen.assign(static_cast<std::size_t>(frames) + 2, 0);
     latency_ns.reserve(static_cast<std::size_t>(frames));
-    LocalTopic<MapWindowMsg>* combined = bus.topic<MapWindowMsg>(topics::kCombined.name);
-    if (combined == nullptr) return;
-    combined->addSink([this](const MapWindowMsg& m) {
-      const std::uint64_t s = m.header.source_seq;
-      if (s == 0 || s >= seen.size() || seen[s]) return;
-      seen[s] = 1;
-      latency_ns.push_back(monotonicNowNs() - m.header.source_stamp_ns);
-      last_seq.store(s, std::memory_order_release);
+  }
+
+  /// After bus.freeze(): a thread stamps each S_comb window on arrival.
+  void startCollector() {
+    collector = std::thread([this] {
+      while (!stop.load(std::memory_order_acquire)) {
+        const std::uint32_t seen_count = wake.current();
+        while (auto m = combined_in.take()) {
+          const std::uint64_t s = m->header.source_seq;
+          if (s == 0 || s >= seen.size() || seen[s]) continue;
+          seen[s] = 1;
+          latency_ns.push_back(monotonicNowNs() - m->header.source_stamp_ns);
+          last_seq.store(s, std::memory_order_release);
+        }
+        (void)wake.waitChangedUntilNs(seen_count, monotonicNowNs() + 100'000'000, &stop);
+      }
     });
+  }
+  void stopCollector() {
+    stop.store(true, std::memory_order_release);
+    wake.notify();
+    if (collector.joinable()) collector.join();
   }
 
   void publishQuery(const Config& c) {
@@ -222,9 +242,10 @@ int runInProcess(const Config& c, const fs::path& dir) {
   }
   e.connect(bus, c.frames);
   for (auto& s : stages) {
-    if (Status st = s->connect(bus); !st) return 1;
+    if (Status st = connectStage(*s, bus); !st) return 1;
   }
   bus.freeze();
+  e.startCollector();
   runtime::SteadyClock clock;
   std::vector<std::unique_ptr<StageThread>> threads;
   for (auto& s : stages) {
@@ -233,6 +254,7 @@ int runInProcess(const Config& c, const fs::path& dir) {
   }
   feed(e, c);
   for (auto& t : threads) t->stopAndJoin();
+  e.stopCollector();
   report("inproc", c, e.latency_ns);
   return 0;
 }
@@ -302,6 +324,7 @@ int runDds(const Config& c, const fs::path& dir, bool multi, std::map<std::strin
   if (!bridges) return 1;
   bus.freeze();
   if (!(*bridges)->start()) return 1;
+  e.startCollector();
   // Discovery: every input and S_comb matched.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < deadline &&
@@ -312,6 +335,7 @@ int runDds(const Config& c, const fs::path& dir, bool multi, std::map<std::strin
   std::this_thread::sleep_for(std::chrono::seconds(1));  // inner hops discover too
   feed(e, c);
   (*bridges)->stop(200);
+  e.stopCollector();
   for (auto& [pid, log] : r.children) {
     kill(pid, SIGTERM);
     int st = 0;

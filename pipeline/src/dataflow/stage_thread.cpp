@@ -14,10 +14,11 @@ void StageThread::stopAndJoin() {
 }
 
 void StageThread::run() {
-  runtime::FixedRateScheduler scheduler(clock_, stage_.schedule(), &stage_.health());
+  runtime::FixedRateScheduler scheduler(clock_, stage_.schedule(), &stage_.health(),
+                                        &stage_.wake());
   scheduler.run(
       [this](const runtime::Tick& t) {
-        stage_.tick(TickContext{t.index, clock_.nowNs(), t.skipped_before});
+        stage_.tick(TickContext{t.index, clock_.nowNs(), t.skipped_before, t.by_input});
       },
       &stop_);
   stage_.stop();

@@ -141,7 +141,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
                                 detect->get(),    &integrate,       update->get(),   query->get(),
                                 &blend,           &select,          &mission};
   for (Stage* s : stages) {
-    if (Status st = s->connect(bus); !st) {
+    if (Status st = connectStage(*s, bus); !st) {
       return Status(st.code(), "connect " + s->name() + ": " + st.message());
     }
   }

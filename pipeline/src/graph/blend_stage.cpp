@@ -16,7 +16,7 @@ Status BlendStage::connect(Bus& bus) {
   return bus.advertise(out_, topics::kCombined, name());
 }
 
-void BlendStage::tick(const TickContext&) {
+void BlendStage::tick(const TickContext& ctx) {
   const std::uint64_t lost_before = similarity_.dropped();
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   bool any = false;
@@ -40,9 +40,15 @@ void BlendStage::tick(const TickContext&) {
       complete_ = true;
       any = false;  // earlier windows of this tick belonged to the old query
     }
-    applyWindow(*m, dense_);
+    header = m->header;
     const CellWindow& w = m->window;
-    if (!any) {
+    if (w.cells() == 0) {  // a frame without changes: passed on as an empty window
+      if (!any) x0 = y0 = x1 = y1 = 0;
+      any = true;
+      continue;
+    }
+    applyWindow(*m, dense_);
+    if (!any || x1 == x0 || y1 == y0) {
       x0 = w.x_begin, y0 = w.y_begin, x1 = w.x_begin + w.size_x, y1 = w.y_begin + w.size_y;
       full = false;
     } else {
@@ -51,10 +57,10 @@ void BlendStage::tick(const TickContext&) {
     }
     full = full || m->full;
     any = true;
-    header = m->header;
   }
   lost("similarity windows", similarity_.dropped() - lost_before);
   if (!any || !complete_) return;
+  (void)noteInputAge(header, ctx.now_ns, "similarity window");
 
   // S_comb over the window, row by row (the kernel blends contiguous runs), kept even when no
   // buffer is free to publish it: the dense S_comb never goes stale.

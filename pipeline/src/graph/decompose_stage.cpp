@@ -151,6 +151,7 @@ Status DecomposeStage::start() {
   if (!config_.synchronous && !worker_->running()) {
     Decomposer* d = decomposer_.get();
     TextEncoder* t = text_.get();
+    worker_->setResultWake(&wake());
     worker_->start([d, t](detail::DecomposeJob& job) { return runDecompose(job, *d, *t); });
   }
   return Status::ok();

@@ -78,15 +78,15 @@ Status DetectStage::connect(Bus& bus) {
   return Status::ok();
 }
 
-void DetectStage::tick(const TickContext&) {
+void DetectStage::tick(const TickContext& ctx) {
   if (auto q = queries_.take()) {
-    const std::string what = "query set " + std::to_string(q->query_id);
+    auto what = [&] { return "query set " + std::to_string(q->query_id); };
     if (Status s = q->validate(); !s) {
-      reject(what, s);
+      reject(what(), s);
     } else if (config_.expected_dim > 0 && q->embedding_dim != config_.expected_dim) {
-      reject(what, Status(ErrorCode::kSizeMismatch,
-                          "embedding dim " + std::to_string(q->embedding_dim) + ", expected " +
-                              std::to_string(config_.expected_dim)));
+      reject(what(), Status(ErrorCode::kSizeMismatch,
+                            "embedding dim " + std::to_string(q->embedding_dim) + ", expected " +
+                                std::to_string(config_.expected_dim)));
     } else {
       query_id_ = q->query_id;
       classes_.clear();
@@ -99,15 +99,16 @@ void DetectStage::tick(const TickContext&) {
   }
   auto o = observations_.take();
   if (!o || classes_.empty()) return;
-  const std::string what = "observation " + std::to_string(o->header.source_seq);
+  auto what = [&] { return "observation " + std::to_string(o->header.source_seq); };
   if (Status s = o->validate(); !s) {
-    reject(what, s);
+    reject(what(), s);
     return;
   }
+  (void)noteInputAge(o->header, ctx.now_ns, "observation");
   if (sim_detector_ != nullptr) sim_detector_->setCameraPose(o->T_W_C);
   const EncoderInput input{o->rgbView(), o->labelView()};
   if (Status s = detector_->detect(input, classes_, detections_); !s) {
-    reject(what, s);
+    reject(what(), s);
     return;
   }
   Loan<DetectionsMsg> msg = out_.loan();

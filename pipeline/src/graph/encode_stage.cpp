@@ -38,17 +38,18 @@ Status EncodeStage::connect(Bus& bus) {
   return Status::ok();
 }
 
-void EncodeStage::tick(const TickContext&) {
+void EncodeStage::tick(const TickContext& ctx) {
   auto o = observations_.take();
   if (!o) return;
-  const std::string what = "observation " + std::to_string(o->header.source_seq);
+  auto what = [&] { return "observation " + std::to_string(o->header.source_seq); };
   if (Status s = o->validate(); !s) {
-    reject(what, s);
+    reject(what(), s);
     return;
   }
+  (void)noteInputAge(o->header, ctx.now_ns, "observation");
   const EncoderInput input{o->rgbView(), o->labelView()};
   if (Status s = encoder_->encode(input, grid_); !s) {
-    reject(what, s);
+    reject(what(), s);
     return;
   }
   Loan<PatchEmbeddingsMsg> msg = out_.loan();

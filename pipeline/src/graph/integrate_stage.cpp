@@ -18,7 +18,7 @@ Status IntegrateStage::connect(Bus& bus) {
   return bus.advertise(out_, topics::kCellMeasurements, name());
 }
 
-void IntegrateStage::tick(const TickContext&) {
+void IntegrateStage::tick(const TickContext& ctx) {
   if (auto o = observations_.take()) {
     if (Status s = o->validate(); !s) {
       reject("observation " + std::to_string(o->header.source_seq), s);
@@ -51,6 +51,7 @@ void IntegrateStage::tick(const TickContext&) {
     return;
   }
   const ObservationMsg& obs = *held_observation_;
+  (void)noteInputAge(obs.header, ctx.now_ns, "observation");
   FrameInput frame{obs.depthView(), obs.intrinsics, obs.T_W_C, held_patches_->view()};
   Loan<CellMeasurementsMsg> msg = out_.loan();
   if (!msg) {

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "divnav/runtime/spsc_ring.hpp"
+#include "divnav/runtime/wake_signal.hpp"
 
 namespace divnav::graph::detail {
 
@@ -33,6 +34,9 @@ class AsyncWorker {
     thread_ = std::thread([this] { run(); });
   }
   bool running() const noexcept { return thread_.joinable(); }
+  /// Set-up thread, before start(): notified after each result is ready, so a stage released by
+  /// input (its own wake signal) takes the result at once instead of at its next idle tick.
+  void setResultWake(runtime::WakeSignal* wake) noexcept { result_wake_ = wake; }
 
   /// Tick thread. False if Capacity jobs are already waiting (nothing is handed over).
   bool submit(Job&& job) {
@@ -80,12 +84,14 @@ class AsyncWorker {
           std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
         busy_.store(false, std::memory_order_relaxed);
+        if (result_wake_ != nullptr) result_wake_->notify();
       }
       if (!worked) submitted_.wait(seen, std::memory_order_acquire);
     }
   }
 
   Fn fn_;
+  runtime::WakeSignal* result_wake_ = nullptr;
   runtime::SpscRing<Job, Capacity> jobs_;
   runtime::SpscRing<Result, Capacity> results_;
   std::atomic<std::uint64_t> submitted_{0};

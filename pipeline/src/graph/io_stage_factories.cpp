@@ -96,7 +96,8 @@ Status readLvlm(ConfigFields& f, LvlmConfig& c) {
 // sim: scene_seed, scene_path, width_px, height_px, hfov_deg, max_depth_m,
 //      depth_noise_std_per_m, dropout_probability, noise_seed, episodes_path, generate_episode,
 //      episode_index, episode_seed, start_x_m, start_y_m, start_yaw_deg (all three or none),
-//      actions_per_tick, latest_action_only, publish_ground_truth, forward_step_m, turn_step_deg
+//      actions_per_tick, latest_action_only, step_on_action, action_timeout_ms,
+//      publish_ground_truth, forward_step_m, turn_step_deg
 StagePtr makeSim(const YAML::Node& n) {
   ConfigFields f(n, "stage 'sim'");
   std::string name;
@@ -122,6 +123,8 @@ StagePtr makeSim(const YAML::Node& n) {
                   f.get("start_yaw_deg", syaw),
                   f.get("actions_per_tick", c.actions_per_tick),
                   f.get("latest_action_only", c.latest_action_only),
+                  f.get("step_on_action", c.step_on_action),
+                  f.get("action_timeout_ms", c.action_timeout_ms),
                   f.get("publish_ground_truth", c.publish_ground_truth),
                   f.get("forward_step_m", c.agent.forward_step_m),
                   f.get("turn_step_deg", c.agent.turn_step_deg),

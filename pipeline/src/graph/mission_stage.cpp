@@ -47,6 +47,9 @@ Status MissionStageConfig::validate() const {
   if (look_around_turns < 0) {
     return {ErrorCode::kInvalidArgument, "mission: look_around_turns must be >= 0"};
   }
+  if (!(input_wait_ms >= 0.0)) {
+    return {ErrorCode::kInvalidArgument, "mission: input_wait_ms must be >= 0 (0: one period)"};
+  }
   if (!(object_snap_radius_m >= 0.0) || !(object_reach_m > 0.0) ||
       !(face_tolerance_deg > 0.0 && face_tolerance_deg < 180.0) || !(box_half_size_m > 0.0)) {
     return {ErrorCode::kInvalidArgument,
@@ -166,6 +169,9 @@ void MissionStage::startTarget(int index) {
   look_turns_ = 0;
   verdict_.reset();
   request_open_ = false;
+  awaiting_verdict_ = false;
+  held_.frame.reset();
+  s_comb_seq_ = 0;
   approach_blocked_ = false;
   planned_goal_.reset();
   follower_.clearPath();
@@ -225,6 +231,7 @@ void MissionStage::drainInputs() {
       s_comb_complete_ = true;
     }
     applyWindow(*w, s_comb_);
+    s_comb_seq_ = std::max(s_comb_seq_, w->header.source_seq);
     consensus_dirty_ = true;
   }
   lost("combined-map windows", combined_in_.dropped() - lost_before);
@@ -255,6 +262,7 @@ void MissionStage::drainInputs() {
   while (auto v = verdict_in_.take()) {
     if (v->query_id != query_id_) continue;  // stale: another query
     verdict_ = nav::ValidationVerdict{static_cast<std::uint32_t>(v->request_id), v->confirmed()};
+    if (static_cast<std::uint32_t>(v->request_id) == request_id_) awaiting_verdict_ = false;
     spdlog::info("{}: validation {} of \"{}\": {} ({})", name(), v->request_id, instruction_,
                  v->confirmed() ? "confirmed" : "rejected", v->reason);
   }
@@ -458,12 +466,13 @@ void MissionStage::sendValidation(const ObservationMsg& obs) {
   if (const DetectionItem* d = targetDetection(obs)) {
     r->box = d->detection.box;
     have_box = true;
-  } else if (held_.valid) {
-    r->header = held_.header;
-    r->width_px = held_.width_px;
-    r->height_px = held_.height_px;
-    r->rgb = held_.rgb;
-    r->labels = held_.labels;
+  } else if (held_.frame) {
+    const ObservationMsg& f = *held_.frame;
+    r->header = f.header;
+    r->width_px = f.width_px;
+    r->height_px = f.height_px;
+    r->rgb = f.rgb;
+    r->labels = f.labels;
     r->box = held_.box;
     have_box = true;
   }
@@ -502,9 +511,11 @@ void MissionStage::sendValidation(const ObservationMsg& obs) {
   }
   validation_out_.publish(std::move(r));
   ++validations_sent_;
+  awaiting_verdict_ = true;
 }
 
-void MissionStage::onObservation(const ObservationMsg& obs) {
+void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
+  const ObservationMsg& obs = *ref;
   const MsgHeader& h = obs.header;
   ++global_step_;
   if (finished_) {
@@ -601,16 +612,11 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   if (out->has_target && (out->state == nav::MissionState::kApproaching ||
                           out->state == nav::MissionState::kValidating)) {
     if (const DetectionItem* d = targetDetection(obs)) {
-      held_.valid = true;
-      held_.header = obs.header;
-      held_.width_px = obs.width_px;
-      held_.height_px = obs.height_px;
-      held_.rgb = obs.rgb;
-      held_.labels = obs.labels;
+      held_.frame = ref.share();
       held_.box = d->detection.box;
     }
   } else {
-    held_.valid = false;
+    held_.frame.reset();
   }
   if (out->mark_searched) {
     rejected_.push_back({out->searched_place, std::max(out->searched_radius_m, 0.5)});
@@ -707,18 +713,56 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   publishStatus(h, state, distance);
 }
 
-void MissionStage::tick(const TickContext&) {
+bool MissionStage::inputsReadyFor(std::uint64_t seq) const noexcept {
+  if (!query_ready_ || finished_ || next_pending_) return true;  // nothing of the frame is used
+  if (awaiting_verdict_) return false;
+  return candidates_ && candidates_->header.source_seq >= seq && layers_ &&
+         layers_->header.source_seq >= seq && s_comb_seq_ >= seq && detections_ &&
+         detections_->header.source_seq >= seq;
+}
+
+void MissionStage::tick(const TickContext& ctx) {
   if (!started_) return;
   drainInputs();
-  auto o = observation_in_.take();
-  if (!o) return;
-  if (Status s = validateRigidTransform(o->T_W_C); !s) {
-    reject("observation pose", s);
+  if (auto o = observation_in_.take()) {
+    if (Status s = validateRigidTransform(o->T_W_C); !s) {
+      reject("observation pose", s);
+    } else {
+      // A newer frame replaces one still waiting for its products (the robot has moved on).
+      pending_obs_ = std::move(o);
+      pending_since_ns_ = ctx.now_ns;
+    }
+  }
+  if (!pending_obs_) return;
+  bool stale = false;
+  if (schedule().release == runtime::Release::kInput &&
+      !inputsReadyFor(pending_obs_->header.source_seq)) {
+    const std::int64_t wait_ns = config_.input_wait_ms > 0.0
+                                     ? static_cast<std::int64_t>(config_.input_wait_ms * 1e6)
+                                     : schedule().period_ns;
+    if (ctx.now_ns - pending_since_ns_ < wait_ns) return;  // not yet: wait for the frame
+    stale = true;
+  }
+  MessageRef<ObservationMsg> obs = std::move(pending_obs_);
+  pose_ = poseOf(*obs);
+  health().setLastSourceSeq(obs->header.source_seq);
+  (void)noteInputAge(obs->header, ctx.now_ns, "observation");
+  if (stale) {
+    // Decide nothing on products older than the pose: stop and wait for the next frame. A
+    // verdict that did not come is left to the state machine's validation timeout.
+    health().addStale(1);
+    awaiting_verdict_ = false;
+    if (++stale_steps_ <= 5 || stale_steps_ % 100 == 0) {
+      spdlog::warn(
+          "{}: frame {}: its map products did not arrive within the wait; robot stopped "
+          "for this step (#{})",
+          name(), obs->header.source_seq, stale_steps_);
+    }
+    publishAction(ActionKind::kStop, obs->header);
+    publishStatus(obs->header, "waiting", -1.0);
     return;
   }
-  pose_ = poseOf(*o);
-  health().setLastSourceSeq(o->header.source_seq);
-  onObservation(*o);
+  onObservation(obs);
 }
 
 Status registerMissionStage(StageRegistry& registry) {
@@ -741,6 +785,7 @@ Status registerMissionStage(StageRegistry& registry) {
     }
     if (Status s = f.get("consensus_top_percent", cfg.consensus_top_percent); !s) return s;
     if (Status s = f.get("look_around_turns", cfg.look_around_turns); !s) return s;
+    if (Status s = f.get("input_wait_ms", cfg.input_wait_ms); !s) return s;
     if (Status s = f.finish(); !s) return s;
     std::size_t start = 0;
     while (start <= instructions.size() && !instructions.empty()) {

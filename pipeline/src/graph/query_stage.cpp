@@ -24,26 +24,47 @@ Status QueryStage::connect(Bus& bus) {
   return bus.advertise(out_, topics::kSimilarity, name());
 }
 
-void QueryStage::tick(const TickContext&) {
+void QueryStage::tick(const TickContext& ctx) {
   const GridGeometry& g = replica_.grid();
   const std::uint64_t lost_before = tiles_.dropped();
+  bool batch_done = false;  // a whole batch (a frame's tiles) arrived, or a newer one started
   while (auto t = tiles_.take()) {
     if (t->grid_size_x != g.size_x || t->grid_size_y != g.size_y ||
         t->cell_size_m != g.cell_size_m || t->feature_dim != replica_.featureDim() ||
-        t->tile_index != t->tile.tile_y * replica_.tilesX() + t->tile.tile_x) {
+        (!t->isBatchMarker() &&
+         t->tile_index != t->tile.tile_y * replica_.tilesX() + t->tile.tile_x)) {
       reject("map tile " + std::to_string(t->tile_index),
              Status(ErrorCode::kSizeMismatch, "tile made for another map configuration"));
       continue;
     }
-    if (Status s = replica_.putTile(t->tile); !s) {
-      reject("map tile " + std::to_string(t->tile_index), s);
-      continue;
+    if (t->batch_id != batch_id_) {
+      // A newer batch: an unfinished older one will never complete (its missing tiles were
+      // superseded or not sent), so it counts as done.
+      batch_done = batch_done || batch_tiles_ > 0;
+      batch_id_ = t->batch_id;
+      batch_size_ = t->batch_size;
+      batch_tiles_ = 0;
     }
-    ++tiles_applied_;
+    if (t->isBatchMarker()) {
+      batch_done = true;
+    } else {
+      if (Status s = replica_.putTile(t->tile); !s) {
+        reject("map tile " + std::to_string(t->tile_index), s);
+        continue;
+      }
+      ++tiles_applied_;
+      if (++batch_tiles_ >= batch_size_) batch_done = true;
+    }
     map_epoch_ = t->map_epoch;
     if (t->header.source_seq >= last_header_.source_seq) last_header_ = t->header;
   }
   lost("map tiles", tiles_.dropped() - lost_before);
+  if (batch_done) {
+    pending_ = true;
+    batch_tiles_ = 0;  // a repeated tile of the same batch starts a new count
+  } else if (batch_tiles_ > 0 && !ctx.by_input) {
+    pending_ = true;  // an idle tick: act on the part of a batch that arrived
+  }
 
   bool new_query = false;
   if (auto q = queries_.take()) {
@@ -62,6 +83,12 @@ void QueryStage::tick(const TickContext&) {
     }
   }
   if (engine_.queryCount() == 0) return;
+  // Released by input: act once per frame (a whole batch), not per tile. On a timer (and in
+  // lockstep) every tick acts, as the tiles of a tick are the frame's.
+  const bool by_timer = schedule().release == runtime::Release::kTimer;
+  if (!by_timer && !pending_ && !new_query) return;
+  pending_ = false;
+  (void)noteInputAge(last_header_, ctx.now_ns, "map tiles");
   const SimilarityUpdateStats stats = engine_.update(replica_);
   ++ticks_since_full_;
   const bool refresh = config_.full_refresh_ticks > 0 &&
@@ -71,7 +98,11 @@ void QueryStage::tick(const TickContext&) {
     return;
   }
   const auto& changed = engine_.lastChangedCells();
-  if (changed.empty()) return;
+  if (changed.empty()) {
+    // Nothing changed: an empty window still tells blend and select this frame is done.
+    publishWindow(0, 0, 0, 0, false);
+    return;
+  }
   int x0 = g.size_x, y0 = g.size_y, x1 = 0, y1 = 0;
   for (int linear : changed) {
     const int ix = linear % g.size_x;

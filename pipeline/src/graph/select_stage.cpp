@@ -21,8 +21,9 @@ Status SelectStage::connect(Bus& bus) {
   return bus.advertise(out_, topics::kCandidates, name());
 }
 
-void SelectStage::tick(const TickContext&) {
+void SelectStage::tick(const TickContext& ctx) {
   const GridGeometry& g = config_.map.grid;
+  bool got_window = false;
   const std::uint64_t lost_before = combined_in_.dropped();
   while (auto m = combined_in_.take()) {
     if (Status s = m->validate();
@@ -38,6 +39,7 @@ void SelectStage::tick(const TickContext&) {
     }
     applyWindow(*m, combined_);
     last_header_ = m->header;
+    got_window = true;
   }
   lost("combined-map windows", combined_in_.dropped() - lost_before);
   if (auto l = layers_in_.take()) {
@@ -53,9 +55,20 @@ void SelectStage::tick(const TickContext&) {
       reject("robot pose", s);
     } else {
       pose_ = nav::Pose2D{o->T_W_C(0, 3), o->T_W_C(1, 3), opticalAxisYaw(o->T_W_C)};
+      pose_seq_ = o->header.source_seq;
     }
   }
+  if (got_window) frame_pending_ = true;
   if (!complete_ || !layers_ || !pose_) return;
+  if (schedule().release == runtime::Release::kInput) {
+    // Released by input: one decision per S_comb frame, made once the layers and the pose of
+    // that frame (or newer) are here too; an idle tick decides with what there is.
+    if (!frame_pending_) return;
+    const std::uint64_t frame = last_header_.source_seq;
+    if (ctx.by_input && (layers_->header.source_seq < frame || pose_seq_ < frame)) return;
+  }
+  frame_pending_ = false;
+  (void)noteInputAge(last_header_, ctx.now_ns, "combined map");
 
   if (Status s = frontiers_.extract(g, layers_->layers, combined_, frontier_out_); !s) {
     reject("frontier extraction input", s);

@@ -32,6 +32,9 @@ Status SimStageConfig::validate() const {
   if (episode_index < 0) {
     return {ErrorCode::kInvalidArgument, "sim stage: episode_index must be >= 0"};
   }
+  if (!(action_timeout_ms >= 0.0)) {
+    return {ErrorCode::kInvalidArgument, "sim stage: action_timeout_ms must be >= 0"};
+  }
   return Status::ok();
 }
 
@@ -130,9 +133,9 @@ Status SimStage::initialEpisode() {
 }
 
 Status SimStage::connect(Bus& bus) {
-  auto actions =
-      bus.subscribe<ActionMsg>(topics::kAction.name, topics::kAction.kind,
-                               config_.latest_action_only ? Delivery::kLatest : Delivery::kQueue);
+  const bool latest = config_.latest_action_only || config_.step_on_action;
+  auto actions = bus.subscribe<ActionMsg>(topics::kAction.name, topics::kAction.kind,
+                                          latest ? Delivery::kLatest : Delivery::kQueue);
   if (!actions) return actions.status();
   actions_ = *actions;
   auto obs = bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
@@ -260,6 +263,32 @@ void SimStage::applyAction(const ActionMsg& a) {
 
 void SimStage::tick(const TickContext& ctx) {
   applyPending();
+  if (config_.step_on_action && frame_ > 0) {
+    // The action answering the current frame (older ones are superseded: skip them).
+    auto a = actions_.take();
+    while (a && a->header.source_seq != frame_) a = actions_.take();
+    if (a) {
+      applyAction(*a);
+      (void)noteInputAge(a->header, ctx.now_ns, "action");
+    } else {
+      const std::int64_t timeout_ns =
+          config_.action_timeout_ms > 0.0
+              ? static_cast<std::int64_t>(config_.action_timeout_ms * 1e6)
+              : 2 * schedule().period_ns;
+      if (ctx.now_ns - last_frame_ns_ < timeout_ns) return;  // not yet: wait for the action
+      ++late_steps_;
+      health().addStale(1);
+      if (late_steps_ <= 5 || late_steps_ % 100 == 0) {
+        spdlog::warn(
+            "[{}] SIMULATION: no action for frame {} within {:.0f} ms: next frame with "
+            "the agent unmoved (#{})",
+            name(), frame_, timeout_ns * 1e-6, late_steps_);
+      }
+    }
+    publish(ctx);
+    last_frame_ns_ = ctx.now_ns;
+    return;
+  }
   for (int i = 0; i < config_.actions_per_tick; ++i) {
     auto a = actions_.take();
     if (!a) break;
@@ -271,6 +300,7 @@ void SimStage::tick(const TickContext& ctx) {
     lost_actions_seen_ = d;
   }
   publish(ctx);
+  last_frame_ns_ = ctx.now_ns;
 }
 
 void SimStage::publish(const TickContext& ctx) {

@@ -21,7 +21,13 @@ Status bad(const std::string& where, const std::string& what) {
 }  // namespace
 
 ConfigFields::ConfigFields(const YAML::Node& node, std::string where)
-    : node_(node), where_(std::move(where)), known_{"type", "name", "period_ms", "phase_ms"} {}
+    : node_(node), where_(std::move(where)), known_{"type",
+                                                    "name",
+                                                    "period_ms",
+                                                    "phase_ms",
+                                                    "release",
+                                                    "min_period_ms",
+                                                    "max_input_age_ms"} {}
 
 template <typename T>
 Status ConfigFields::getAs(const char* key, T& out, const char* type_name) {
@@ -147,18 +153,34 @@ Expected<std::unique_ptr<dataflow::Stage>> StageRegistry::create(const std::stri
   ConfigFields common(config, "stage '" + type + "'");
   double period_ms = 625.0;
   double phase_ms = 0.0;
-  if (Status s = common.get("period_ms", period_ms); !s) return s;
-  if (Status s = common.get("phase_ms", phase_ms); !s) return s;
+  double min_period_ms = 0.0;
+  double max_input_age_ms = 0.0;
+  std::string release = "timer";
+  for (Status s : {common.get("period_ms", period_ms), common.get("phase_ms", phase_ms),
+                   common.get("release", release), common.get("min_period_ms", min_period_ms),
+                   common.get("max_input_age_ms", max_input_age_ms)}) {
+    if (!s) return s;
+  }
   runtime::SchedulerConfig sched;
   sched.period_ns = static_cast<std::int64_t>(std::llround(period_ms * 1e6));
   sched.phase_ns = static_cast<std::int64_t>(std::llround(phase_ms * 1e6));
+  sched.min_period_ns = static_cast<std::int64_t>(std::llround(min_period_ms * 1e6));
+  if (release == "input") {
+    sched.release = runtime::Release::kInput;
+  } else if (release != "timer") {
+    return bad("stage '" + type + "'", "release must be timer or input, not '" + release + "'");
+  }
   if (Status s = sched.validate(); !s) {
-    return bad("stage '" + type + "'", "period_ms/phase_ms: " + s.message());
+    return bad("stage '" + type + "'", "period_ms/phase_ms/min_period_ms: " + s.message());
+  }
+  if (!(max_input_age_ms >= 0.0)) {
+    return bad("stage '" + type + "'", "max_input_age_ms must be >= 0 (0: two periods)");
   }
   auto stage = it->second(config);
   if (!stage) return stage.status();
   if (!*stage) return Status(ErrorCode::kInternal, "stage '" + type + "': factory returned null");
   (*stage)->setSchedule(sched);
+  (*stage)->setMaxInputAgeNs(static_cast<std::int64_t>(std::llround(max_input_age_ms * 1e6)));
   return stage;
 }
 

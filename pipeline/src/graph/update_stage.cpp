@@ -51,13 +51,15 @@ Status UpdateStage::start() {
   return Status::ok();
 }
 
-void UpdateStage::tick(const TickContext&) {
+void UpdateStage::tick(const TickContext& ctx) {
   ++ticks_;
+  bool progressed = false;  // a frame fused or the searched map reset: readers get a batch
   if (auto q = queries_.take()) {
     if (q->query_id > query_id_) {
       map_.resetChecked();  // a new query: the searched map C starts empty
       query_id_ = q->query_id;
       layers_dirty_ = true;
+      progressed = true;
     }
   }
   const std::uint64_t lost_before = measurements_.dropped();
@@ -86,10 +88,12 @@ void UpdateStage::tick(const TickContext&) {
     last_source_seq_ = seq;
     last_header_ = m->header;
     layers_dirty_ = true;
+    progressed = true;
     health().setLastSourceSeq(seq);
+    (void)noteInputAge(m->header, ctx.now_ns, "cell measurements");
   }
   lost("cell measurements", measurements_.dropped() - lost_before);
-  publishChangedTiles();
+  publishChangedTiles(progressed);
   if (layers_dirty_) publishLayers();
   if (!config_.checkpoint_path.empty() && config_.checkpoint_every_ticks > 0 &&
       ticks_ % static_cast<std::uint64_t>(config_.checkpoint_every_ticks) == 0 &&
@@ -99,23 +103,52 @@ void UpdateStage::tick(const TickContext&) {
   }
 }
 
-void UpdateStage::publishChangedTiles() {
+void UpdateStage::publishChangedTiles(bool progressed) {
   const GridGeometry& g = map_.grid();
+  int changed = 0;
+  for (int index : map_.allocatedTiles()) {
+    if (published_version_[index] != map_.tileByIndex(index)->version) ++changed;
+  }
+  if (changed == 0 && !progressed) return;
+  ++batch_id_;
+  auto fill = [&](MapTileMsg& m) {
+    m.header = last_header_;
+    m.grid_size_x = g.size_x;
+    m.grid_size_y = g.size_y;
+    m.cell_size_m = g.cell_size_m;
+    m.feature_dim = map_.featureDim();
+    m.map_epoch = map_epoch_;
+    m.batch_id = batch_id_;
+    m.batch_size = changed;
+  };
+  if (changed == 0) {  // the frame changed no tile: a marker tells readers it is done
+    Loan<MapTileMsg> msg = tiles_out_.loan();
+    if (!msg) {
+      lost("tile buffers (pool exhausted; batch marker)", 1);
+      return;
+    }
+    fill(*msg);
+    msg->tile_index = MapTileMsg::kBatchMarker;
+    msg->tile.precision.clear();
+    msg->tile.checked_precision.clear();
+    msg->tile.obstacle.clear();
+    msg->tile.cell_version.clear();
+    msg->tile.features_f32.clear();
+    msg->tile.features_f16.clear();
+    tiles_out_.publish(std::move(msg));
+    return;
+  }
   for (int index : map_.allocatedTiles()) {
     const MapTile& tile = *map_.tileByIndex(index);
     if (published_version_[index] == tile.version) continue;
     Loan<MapTileMsg> msg = tiles_out_.loan();
     if (!msg) {
+      // The rest goes out with the next batch; a reader acts on this one when that one starts.
       lost("tile buffers (pool exhausted; retried next tick)", 1);
       return;
     }
-    msg->header = last_header_;
+    fill(*msg);
     msg->tile_index = index;
-    msg->grid_size_x = g.size_x;
-    msg->grid_size_y = g.size_y;
-    msg->cell_size_m = g.cell_size_m;
-    msg->feature_dim = map_.featureDim();
-    msg->map_epoch = map_epoch_;
     msg->tile = tile;  // vector assignment reuses the slot's capacity
     tiles_out_.publish(std::move(msg));
     published_version_[index] = tile.version;

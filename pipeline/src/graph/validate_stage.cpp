@@ -142,6 +142,7 @@ Status ValidateStage::connect(Bus& bus) {
 Status ValidateStage::start() {
   if (!config_.synchronous && !worker_->running()) {
     Validator* v = validator_.get();
+    worker_->setResultWake(&wake());
     worker_->start([v](detail::ValidateJob& job) {
       const ValidationRequestMsg& r = *job.request;
       detail::ValidateResult out = toResult(r, job.taken_ns, runValidate(r, *v));

@@ -5,6 +5,8 @@
 #include <ctime>
 #include <thread>
 
+#include "divnav/runtime/wake_signal.hpp"
+
 namespace divnav::runtime {
 
 std::int64_t monotonicNowNs() noexcept {
@@ -36,6 +38,13 @@ bool SteadyClock::sleepUntilNs(std::int64_t t_ns, const std::atomic<bool>* stop)
   }
 }
 
+bool SteadyClock::waitSignalUntilNs(WakeSignal& signal, std::uint32_t seen, std::int64_t t_ns,
+                                    const std::atomic<bool>* stop) {
+  // SteadyClock is CLOCK_MONOTONIC (libstdc++'s steady_clock), the signal's time line.
+  (void)signal.waitChangedUntilNs(seen, t_ns, stop);
+  return !stopRequested(stop);
+}
+
 std::int64_t ManualClock::nowNs() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return now_ns_;
@@ -48,6 +57,18 @@ bool ManualClock::sleepUntilNs(std::int64_t t_ns, const std::atomic<bool>* stop)
   cv_.wait(lock, [&] { return now_ns_ >= t_ns || stopRequested(stop); });
   --sleepers_;
   return now_ns_ >= t_ns || !stopRequested(stop);
+}
+
+bool ManualClock::waitSignalUntilNs(WakeSignal& signal, std::uint32_t seen, std::int64_t t_ns,
+                                    const std::atomic<bool>* stop) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  ++sleepers_;
+  cv_.notify_all();
+  while (now_ns_ < t_ns && !stopRequested(stop) && signal.current() == seen) {
+    cv_.wait_for(lock, std::chrono::milliseconds(1));
+  }
+  --sleepers_;
+  return !stopRequested(stop);
 }
 
 void ManualClock::advanceNs(std::int64_t delta_ns) {
@@ -90,6 +111,12 @@ bool SimulatedClock::sleepUntilNs(std::int64_t t_ns, const std::atomic<bool>* st
   while (now < t_ns && !now_ns_.compare_exchange_weak(now, t_ns, std::memory_order_relaxed)) {
   }
   return true;
+}
+
+bool SimulatedClock::waitSignalUntilNs(WakeSignal& signal, std::uint32_t seen, std::int64_t t_ns,
+                                       const std::atomic<bool>* stop) {
+  if (signal.current() != seen) return !stopRequested(stop);
+  return sleepUntilNs(t_ns, stop);
 }
 
 void SimulatedClock::advanceNs(std::int64_t delta_ns) {

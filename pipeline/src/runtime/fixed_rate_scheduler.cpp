@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "divnav/runtime/wake_signal.hpp"
+
 namespace divnav::runtime {
 
 namespace {
@@ -16,6 +18,16 @@ std::int64_t floorDiv(std::int64_t a, std::int64_t b) {
 }
 }  // namespace
 
+const char* releaseName(Release r) noexcept {
+  switch (r) {
+    case Release::kTimer:
+      return "timer";
+    case Release::kInput:
+      return "input";
+  }
+  return "unknown";
+}
+
 Status SchedulerConfig::validate() const {
   if (period_ns < kMinPeriodNs || period_ns > kMaxPeriodNs) {
     return Status(ErrorCode::kInvalidArgument,
@@ -27,12 +39,20 @@ Status SchedulerConfig::validate() const {
                                                    " ns: must be in [0, period " +
                                                    std::to_string(period_ns) + " ns)");
   }
+  if (min_period_ns < 0 || min_period_ns > period_ns) {
+    return Status(ErrorCode::kInvalidArgument,
+                  "scheduler min_period " + std::to_string(min_period_ns) +
+                      " ns: must be in [0, period " + std::to_string(period_ns) + " ns]");
+  }
+  if (release != Release::kTimer && release != Release::kInput) {
+    return Status(ErrorCode::kInvalidArgument, "scheduler release: timer or input");
+  }
   return Status::ok();
 }
 
 FixedRateScheduler::FixedRateScheduler(Clock& clock, const SchedulerConfig& config,
-                                       StageHealth* health)
-    : clock_(clock), config_(config), health_(health) {
+                                       StageHealth* health, WakeSignal* wake)
+    : clock_(clock), config_(config), health_(health), wake_(wake) {
   if (health_ != nullptr) health_->setPeriodNs(config_.period_ns);
 }
 
@@ -43,6 +63,11 @@ std::int64_t FixedRateScheduler::gridAtOrAfter(std::int64_t t_ns) const noexcept
 }
 
 std::optional<Tick> FixedRateScheduler::waitNextTick(const std::atomic<bool>* stop) {
+  if (config_.release == Release::kInput && wake_ != nullptr) return waitInput(stop);
+  return waitTimer(stop);
+}
+
+std::optional<Tick> FixedRateScheduler::waitTimer(const std::atomic<bool>* stop) {
   if (!started_) {
     next_ns_ = gridAtOrAfter(clock_.nowNs());
     started_ = true;
@@ -57,8 +82,8 @@ std::optional<Tick> FixedRateScheduler::waitNextTick(const std::atomic<bool>* st
     pending_skipped_ += static_cast<std::uint64_t>(late_ticks);
   }
   if (pending_skipped_ > 0) {
-    overruns_ += pending_skipped_;
-    if (health_ != nullptr) health_->addOverruns(pending_skipped_);
+    skipped_ += pending_skipped_;
+    if (health_ != nullptr) health_->addSkipped(pending_skipped_);
   }
   Tick tick;
   tick.index = static_cast<std::uint64_t>(floorDiv(next_ns_ - config_.phase_ns, config_.period_ns));
@@ -70,9 +95,55 @@ std::optional<Tick> FixedRateScheduler::waitNextTick(const std::atomic<bool>* st
   return tick;
 }
 
+std::optional<Tick> FixedRateScheduler::waitInput(const std::atomic<bool>* stop) {
+  Tick tick;
+  if (!started_) {
+    started_ = true;
+    current_woke_ns_ = clock_.nowNs();
+    seen_ = wake_->current();
+    tick.scheduled_ns = current_woke_ns_;
+    tick.woke_ns = current_woke_ns_;
+    tick.index = input_ticks_++;
+    return tick;
+  }
+  const std::int64_t last = current_woke_ns_;
+  const std::int64_t earliest = last + config_.min_period_ns;
+  const std::int64_t idle = last + config_.period_ns;
+  for (;;) {
+    if (stop != nullptr && stop->load(std::memory_order_relaxed)) return std::nullopt;
+    const std::int64_t now = clock_.nowNs();
+    if (wake_->current() != seen_) {
+      if (now >= earliest) {
+        tick.by_input = true;
+        tick.scheduled_ns = now;
+        break;
+      }
+      if (!clock_.sleepUntilNs(earliest, stop)) return std::nullopt;  // input waits for the rate
+      continue;
+    }
+    if (now >= idle) {
+      tick.scheduled_ns = idle;
+      break;
+    }
+    if (!clock_.waitSignalUntilNs(*wake_, seen_, idle, stop)) return std::nullopt;
+  }
+  // The count at the tick start: input delivered while the tick works releases the next one.
+  seen_ = wake_->current();
+  current_woke_ns_ = clock_.nowNs();
+  tick.woke_ns = current_woke_ns_;
+  tick.index = input_ticks_++;
+  return tick;
+}
+
 void FixedRateScheduler::finishTick() {
   const std::int64_t now = clock_.nowNs();
-  if (health_ != nullptr) health_->recordTick(now - current_woke_ns_);
+  const std::int64_t work = now - current_woke_ns_;
+  if (health_ != nullptr) health_->recordTick(work);
+  if (work > config_.period_ns) {
+    ++overruns_;
+    if (health_ != nullptr) health_->addOverruns(1);
+  }
+  if (config_.release == Release::kInput && wake_ != nullptr) return;
   // The next tick is the first grid point after the current one that is not in the past.
   std::int64_t next = next_ns_ + config_.period_ns;
   if (next < now) {

@@ -119,7 +119,7 @@ class WriterBridge final : public TopicBridge {
   }
 
   Status init(dataflow::LocalTopic<Msg>& local, const dds::Participant& p,
-              const BridgeOptions& options) {
+              const BridgeOptions& options, runtime::WakeSignal* send_wake) {
     auto t = dds::Topic<Idl>::create(p, ddsName(topic_));
     if (!t) return t.status();
     dds_topic_ = std::move(*t);
@@ -127,8 +127,29 @@ class WriterBridge final : public TopicBridge {
     auto w = dds::Writer<Idl>::create(p, dds_topic_, qos.get());
     if (!w) return w.status();
     writer_ = std::move(*w);
-    local.addSink([this](const Msg& m) { send(m); });
+    // Sensor frames: only the newest matters (a frame the send thread had no time for is
+    // replaced, and counted); every other kind is sent in order, message by message.
+    const dataflow::Delivery delivery = local.kind() == dataflow::TopicKind::kSensor
+                                            ? dataflow::Delivery::kLatest
+                                            : dataflow::Delivery::kQueue;
+    queued_ = dataflow::Subscription<Msg>(local.addMailbox(delivery, send_wake, nullptr));
     return Status::ok();
+  }
+
+  std::size_t sendQueued() override {
+    std::size_t n = 0;
+    while (auto m = queued_.take()) {
+      send(*m);
+      ++n;
+    }
+    const std::uint64_t dropped = queued_.dropped();
+    if (dropped > dropped_seen_) {
+      const std::uint64_t d = dropped - dropped_seen_;
+      dropped_seen_ = dropped;
+      stats_.write_failed.fetch_add(d, std::memory_order_relaxed);
+      if (health_ != nullptr) health_->addDropped(d);
+    }
+    return n;
   }
 
   Status flush(std::int64_t timeout_ms) override { return writer_.waitForAcks(timeout_ms); }
@@ -154,6 +175,8 @@ class WriterBridge final : public TopicBridge {
   Codec codec_;
   runtime::StageHealth* health_;
   SampleWriter<Idl> write_;
+  dataflow::Subscription<Msg> queued_;  ///< Send thread only.
+  std::uint64_t dropped_seen_ = 0;
   dds::Topic<Idl> dds_topic_;
   dds::Writer<Idl> writer_;
 };
@@ -168,7 +191,7 @@ class ReaderBridge final : public TopicBridge {
       : TopicBridge(std::move(topic), false), codec_(std::move(codec)), health_(health) {}
 
   Status init(dataflow::LocalTopic<Msg>& local, const dds::Participant& p,
-              const BridgeOptions& options) {
+              const BridgeOptions& options, runtime::WakeSignal*) {
     local_ = &local;
     auto t = dds::Topic<Idl>::create(p, ddsName(topic_));
     if (!t) return t.status();
@@ -190,6 +213,7 @@ class ReaderBridge final : public TopicBridge {
     if (dds_get_requested_deadline_missed_status(reader_.handle(), &d) >= 0 &&
         d.total_count_change > 0) {
       const auto n = stats_.deadline_missed.fetch_add(d.total_count_change) + d.total_count_change;
+      if (health_ != nullptr) health_->addDeadlineMissed(d.total_count_change);
       if (shouldLog(n)) {
         spdlog::warn(
             "[bridge {}] no sample within the deadline ({} misses so far): is the "
@@ -268,7 +292,8 @@ class ReaderBridge final : public TopicBridge {
 };
 
 using Factory = std::function<Expected<std::unique_ptr<TopicBridge>>(
-    dataflow::TopicBase&, const dds::Participant&, const BridgeOptions&, runtime::StageHealth*)>;
+    dataflow::TopicBase&, const dds::Participant&, const BridgeOptions&, runtime::StageHealth*,
+    runtime::WakeSignal*)>;
 
 struct Entry {
   std::type_index type;
@@ -279,15 +304,16 @@ template <typename Codec>
 Entry entry() {
   using Msg = typename Codec::Msg;
   Factory f = [](dataflow::TopicBase& base, const dds::Participant& p, const BridgeOptions& o,
-                 runtime::StageHealth* h) -> Expected<std::unique_ptr<TopicBridge>> {
+                 runtime::StageHealth* h,
+                 runtime::WakeSignal* send_wake) -> Expected<std::unique_ptr<TopicBridge>> {
     auto& local = static_cast<dataflow::LocalTopic<Msg>&>(base);
     if (base.hasProducer()) {
       auto b = std::make_unique<WriterBridge<Codec>>(base.name(), makeCodec<Codec>(o), h);
-      if (Status s = b->init(local, p, o); !s) return s;
+      if (Status s = b->init(local, p, o, send_wake); !s) return s;
       return std::unique_ptr<TopicBridge>(std::move(b));
     }
     auto b = std::make_unique<ReaderBridge<Codec>>(base.name(), makeCodec<Codec>(o), h);
-    if (Status s = b->init(local, p, o); !s) return s;
+    if (Status s = b->init(local, p, o, send_wake); !s) return s;
     return std::unique_ptr<TopicBridge>(std::move(b));
   };
   return Entry{std::type_index(typeid(Msg)), std::move(f)};
@@ -387,7 +413,7 @@ Expected<std::unique_ptr<BridgeSet>> BridgeSet::attach(dataflow::Bus& bus,
       return Status(ErrorCode::kInvalidArgument,
                     "topic '" + name + "' has a message type the bridge does not know");
     }
-    auto b = it->second.make(*topic, participant, options, health);
+    auto b = it->second.make(*topic, participant, options, health, &set->send_wake_);
     if (!b) return b.status();
     spdlog::info("[bridge] {} divnav/{} ({})", (*b)->isWriter() ? "writes" : "reads", name,
                  dataflow::toString(topic->kind()));
@@ -399,8 +425,15 @@ Expected<std::unique_ptr<BridgeSet>> BridgeSet::attach(dataflow::Bus& bus,
 BridgeSet::~BridgeSet() { stop(0); }
 
 Status BridgeSet::start() {
-  bool any_reader = false;
-  for (const auto& b : bridges_) any_reader = any_reader || !b->isWriter();
+  bool any_reader = false, any_writer = false;
+  for (const auto& b : bridges_) {
+    any_reader = any_reader || !b->isWriter();
+    any_writer = any_writer || b->isWriter();
+  }
+  if (any_writer && !send_thread_.joinable()) {
+    send_stop_.store(false);
+    send_thread_ = std::thread([this] { runSend(); });
+  }
   if (!any_reader || thread_.joinable()) return Status::ok();
   const dds_entity_t ws = dds_create_waitset(participant_->handle());
   if (ws < 0) return dds::statusFromDds(ws, "dds_create_waitset");
@@ -457,7 +490,27 @@ void BridgeSet::run() {
   }
 }
 
+void BridgeSet::runSend() {
+  for (;;) {
+    // The count before draining: a publish after this point wakes the next wait at once.
+    const std::uint32_t seen = send_wake_.current();
+    for (const auto& b : bridges_) {
+      if (b->isWriter()) b->sendQueued();
+    }
+    // acquire: pairs with stop()'s release; the final drain above ran after every publish
+    // that happened before stop() (the stage threads are joined first).
+    if (send_stop_.load(std::memory_order_acquire)) break;
+    (void)send_wake_.waitChangedUntilNs(seen, dataflow::monotonicNowNs() + 200'000'000,
+                                        &send_stop_);
+  }
+}
+
 void BridgeSet::stop(std::int64_t flush_timeout_ms) {
+  if (send_thread_.joinable()) {
+    send_stop_.store(true, std::memory_order_release);
+    send_wake_.notify();
+    send_thread_.join();
+  }
   if (thread_.joinable()) {
     stop_.store(true, std::memory_order_release);
     if (guard_ > 0) (void)dds_set_guardcondition(guard_, true);

@@ -405,7 +405,10 @@ Expected<bool> CellMeasurementsCodec::decode(const Idl& s, Msg& out) {
 // ---- map tiles --------------------------------------------------------------------------------
 
 Status MapTileCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
-  s_.tile_index = static_cast<std::uint32_t>(std::max(0, m.tile_index));
+  s_.tile_index = m.isBatchMarker() ? divnav_msg_kBatchMarkerTile
+                                    : static_cast<std::uint32_t>(std::max(0, m.tile_index));
+  s_.batch_id = m.batch_id;
+  s_.batch_size = static_cast<std::uint32_t>(std::max(0, m.batch_size));
   s_.tile_row = static_cast<std::uint32_t>(std::max(0, m.tile.tile_y));
   s_.tile_col = static_cast<std::uint32_t>(std::max(0, m.tile.tile_x));
   s_.grid.rows = static_cast<std::uint32_t>(std::max(0, m.grid_size_y));
@@ -427,6 +430,32 @@ Status MapTileCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
 
 Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
   if (Status st = checkGrid(s.grid, true); !st) return st;
+  if (s.batch_size > divnav_msg_kMaxTiles) {
+    return sizeErr("map tile: batch_size " + std::to_string(s.batch_size));
+  }
+  if (s.tile_index == divnav_msg_kBatchMarkerTile) {  // an empty batch: no tile data at all
+    if (s.batch_size != 0 || s.precision._length != 0 || s.checked_precision._length != 0 ||
+        s.obstacle._length != 0 || s.features_f32._length != 0 || s.features_f16._length != 0) {
+      return sizeErr("map tile: a batch marker carries tile data or a batch size");
+    }
+    fromHeader(s.header, out.header);
+    out.tile_index = Msg::kBatchMarker;
+    out.grid_size_x = static_cast<int>(s.grid.cols);
+    out.grid_size_y = static_cast<int>(s.grid.rows);
+    out.cell_size_m = s.grid.cell_size_m;
+    out.feature_dim = static_cast<int>(s.feature_dim);
+    out.map_epoch = s.map_epoch;
+    out.batch_id = s.batch_id;
+    out.batch_size = 0;
+    out.tile.precision.clear();
+    out.tile.checked_precision.clear();
+    out.tile.obstacle.clear();
+    out.tile.cell_version.clear();
+    out.tile.features_f32.clear();
+    out.tile.features_f16.clear();
+    return true;
+  }
+  if (s.batch_size == 0 && s.batch_id != 0) return sizeErr("map tile: batch of size 0");
   if (s.feature_dim == 0 || s.feature_dim > divnav_msg_kMaxFeatureDim) {
     return sizeErr("map tile: feature_dim " + std::to_string(s.feature_dim));
   }
@@ -456,6 +485,8 @@ Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
   out.cell_size_m = s.grid.cell_size_m;
   out.feature_dim = static_cast<int>(s.feature_dim);
   out.map_epoch = s.map_epoch;
+  out.batch_id = s.batch_id;
+  out.batch_size = static_cast<int>(s.batch_size);
   out.tile.tile_x = static_cast<int>(s.tile_col);
   out.tile.tile_y = static_cast<int>(s.tile_row);
   out.tile.version = s.version;

@@ -134,6 +134,15 @@ void toHealthMessage(const runtime::StageHealthSnapshot& health, const char* sta
   out.dropped = health.dropped;
   out.rejected = health.rejected;
   out.last_source_seq = health.last_source_seq;
+  out.skipped = health.skipped;
+  out.lost = health.lost;
+  out.stale = health.stale;
+  out.deadline_missed = health.deadline_missed;
+  out.tick_p50_ns = health.tick_p50_ns;
+  out.tick_p99_ns = health.tick_p99_ns;
+  out.age_count = health.age_count;
+  out.age_p50_ns = health.age_p50_ns;
+  out.age_p99_ns = health.age_p99_ns;
 }
 
 std::uint16_t floatToHalfBits(float value) noexcept {

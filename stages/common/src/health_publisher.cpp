@@ -3,17 +3,21 @@
 #include "divnav/dds/conversions.hpp"
 #include "divnav/dds/qos.hpp"
 
+#include <cstdio>
+
 namespace divnav::dds {
 
 Expected<HealthPublisher> HealthPublisher::create(const Participant& participant,
                                                   const std::string& stage,
-                                                  const runtime::Clock& clock) {
-  if (stage.empty() || stage.size() > divnav_msg_kMaxNameLength) {
-    return Status(ErrorCode::kInvalidArgument, "stage name '" + stage + "': must be 1.." +
-                                                   std::to_string(divnav_msg_kMaxNameLength) +
-                                                   " characters");
+                                                  const runtime::Clock& clock,
+                                                  const std::string& process) {
+  if (stage.empty() || stage.size() > divnav_msg_kMaxNameLength ||
+      process.size() > divnav_msg_kMaxNameLength) {
+    return Status(ErrorCode::kInvalidArgument,
+                  "stage name '" + stage + "' / process name '" + process + "': must be 1.." +
+                      std::to_string(divnav_msg_kMaxNameLength) + " characters");
   }
-  HealthPublisher out(stage, clock);
+  HealthPublisher out(stage, process, clock);
   auto topic = Topic<divnav_msg_StageHealth>::create(participant, topic_names::kStageHealth);
   if (!topic) return topic.status();
   out.topic_ = std::move(*topic);
@@ -27,6 +31,7 @@ Expected<HealthPublisher> HealthPublisher::create(const Participant& participant
 Status HealthPublisher::publish(const runtime::StageHealthSnapshot& health,
                                 divnav_msg_StageState state) {
   toHealthMessage(health, stage_.c_str(), state, clock_->nowNs(), sample_);
+  std::snprintf(sample_.process, sizeof(sample_.process), "%s", process_.c_str());
   return writer_.write(sample_);
 }
 

@@ -123,7 +123,7 @@ Status ProcessHost::openDds() {
 Status ProcessHost::start() {
   if (started_) return bad("process already started");
   for (auto& s : stages_) {
-    if (Status st = s->connect(bus_); !st) {
+    if (Status st = dataflow::connectStage(*s, bus_); !st) {
       return Status(st.code(), "stage '" + s->name() + "': " + st.message());
     }
   }
@@ -133,11 +133,11 @@ Status ProcessHost::start() {
     if (!b) return b.status();
     bridges_ = std::move(*b);
     for (auto& s : stages_) {
-      auto hp = dds::HealthPublisher::create(participant_, s->name(), clock_);
+      auto hp = dds::HealthPublisher::create(participant_, s->name(), clock_, name_);
       if (!hp) return hp.status();
       health_.push_back(std::move(*hp));
     }
-    auto hp = dds::HealthPublisher::create(participant_, name_ + ".bridge", clock_);
+    auto hp = dds::HealthPublisher::create(participant_, name_ + ".bridge", clock_, name_);
     if (!hp) return hp.status();
     health_.push_back(std::move(*hp));
   }

@@ -20,13 +20,6 @@ TEST(Bus, EveryReaderGetsTheSameBufferByPointer) {
   auto b = bus.subscribe<Msg>("t", TopicKind::kStream, Delivery::kLatest);
   ASSERT_TRUE(a.hasValue());
   ASSERT_TRUE(b.hasValue());
-  int sink_calls = 0;
-  LocalTopic<Msg>* topic = bus.topic<Msg>("t");
-  ASSERT_NE(topic, nullptr);
-  topic->addSink([&](const Msg& m) {
-    ++sink_calls;
-    EXPECT_EQ(m.data.size(), 3u);
-  });
   Loan<Msg> loan = pub->loan();
   ASSERT_TRUE(loan);
   loan->data = {1, 2, 3};
@@ -38,7 +31,26 @@ TEST(Bus, EveryReaderGetsTheSameBufferByPointer) {
   EXPECT_EQ(ra.get(), rb.get());  // no copy
   EXPECT_EQ(ra->header.seq, 1u);
   EXPECT_GT(ra->header.publish_ns, 0);
-  EXPECT_EQ(sink_calls, 1);
+}
+
+TEST(Bus, ASubscriptionMadeWithASubscriberWakeNotifiesItOnEveryDelivery) {
+  Bus bus;
+  auto pub = bus.advertise<Msg>("t", TopicKind::kStream, "test");
+  runtime::WakeSignal wake;
+  bus.setSubscriber(&wake, nullptr);
+  auto woken = bus.subscribe<Msg>("t", TopicKind::kStream, Delivery::kQueue);
+  bus.setSubscriber(nullptr, nullptr);
+  auto quiet = bus.subscribe<Msg>("t", TopicKind::kStream, Delivery::kLatest);
+  ASSERT_TRUE(pub.hasValue() && woken.hasValue() && quiet.hasValue());
+  const std::uint32_t before = wake.current();
+  for (int i = 0; i < 3; ++i) {
+    Loan<Msg> l = pub->loan();
+    ASSERT_TRUE(l);
+    pub->publish(std::move(l));
+  }
+  EXPECT_EQ(wake.current(), before + 3);  // the second subscription has no signal
+  EXPECT_TRUE(woken->take());
+  EXPECT_TRUE(quiet->take());
 }
 
 TEST(Bus, OneProducerPerTopicAndOneTypePerName) {

@@ -8,6 +8,7 @@
 
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/stage_health.hpp"
+#include "divnav/runtime/wake_signal.hpp"
 
 namespace divnav::runtime {
 namespace {
@@ -50,6 +51,7 @@ TEST(FixedRateScheduler, TicksOnThePeriodGridFromTheFirstGridPointOnward) {
                                                   3750 * kMs}));
   EXPECT_EQ(index, (std::vector<std::uint64_t>{2, 3, 4, 5, 6}));
   EXPECT_EQ(scheduler.overruns(), 0u);
+  EXPECT_EQ(scheduler.skipped(), 0u);
 }
 
 TEST(FixedRateScheduler, PhaseShiftsTheGrid) {
@@ -91,9 +93,11 @@ TEST(FixedRateScheduler, OverrunSkipsToTheNextTickAndCountsWithoutBacklog) {
   // 800.
   EXPECT_EQ(scheduled, (std::vector<std::int64_t>{0, 100, 400, 500, 600, 800}));
   EXPECT_EQ(skipped, (std::vector<std::uint64_t>{0, 0, 2, 0, 0, 1}));
-  EXPECT_EQ(scheduler.overruns(), 3u);
+  EXPECT_EQ(scheduler.skipped(), 3u);
+  EXPECT_EQ(scheduler.overruns(), 2u);  // the 250 ms and 101 ms ticks ran past their period
   const StageHealthSnapshot s = health.snapshot();
-  EXPECT_EQ(s.overruns, 3u);
+  EXPECT_EQ(s.skipped, 3u);
+  EXPECT_EQ(s.overruns, 2u);
   EXPECT_EQ(s.ticks, 6u);
   EXPECT_EQ(s.period_ns, 100 * kMs);
   EXPECT_EQ(s.max_processing_ns, 250 * kMs);
@@ -116,7 +120,8 @@ TEST(FixedRateScheduler, LateWakeUpSkipsMissedGridPoints) {
   EXPECT_EQ(late->scheduled_ns, 300 * kMs);
   EXPECT_EQ(late->woke_ns, 350 * kMs);
   EXPECT_EQ(late->skipped_before, 2u);  // 100 and 200
-  EXPECT_EQ(scheduler.overruns(), 2u);
+  EXPECT_EQ(scheduler.skipped(), 2u);
+  EXPECT_EQ(scheduler.overruns(), 0u);  // no tick's work was longer than the period
 }
 
 TEST(FixedRateScheduler, StopFlagEndsTheLoop) {
@@ -157,6 +162,86 @@ TEST(FixedRateScheduler, SimulatedClockRunsFasterThanRealTimeDeterministically) 
   EXPECT_EQ(count, 1000u);
   EXPECT_EQ(last, 999 * 625 * kMs);
   EXPECT_EQ(clock.nowNs(), 999 * 625 * kMs);
+}
+
+TEST(SchedulerConfig, MinPeriodMustLieWithinThePeriod) {
+  SchedulerConfig c{100 * kMs, 0, Release::kInput, 150 * kMs};
+  EXPECT_EQ(c.validate().code(), ErrorCode::kInvalidArgument);
+  c.min_period_ns = -1;
+  EXPECT_FALSE(c.validate().isOk());
+  c.min_period_ns = 100 * kMs;
+  EXPECT_TRUE(c.validate().isOk());
+}
+
+TEST(FixedRateScheduler, InputReleaseTicksOnInputAtMostOncePerMinPeriodElseIdle) {
+  SimulatedClock clock(0);
+  StageHealth health;
+  WakeSignal wake;
+  FixedRateScheduler scheduler(clock, SchedulerConfig{100 * kMs, 0, Release::kInput, 20 * kMs},
+                               &health, &wake);
+  auto t0 = scheduler.waitNextTick(nullptr);  // the first tick runs at once
+  ASSERT_TRUE(t0.has_value());
+  EXPECT_EQ(t0->woke_ns, 0);
+  clock.advanceNs(5 * kMs);
+  wake.notify();  // input during the work, 5 ms after the start: waits for the 20 ms minimum
+  scheduler.finishTick();
+  auto t1 = scheduler.waitNextTick(nullptr);
+  ASSERT_TRUE(t1.has_value());
+  EXPECT_TRUE(t1->by_input);
+  EXPECT_EQ(t1->woke_ns, 20 * kMs);
+  clock.advanceNs(30 * kMs);
+  scheduler.finishTick();
+  auto t2 = scheduler.waitNextTick(nullptr);  // no input: the idle tick one period after t1
+  ASSERT_TRUE(t2.has_value());
+  EXPECT_FALSE(t2->by_input);
+  EXPECT_EQ(t2->woke_ns, 120 * kMs);
+  clock.advanceNs(150 * kMs);  // longer than the period: an overrun
+  wake.notify();
+  scheduler.finishTick();
+  auto t3 = scheduler.waitNextTick(nullptr);  // input arrived during the long work: at once
+  ASSERT_TRUE(t3.has_value());
+  EXPECT_TRUE(t3->by_input);
+  EXPECT_EQ(t3->woke_ns, 270 * kMs);
+  scheduler.finishTick();
+  EXPECT_EQ(scheduler.overruns(), 1u);
+  EXPECT_EQ(scheduler.skipped(), 0u);
+  const StageHealthSnapshot s = health.snapshot();
+  EXPECT_EQ(s.ticks, 4u);
+  EXPECT_EQ(s.overruns, 1u);
+  EXPECT_EQ(s.max_processing_ns, 150 * kMs);
+}
+
+TEST(FixedRateScheduler, InputFromAnotherThreadReleasesASleepingStage) {
+  SteadyClock clock;
+  WakeSignal wake;
+  // A 10 s period: without the input the second tick would be an idle one, 10 s later.
+  FixedRateScheduler scheduler(clock, SchedulerConfig{10'000 * kMs, 0, Release::kInput, 0}, nullptr,
+                               &wake);
+  ASSERT_TRUE(scheduler.waitNextTick(nullptr).has_value());
+  scheduler.finishTick();
+  int payload = 0;
+  std::thread producer([&] {
+    payload = 42;  // published by notify() (release) and read after the wake-up (acquire)
+    wake.notify();
+  });
+  auto t = scheduler.waitNextTick(nullptr);
+  producer.join();
+  ASSERT_TRUE(t.has_value());
+  EXPECT_TRUE(t->by_input);
+  EXPECT_EQ(payload, 42);
+}
+
+TEST(FixedRateScheduler, StopFlagEndsAnInputWait) {
+  SteadyClock clock;
+  WakeSignal wake;
+  FixedRateScheduler scheduler(clock, SchedulerConfig{10'000 * kMs, 0, Release::kInput, 0}, nullptr,
+                               &wake);
+  ASSERT_TRUE(scheduler.waitNextTick(nullptr).has_value());
+  scheduler.finishTick();
+  std::atomic<bool> stop{false};
+  std::thread stopper([&] { stop.store(true); });
+  EXPECT_FALSE(scheduler.waitNextTick(&stop).has_value());
+  stopper.join();
 }
 
 }  // namespace

@@ -43,7 +43,16 @@ class Bus {
   Expected<Subscription<T>> subscribe(std::string_view name, TopicKind kind, Delivery delivery) {
     auto topic = find<T>(name, kind, 64);
     if (!topic) return topic.status();
-    return Subscription<T>((*topic)->addMailbox(delivery));
+    return Subscription<T>((*topic)->addMailbox(delivery, subscriber_wake_, subscriber_health_));
+  }
+
+  /// Set-up only: subscriptions made from now on notify `wake` on every delivery and count
+  /// replaced latest-value messages in `health` (either may be null). Hosts set a stage's own
+  /// signal and health around its connect() (connectStage), so a stage released by input wakes
+  /// on any of its inputs.
+  void setSubscriber(runtime::WakeSignal* wake, runtime::StageHealth* health) noexcept {
+    subscriber_wake_ = wake;
+    subscriber_health_ = health;
   }
 
   /// Shorthands for a stage's connect(): fill `out` from a named topic of topics.hpp.
@@ -101,6 +110,8 @@ class Bus {
 
   std::map<std::string, std::unique_ptr<TopicBase>> topics_;
   bool frozen_ = false;
+  runtime::WakeSignal* subscriber_wake_ = nullptr;
+  runtime::StageHealth* subscriber_health_ = nullptr;
 };
 
 }  // namespace divnav::dataflow

@@ -7,12 +7,16 @@
 ///  - kQueue: an SPSC ring of pointers, for streams where every message matters (cell
 ///    measurements, map tiles, windowed map updates). A full ring drops and counts (an error:
 ///    the consumer is not keeping up), it never blocks the producer.
+/// A mailbox may name a WakeSignal (set up before the graph runs): every delivery notifies it, so
+/// a consumer released by input (SchedulerConfig::release = kInput) wakes without polling.
 
 #include <atomic>
 #include <cstdint>
 
 #include "divnav/dataflow/message_pool.hpp"
 #include "divnav/runtime/spsc_ring.hpp"
+#include "divnav/runtime/stage_health.hpp"
+#include "divnav/runtime/wake_signal.hpp"
 
 namespace divnav::dataflow {
 
@@ -33,22 +37,22 @@ class Mailbox {
   Mailbox& operator=(const Mailbox&) = delete;
 
   Delivery delivery() const noexcept { return delivery_; }
+  /// Set-up only (before the producer runs): the signal every delivery notifies and the consumer
+  /// stage's health, which counts kLatest messages replaced before they were taken (either may
+  /// be null).
+  void setConsumer(runtime::WakeSignal* wake, runtime::StageHealth* health) noexcept {
+    wake_ = wake;
+    health_ = health;
+  }
 
   /// Producer side. Takes one new reference on `slot`. Returns false if a message was lost
   /// (kLatest: an untaken one was replaced; kQueue: the ring was full).
   bool deliver(PoolSlot<T>* slot) noexcept {
-    slot->refs.fetch_add(1, std::memory_order_relaxed);
-    delivered_.fetch_add(1, std::memory_order_relaxed);
-    if (delivery_ == Delivery::kLatest) {
-      PoolSlot<T>* old = latest_.exchange(slot, std::memory_order_acq_rel);
-      if (old == nullptr) return true;
-      release(old);
-    } else {
-      if (queue_.tryPush(slot)) return true;
-      release(slot);
-    }
-    dropped_.fetch_add(1, std::memory_order_relaxed);
-    return false;
+    const bool kept = place(slot);
+    // After the hand-over: the consumer woken by this notify finds the message (the exchange or
+    // ring push above is a release the consumer's take() acquires).
+    if (wake_ != nullptr) wake_->notify();
+    return kept;
   }
 
   /// Consumer side: the newest (kLatest) or the oldest queued (kQueue) message; empty if none.
@@ -67,7 +71,29 @@ class Mailbox {
  private:
   static void release(PoolSlot<T>* p) noexcept { releaseSlot(p); }
 
+  bool place(PoolSlot<T>* slot) noexcept {
+    // relaxed: the producer already holds a reference, so the count cannot reach zero meanwhile;
+    // the hand-over below publishes the slot.
+    slot->refs.fetch_add(1, std::memory_order_relaxed);
+    delivered_.fetch_add(1, std::memory_order_relaxed);  // relaxed: a statistic
+    if (delivery_ == Delivery::kLatest) {
+      // acq_rel: release publishes the message's contents to the consumer's exchange (acquire);
+      // acquire makes the consumer's earlier reads of a replaced slot happen-before its release.
+      PoolSlot<T>* old = latest_.exchange(slot, std::memory_order_acq_rel);
+      if (old == nullptr) return true;
+      release(old);
+      if (health_ != nullptr) health_->addDropped(1);
+    } else {
+      if (queue_.tryPush(slot)) return true;
+      release(slot);
+    }
+    dropped_.fetch_add(1, std::memory_order_relaxed);  // relaxed: a statistic
+    return false;
+  }
+
   Delivery delivery_;
+  runtime::WakeSignal* wake_ = nullptr;
+  runtime::StageHealth* health_ = nullptr;
   std::atomic<PoolSlot<T>*> latest_{nullptr};
   runtime::SpscRing<PoolSlot<T>*, kQueueCapacity> queue_;
   std::atomic<std::uint64_t> delivered_{0};

@@ -53,6 +53,12 @@ class MessageRef {
     if (slot_ != nullptr) releaseSlot(slot_);
     slot_ = nullptr;
   }
+  /// A second reference to the same message (no copy). Thread safe like any reference.
+  MessageRef share() const noexcept {
+    // relaxed: this reference already keeps the count above zero; the message is immutable.
+    if (slot_ != nullptr) slot_->refs.fetch_add(1, std::memory_order_relaxed);
+    return MessageRef(slot_);
+  }
 
  private:
   PoolSlot<T>* slot_ = nullptr;

@@ -14,15 +14,18 @@
 
 #include "divnav/core/status.hpp"
 #include "divnav/dataflow/bus.hpp"
+#include "divnav/dataflow/msg_header.hpp"
 #include "divnav/runtime/fixed_rate_scheduler.hpp"
 #include "divnav/runtime/stage_health.hpp"
+#include "divnav/runtime/wake_signal.hpp"
 
 namespace divnav::dataflow {
 
 struct TickContext {
   std::uint64_t index = 0;           ///< Tick number on the stage's grid.
   std::int64_t now_ns = 0;           ///< Clock time the tick started (injectable clock).
-  std::uint64_t skipped_before = 0;  ///< Ticks skipped (overruns) since the previous tick.
+  std::uint64_t skipped_before = 0;  ///< Grid points skipped since the previous tick (timer).
+  bool by_input = false;  ///< Release::kInput: released by input (false: an idle tick, or timer).
 };
 
 class Stage {
@@ -42,24 +45,48 @@ class Stage {
   /// Graceful shutdown on the worker thread after the last tick (final checkpoint...).
   virtual void stop() {}
 
-  /// Scheduling of this stage (period 625 ms by default; phase offset within the period).
+  /// Scheduling of this stage (period 625 ms by default; phase offset within the period, or
+  /// released by the arrival of its inputs).
   const runtime::SchedulerConfig& schedule() const noexcept { return schedule_; }
   void setSchedule(const runtime::SchedulerConfig& s) noexcept { schedule_ = s; }
 
+  /// Inputs older than this when the stage acts on them are counted as stale (health) and logged
+  /// (rate limited). 0: two periods of the stage's schedule.
+  void setMaxInputAgeNs(std::int64_t ns) noexcept { max_input_age_ns_ = ns; }
+  std::int64_t maxInputAgeNs() const noexcept {
+    return max_input_age_ns_ > 0 ? max_input_age_ns_ : 2 * schedule_.period_ns;
+  }
+
   runtime::StageHealth& health() noexcept { return health_; }
   const runtime::StageHealth& health() const noexcept { return health_; }
+  /// The signal this stage's input mailboxes notify (wired by the process host around
+  /// connect(); Bus::setSubscriberWake). Release::kInput waits on it.
+  runtime::WakeSignal& wake() noexcept { return wake_; }
 
  protected:
   /// Counts a rejected input and logs why (rate limited: the first 5, then every 100th).
   void reject(const std::string& what, const Status& why);
-  /// Counts inputs lost before this stage took them (e.g. a full queue) and logs.
+  /// Counts inputs lost before this stage took them (a full queue, an exhausted pool) and logs
+  /// (rate limited like reject()).
   void lost(std::string_view what, std::uint64_t count);
+  /// Records the age of an input the stage acts on: now_ns (the tick's clock time) minus the
+  /// source frame's stamp. Returns false (counted as stale, logged rate-limited) if it is older
+  /// than maxInputAgeNs(). Inputs without a stamp (0) are not recorded.
+  bool noteInputAge(const MsgHeader& input, std::int64_t now_ns, std::string_view what);
 
  private:
   std::string name_;
   runtime::SchedulerConfig schedule_;
   runtime::StageHealth health_;
+  runtime::WakeSignal wake_;
+  std::int64_t max_input_age_ns_ = 0;
   std::uint64_t rejected_logged_ = 0;
+  std::uint64_t lost_logged_ = 0;
+  std::uint64_t stale_logged_ = 0;
 };
+
+/// connect() with the stage's wake signal and health attached to every subscription it makes
+/// (what process hosts and executors call instead of stage.connect(bus)).
+Status connectStage(Stage& stage, Bus& bus);
 
 }  // namespace divnav::dataflow

@@ -1,11 +1,10 @@
 #pragma once
 /// @file topic.hpp
-/// An in-process topic: one producer, any number of subscriber mailboxes, optional sinks (the
-/// DDS bridge's writer). Messages are filled in place in a pooled slot (loan), published by
-/// pointer to every mailbox, and recycled when the last reader lets go.
+/// An in-process topic: one producer, any number of subscriber mailboxes (a stage, or the DDS
+/// bridge's send thread). Messages are filled in place in a pooled slot (loan), published by
+/// pointer to every mailbox, and recycled when the last reader lets go. Publishing never blocks.
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <typeindex>
@@ -36,7 +35,6 @@ class TopicBase {
   /// Who produces it in this process ("stage:update", "dds", ...), for logs.
   const std::string& producer() const noexcept { return producer_; }
   virtual std::size_t subscriberCount() const noexcept = 0;
-  virtual std::size_t sinkCount() const noexcept = 0;
   /// Messages lost to full mailboxes or an exhausted pool, over all subscribers.
   virtual std::uint64_t dropped() const noexcept = 0;
   std::uint64_t published() const noexcept { return published_; }
@@ -84,8 +82,6 @@ class Loan {
 template <typename T>
 class LocalTopic final : public TopicBase {
  public:
-  using Sink = std::function<void(const T&)>;
-
   LocalTopic(std::string name, TopicKind kind, std::size_t max_slots)
       : TopicBase(std::move(name), kind, std::type_index(typeid(T))), pool_(max_slots) {}
 
@@ -97,8 +93,8 @@ class LocalTopic final : public TopicBase {
     return Loan<T>(s);
   }
 
-  /// Producer thread: stamps header.seq / publish_ns, hands the message to every mailbox, then
-  /// to the sinks. Returns the number of subscribers that lost a message because of it.
+  /// Producer thread: stamps header.seq / publish_ns and hands the message to every mailbox.
+  /// Returns the number of subscribers that lost a message because of it.
   int publish(Loan<T>&& loan) {
     PoolSlot<T>* const s = std::exchange(loan.slot_, nullptr);
     if (s == nullptr) return 0;
@@ -107,13 +103,11 @@ class LocalTopic final : public TopicBase {
     ++published_;
     int lost = 0;
     for (auto& m : mailboxes_) lost += m->deliver(s) ? 0 : 1;
-    for (auto& sink : sinks_) sink(s->value);
     releaseSlot(s);  // the producer's reference
     return lost;
   }
 
   std::size_t subscriberCount() const noexcept override { return mailboxes_.size(); }
-  std::size_t sinkCount() const noexcept override { return sinks_.size(); }
   std::uint64_t dropped() const noexcept override {
     std::uint64_t n = pool_exhausted_;
     for (const auto& m : mailboxes_) n += m->dropped();
@@ -122,11 +116,12 @@ class LocalTopic final : public TopicBase {
   std::size_t poolSlots() const noexcept { return pool_.slotCount(); }
 
   // --- set-up only (single thread, before the stages start) ---------------------------------
-  Mailbox<T>* addMailbox(Delivery delivery) {
+  Mailbox<T>* addMailbox(Delivery delivery, runtime::WakeSignal* wake = nullptr,
+                         runtime::StageHealth* health = nullptr) {
     mailboxes_.push_back(std::make_unique<Mailbox<T>>(delivery));
+    mailboxes_.back()->setConsumer(wake, health);
     return mailboxes_.back().get();
   }
-  void addSink(Sink sink) { sinks_.push_back(std::move(sink)); }
   /// The producer's pool size wins over the default a subscriber created the topic with.
   void raiseMaxSlots(std::size_t max_slots) { pool_.raiseMaxSlots(max_slots); }
   std::size_t maxSlots() const noexcept { return pool_.maxSlots(); }
@@ -138,7 +133,6 @@ class LocalTopic final : public TopicBase {
  private:
   MessagePool<T> pool_;
   std::vector<std::unique_ptr<Mailbox<T>>> mailboxes_;
-  std::vector<Sink> sinks_;
   std::uint64_t seq_ = 0;
   std::uint64_t pool_exhausted_ = 0;
 };

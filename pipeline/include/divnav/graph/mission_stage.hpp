@@ -80,6 +80,11 @@ struct MissionStageConfig {
   /// At a reached search goal: turn this many steps (look around), then treat the goal as
   /// visited (ignored for the rest of the query) so the search moves on.
   int look_around_turns = 12;
+  /// Released by input (wall clock): how long an observation may wait for the products of its
+  /// own frame (candidates, S_comb, layers, detections, a pending verdict) before the mission
+  /// gives up on them for this step: it then stops the robot and decides nothing (counted as
+  /// stale). 0: one period of the stage's schedule. On a timer or in lockstep it never waits.
+  double input_wait_ms = 0.0;
 
   Status validate() const;
 };
@@ -106,7 +111,9 @@ class MissionStage final : public dataflow::Stage {
   };
 
   void drainInputs();
-  void onObservation(const dataflow::ObservationMsg& obs);
+  /// Released by input: whether the products of frame `seq` (or newer) are all here.
+  bool inputsReadyFor(std::uint64_t seq) const noexcept;
+  void onObservation(const dataflow::MessageRef<dataflow::ObservationMsg>& ref);
   void sendInstruction(const std::string& text);
   void startTarget(int index);
   void publishAction(dataflow::ActionKind kind, const dataflow::MsgHeader& h);
@@ -168,11 +175,7 @@ class MissionStage final : public dataflow::Stage {
   /// The latest frame in which the approached object was detected (a low object leaves the
   /// view when the robot is close: validation then uses this frame).
   struct HeldView {
-    bool valid = false;
-    dataflow::MsgHeader header;
-    int width_px = 0, height_px = 0;
-    std::vector<std::uint8_t> rgb;
-    std::vector<std::uint32_t> labels;
+    dataflow::MessageRef<dataflow::ObservationMsg> frame;  ///< Held by reference, not copied.
     PixelBox box;
   };
   HeldView held_;
@@ -181,7 +184,13 @@ class MissionStage final : public dataflow::Stage {
   std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
   int look_turns_ = 0;
   std::optional<nav::ValidationVerdict> verdict_;
-  bool request_open_ = false;  ///< Validating: the request is still to be sent (after facing).
+  bool request_open_ = false;      ///< Validating: the request is still to be sent (after facing).
+  bool awaiting_verdict_ = false;  ///< A request was sent and its verdict has not arrived.
+  // Released by input: the observation waiting for its frame's products, since when.
+  dataflow::MessageRef<dataflow::ObservationMsg> pending_obs_;
+  std::int64_t pending_since_ns_ = 0;
+  std::uint64_t s_comb_seq_ = 0;  ///< Source frame of the newest S_comb window applied.
+  std::uint64_t stale_steps_ = 0;
   std::uint32_t request_id_ = 0;
   double target_z_ = 0.5;
   bool approach_blocked_ = false;
@@ -200,7 +209,7 @@ class MissionStage final : public dataflow::Stage {
 
 /// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
 /// instructions ("first|second|third", required), method (divnav | onemap), step_budget,
-/// continue_after_not_found, consensus_top_percent, look_around_turns.
+/// continue_after_not_found, consensus_top_percent, look_around_turns, input_wait_ms.
 Status registerMissionStage(StageRegistry& registry);
 
 }  // namespace divnav::graph

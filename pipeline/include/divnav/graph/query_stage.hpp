@@ -4,6 +4,11 @@
 /// S_i incrementally for the cells that changed, a full pass on a new query set, and publishes the
 /// changed window of every S_i. Every `full_refresh_ticks` the whole grid is published, so a late
 /// or restarted blend stage catches up.
+///
+/// Frames: tiles come in batches (map_tile_msg.hpp). Released by input, the stage acts once a
+/// batch is whole (or a newer one starts, or at an idle tick with part of one), so it publishes
+/// one window per frame; a frame that changed nothing gets an empty window, so downstream
+/// stages know the frame is done ("not yet" is never mistaken for "nothing").
 
 #include <vector>
 
@@ -47,6 +52,10 @@ class QueryStage final : public dataflow::Stage {
   std::uint64_t map_epoch_ = 0;
   std::uint64_t tiles_applied_ = 0;
   std::uint64_t ticks_since_full_ = 0;
+  std::uint64_t batch_id_ = 0;  ///< Batch whose tiles are being counted.
+  int batch_size_ = 0;
+  int batch_tiles_ = 0;
+  bool pending_ = false;  ///< Tiles of a whole batch arrived and were not yet queried.
 };
 
 }  // namespace divnav::graph

@@ -72,6 +72,14 @@ struct SimStageConfig {
   /// late action would otherwise queue behind its successor, and the agent would execute
   /// commands planned from poses it has already left). Lockstep runs keep the queue.
   bool latest_action_only = false;
+  /// Wall-clock runs over DDS, the way a benchmark simulator steps (Habitat's env.step): the next
+  /// frame is rendered once the action answering the current one has arrived (action header =
+  /// that frame), at most once per tick; an action for an older frame is discarded. If none
+  /// comes within action_timeout_ms the frame is rendered anyway, the agent unmoved (counted as
+  /// a late step). Implies latest_action_only. Best released by input (release: input) with
+  /// min_period_ms = the frame period. Lockstep runs keep it off.
+  bool step_on_action = false;
+  double action_timeout_ms = 0.0;  ///< 0: two periods of the stage's schedule.
   bool publish_ground_truth = true;
   Status validate() const;
 };
@@ -108,6 +116,8 @@ class SimStage final : public dataflow::Stage {
   std::uint64_t actionsApplied() const noexcept { return actions_applied_; }
   std::uint64_t collisions() const noexcept { return collisions_; }
   std::uint64_t rejectedActions() const noexcept { return rejected_actions_; }
+  /// step_on_action: frames rendered without the action answering the previous one.
+  std::uint64_t lateSteps() const noexcept { return late_steps_; }
 
  private:
   SimStage(std::string name, const SimStageConfig& config, std::shared_ptr<const sim::Scene> scene,
@@ -143,6 +153,8 @@ class SimStage final : public dataflow::Stage {
   std::uint64_t rejected_actions_ = 0;
   std::uint64_t last_action_id_ = 0;
   std::uint64_t lost_actions_seen_ = 0;
+  std::int64_t last_frame_ns_ = 0;  ///< step_on_action: when the current frame was published
+  std::uint64_t late_steps_ = 0;
 };
 
 /// The start pose used when there is no episode: the free spot closest to the centre of the

@@ -7,8 +7,11 @@
 /// Config of one stage (a YAML map); keys common to every type:
 ///   type: integrate        # the registered type name (required by the host, ignored here)
 ///   name: integrate        # the stage's name (default: the type)
-///   period_ms: 625         # tick period (default 625)
-///   phase_ms: 0            # phase offset within the period (default 0)
+///   period_ms: 625         # tick period (default 625); with release: input, the idle tick
+///   phase_ms: 0            # phase offset within the period (default 0; release: timer)
+///   release: timer         # timer (fixed grid) | input (released by the arrival of input)
+///   min_period_ms: 0       # release: input: least time between two ticks
+///   max_input_age_ms: 0    # inputs older than this are counted stale (0: two periods)
 /// Every other key belongs to the type; an unknown key or a value of the wrong type is an error
 /// that names the key (nothing is silently ignored).
 

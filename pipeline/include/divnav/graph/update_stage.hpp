@@ -52,7 +52,9 @@ class UpdateStage final : public dataflow::Stage {
   Status checkpoint();
 
  private:
-  void publishChangedTiles();
+  /// Publishes the tiles changed since the last batch as one batch; an empty batch (a marker)
+  /// when `progressed` but no tile changed.
+  void publishChangedTiles(bool progressed);
   void publishLayers();
 
   UpdateStageConfig config_;
@@ -71,6 +73,7 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t replayed_skipped_ = 0;
   std::uint64_t checkpointed_generation_ = 0;
   std::uint64_t ticks_ = 0;
+  std::uint64_t batch_id_ = 0;
   bool layers_dirty_ = true;
 };
 

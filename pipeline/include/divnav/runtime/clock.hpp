@@ -11,6 +11,8 @@
 
 namespace divnav::runtime {
 
+class WakeSignal;
+
 /// CLOCK_MONOTONIC in nanoseconds: the same clock in every process of one host, so stamps taken
 /// in one process (message headers) can be compared in another.
 std::int64_t monotonicNowNs() noexcept;
@@ -24,6 +26,11 @@ class Clock {
   /// Blocks until nowNs() >= t_ns or `stop` (may be null) becomes true. Returns false if it
   /// returned because of `stop`. Thread safe.
   virtual bool sleepUntilNs(std::int64_t t_ns, const std::atomic<bool>* stop) = 0;
+  /// Blocks until `signal` counts an event after `seen` (WakeSignal::current()), nowNs() >= t_ns,
+  /// or `stop` becomes true. Returns false only because of `stop`. The consumer thread of
+  /// `signal` only.
+  virtual bool waitSignalUntilNs(WakeSignal& signal, std::uint32_t seen, std::int64_t t_ns,
+                                 const std::atomic<bool>* stop) = 0;
 };
 
 /// CLOCK_MONOTONIC (std::chrono::steady_clock). Sleeps in slices of at most kStopPollNs so a stop
@@ -33,6 +40,9 @@ class SteadyClock final : public Clock {
   static constexpr std::int64_t kStopPollNs = 20'000'000;  // 20 ms
   std::int64_t nowNs() const override;
   bool sleepUntilNs(std::int64_t t_ns, const std::atomic<bool>* stop) override;
+  /// A futex wait on the signal (no polling), in slices of kStopPollNs for the stop flag.
+  bool waitSignalUntilNs(WakeSignal& signal, std::uint32_t seen, std::int64_t t_ns,
+                         const std::atomic<bool>* stop) override;
 };
 
 /// Time moves only when a caller calls advanceNs/setNs; sleepers wake when it passes their
@@ -42,6 +52,10 @@ class ManualClock final : public Clock {
   explicit ManualClock(std::int64_t start_ns = 0) : now_ns_(start_ns) {}
   std::int64_t nowNs() const override;
   bool sleepUntilNs(std::int64_t t_ns, const std::atomic<bool>* stop) override;
+  /// Re-checks the signal every 1 ms of real time (a producer cannot notify this clock's
+  /// condition variable) and on every advance.
+  bool waitSignalUntilNs(WakeSignal& signal, std::uint32_t seen, std::int64_t t_ns,
+                         const std::atomic<bool>* stop) override;
   void advanceNs(std::int64_t delta_ns);
   /// Sets the time; a value earlier than now is ignored (the clock is monotonic).
   void setNs(std::int64_t t_ns);
@@ -65,6 +79,9 @@ class SimulatedClock final : public Clock {
   explicit SimulatedClock(std::int64_t start_ns = 0) : now_ns_(start_ns) {}
   std::int64_t nowNs() const override;
   bool sleepUntilNs(std::int64_t t_ns, const std::atomic<bool>* stop) override;
+  /// Returns at once: the signal has changed, or time jumps to t_ns (nothing else runs meanwhile).
+  bool waitSignalUntilNs(WakeSignal& signal, std::uint32_t seen, std::int64_t t_ns,
+                         const std::atomic<bool>* stop) override;
   void advanceNs(std::int64_t delta_ns);
 
  private:

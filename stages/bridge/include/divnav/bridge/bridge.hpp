@@ -2,8 +2,10 @@
 /// @file bridge.hpp
 /// Carries a process's in-process topics (dataflow::Bus) over Cyclone DDS. After every stage of
 /// the process has connect()ed, attach() looks at each topic of the bus:
-///   - a local producer exists: a sink writes each published message to DDS topic
-///     "divnav/<name>" (on the producer's thread, right after the local subscribers got it);
+///   - a local producer exists: the bridge subscribes to it like any local reader, and one send
+///     thread per process writes each message to DDS topic "divnav/<name>". A reliable write may
+///     block (flow control), so it never runs on the producing stage's thread: publishing stays a
+///     pointer hand-over and a stage's tick never waits for the network;
 ///   - local subscribers but no local producer: a DDS reader (ignore-local) is created and the
 ///     bridge becomes the topic's producer; one receive thread per process (a waitset over all
 ///     readers) validates each sample, converts it into a pooled message and publishes it.
@@ -27,6 +29,7 @@
 #include "divnav/dds/participant.hpp"
 #include "divnav/dds/qos.hpp"
 #include "divnav/runtime/stage_health.hpp"
+#include "divnav/runtime/wake_signal.hpp"
 
 namespace divnav::bridge {
 
@@ -92,6 +95,9 @@ class TopicBridge {
   virtual void checkPeers() {}
   /// Writer side: waits until matched readers acknowledged everything (shutdown).
   virtual Status flush(std::int64_t /*timeout_ms*/) { return Status::ok(); }
+  /// Send thread (writer side): writes every message queued since the last call. Returns the
+  /// number written.
+  virtual std::size_t sendQueued() { return 0; }
   /// Receive side, after BridgeSet::stop(): hop latencies recorded so far (up to 100000).
   HopSummary hopSummary() const;
 
@@ -119,10 +125,11 @@ class BridgeSet {
   BridgeSet(const BridgeSet&) = delete;
   BridgeSet& operator=(const BridgeSet&) = delete;
 
-  /// Starts the receive thread (if any topic is read). After bus.freeze().
+  /// Starts the receive thread (if any topic is read) and the send thread (if any is written).
+  /// After bus.freeze().
   Status start();
-  /// Stops the receive thread, then waits up to timeout_ms for the writers' last samples to be
-  /// acknowledged.
+  /// Stops the receive thread; the send thread writes what is still queued and stops; then waits
+  /// up to timeout_ms for the writers' last samples to be acknowledged.
   void stop(std::int64_t flush_timeout_ms = 500);
 
   const std::vector<std::unique_ptr<TopicBridge>>& bridges() const noexcept { return bridges_; }
@@ -135,11 +142,16 @@ class BridgeSet {
  private:
   BridgeSet() = default;
   void run();
+  void runSend();
 
   const dds::Participant* participant_ = nullptr;
   std::vector<std::unique_ptr<TopicBridge>> bridges_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
+  /// Notified by every local publish of a bridged topic; the send thread sleeps on it.
+  runtime::WakeSignal send_wake_;
+  std::atomic<bool> send_stop_{false};
+  std::thread send_thread_;
   dds_entity_t waitset_ = 0;
   dds_entity_t guard_ = 0;
 };

@@ -21,9 +21,11 @@ namespace divnav::dds {
 /// The sample is a member: no allocation per publish (StageHealth has no sequences).
 class HealthPublisher {
  public:
-  /// Creates topic_names::kStageHealth with healthQos(). `stage` must fit the IDL bound (64 chars).
+  /// Creates topic_names::kStageHealth with healthQos(). `stage` and `process` must fit the IDL
+  /// bound (64 chars).
   static Expected<HealthPublisher> create(const Participant& participant, const std::string& stage,
-                                          const runtime::Clock& clock);
+                                          const runtime::Clock& clock,
+                                          const std::string& process = "");
 
   /// Writes the current counters with `state`; the stamp is the clock's now.
   Status publish(const runtime::StageHealthSnapshot& health, divnav_msg_StageState state);
@@ -31,9 +33,10 @@ class HealthPublisher {
   const Writer<divnav_msg_StageHealth>& writer() const noexcept { return writer_; }
 
  private:
-  HealthPublisher(std::string stage, const runtime::Clock& clock)
-      : stage_(std::move(stage)), clock_(&clock) {}
+  HealthPublisher(std::string stage, std::string process, const runtime::Clock& clock)
+      : stage_(std::move(stage)), process_(std::move(process)), clock_(&clock) {}
   std::string stage_;
+  std::string process_;
   const runtime::Clock* clock_;
   Topic<divnav_msg_StageHealth> topic_;
   Writer<divnav_msg_StageHealth> writer_;
