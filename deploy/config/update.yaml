@@ -3,5 +3,5 @@ dds: {domain: 0, config: deploy/cyclone/loopback.xml}
 period_ms: 625
 phase_ms: 100
 map: {preset: sim}
-checkpoint_path: /tmp/divnav-map.ckpt
-checkpoint_every_ticks: 4
+checkpoint_path: /tmp/divnav-map.ckpt.d
+checkpoint_every: 4

@@ -8,7 +8,7 @@ processes:
     stages: [{type: integrate, period_ms: 625, phase_ms: 0, map: {preset: sim}}]
   - name: update
     stages: [{type: update, period_ms: 625, phase_ms: 100, map: {preset: sim},
-              checkpoint_path: /tmp/divnav-map.ckpt, checkpoint_every_ticks: 4}]
+              checkpoint_path: /tmp/divnav-map.ckpt.d, checkpoint_every: 4}]
   - name: query
     stages: [{type: query, period_ms: 625, phase_ms: 200, map: {preset: sim}, full_refresh_ticks: 8}]
   - name: blend

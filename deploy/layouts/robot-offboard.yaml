@@ -12,7 +12,7 @@ processes:
     stages:
       - {type: integrate, period_ms: 625, phase_ms: 0, map: {preset: robot}}
       - {type: update, period_ms: 625, phase_ms: 100, map: {preset: robot},
-         checkpoint_path: /tmp/divnav-robot-map.ckpt, checkpoint_every_ticks: 4}
+         checkpoint_path: /tmp/divnav-robot-map.ckpt.d, checkpoint_every: 4}
   - name: offboard
     host: localhost
     stages:

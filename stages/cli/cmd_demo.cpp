@@ -5,7 +5,7 @@
 // frame at each FOUND. Progress (target, step, distance, state) is printed while it runs.
 //
 // Default: every stage in its own process over Cyclone DDS (demo_over_dds.hpp: a generated
-// DIR/layout.yaml run by `divnav launch`, fixed-rate at --period-ms, this process a monitor over
+// DIR/layout.yaml run by `divnav launch`, a frame per --period-ms, this process a monitor over
 // DDS). --in-process: all stages in this process, in lockstep on simulated time (eval::runEpisode).
 #include <spdlog/spdlog.h>
 
@@ -35,6 +35,8 @@ struct DemoOptions {
   int image_px = 256;
   int feature_dim = 768;
   double period_ms = 250.0;
+  std::string release = "input";
+  bool every_step = false;
   double time_limit_s = 0.0;
   std::string dds_config;
 };
@@ -75,7 +77,7 @@ int runDemo(const DemoOptions& o) {
   int last_target = -1;
   auto on_status = [&](const dataflow::MissionStatusMsg& s) {
     const bool change = s.state != last_state || s.target_index != last_target;
-    if (change || s.step % 25 == 0) {
+    if (change || s.step % 25 == 0 || o.every_step) {
       std::printf("  [target %d/%d] step %4llu  %-21s distance %s  \"%s\"\n", s.target_index + 1,
                   s.target_count, static_cast<unsigned long long>(s.step), s.state.c_str(),
                   s.distance_to_goal_m >= 0 ? fmt::format("{:5.2f} m", s.distance_to_goal_m).c_str()
@@ -97,6 +99,7 @@ int runDemo(const DemoOptions& o) {
     cli::DemoDdsOptions dop;
     dop.out_dir = o.out_dir;
     dop.period_ms = o.period_ms;
+    dop.release = o.release;
     dop.time_limit_s = o.time_limit_s;
     dop.dds_config = o.dds_config;
     r = cli::runEpisodeOverDds(*gen, rc, dop, &trace, on_status, &dds_info);
@@ -155,8 +158,13 @@ void setupDemo(CLI::App& app) {
   cmd->add_option("--step-budget", opt->step_budget, "Agent steps per target");
   cmd->add_option("--image-px", opt->image_px, "Square camera image size");
   cmd->add_option("--feature-dim", opt->feature_dim, "Embedding dimension");
-  cmd->add_option("--period-ms", opt->period_ms,
-                  "Multi-process: every stage's period (wall clock)");
+  cmd->add_option("--period-ms", opt->period_ms, "Multi-process: the frame period (wall clock)");
+  cmd->add_option("--release", opt->release,
+                  "Multi-process: input (stages released by their inputs, the sim steps on "
+                  "actions) | timer (fixed phases)")
+      ->check(CLI::IsMember({"input", "timer"}));
+  cmd->add_flag("--every-step", opt->every_step,
+                "Print the mission status of every step (to compare two runs line by line)");
   cmd->add_option("--time-limit-s", opt->time_limit_s,
                   "Multi-process: wall-clock limit (0: from the step budget and period)");
   cmd->add_option("--dds-config", opt->dds_config,

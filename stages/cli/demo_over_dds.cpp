@@ -54,16 +54,20 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// A stage seed key takes a non-negative int: the runner's derived 64-bit seed, folded.
-int seedKey(std::uint64_t seed, const char* tag) {
-  return static_cast<int>(sim::deriveSeed(seed, tag) & 0x7fffffffULL);
-}
+/// A stage's seed: the same 64-bit seed the lockstep runner derives (eval::runEpisode), so every
+/// simulated component draws the same noise in both modes.
+std::uint64_t seedKey(std::uint64_t seed, const char* tag) { return sim::deriveSeed(seed, tag); }
 
-/// The layout: one process per stage, phases spread over the period in pipeline order.
+/// The layout: one process per stage. The simulator renders a frame per period once the action
+/// answering the previous one is in (step_on_action, as a benchmark simulator steps); every other
+/// stage is released by the arrival of its input, so a frame's way through the graph takes what
+/// its compute and hops take, not a chain of phase offsets. (--release timer: the old fixed
+/// phases spread over the period in pipeline order.)
 YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunConfig& rc,
                       const DemoDdsOptions& o, const std::string& dir, int domain,
                       const std::string& cyclone) {
   const double period = o.period_ms;
+  const bool by_input = o.release == "input";
   // sim, encode, detect, integrate, update, query, blend, select, mission.
   auto phase = [&](int slot) { return period * slot / 9.0; };
   const std::string scene = dir + "/scene.json";
@@ -74,7 +78,15 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
     YAML::Node s;
     s["type"] = type;
     s["period_ms"] = period;
-    s["phase_ms"] = phase(slot);
+    if (by_input) {
+      s["release"] = "input";
+      // A frame waits this long for what it depends on (the query set of a new instruction,
+      // a verdict) before a stage goes on without it: far above any hop, so a wait that runs
+      // out means a stage is stalled or dead (counted stale, logged).
+      s["max_wait_ms"] = std::max(5000.0, 20.0 * period);
+    } else {
+      s["phase_ms"] = phase(slot);
+    }
     return s;
   };
   std::vector<YAML::Node> stages;
@@ -89,6 +101,13 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
     s["noise_seed"] = seedKey(rc.noise_seed, "renderer");
     s["publish_ground_truth"] = true;
     s["latest_action_only"] = true;  // wall clock: a late action is superseded, not queued
+    if (by_input) {
+      // One frame per period at most, each after the action answering the previous one (two
+      // periods without one: the next frame anyway, counted late).
+      s["step_on_action"] = true;
+      s["first_query_epoch"] = 1;  // the mission starts with its first instruction
+      s["min_period_ms"] = period;
+    }
     stages.push_back(s);
   }
   {
@@ -333,6 +352,7 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   double start_path = 0.0;
   std::uint64_t validations = 0, validations_at_start = 0;
   bool finished = false;
+  std::uint64_t finished_frame = 0;
 
   auto finishTarget = [&](int index, eval::TargetOutcome outcome, const std::string& why) {
     auto& r = result.targets[static_cast<std::size_t>(index)];
@@ -400,7 +420,11 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     while (auto v = val_in.take()) ++validations;
     while (auto st = status_in.take()) {
       if (on_status) on_status(*st);
-      if (st->finished) finished = true;
+      if (st->finished) {
+        finished = true;
+        // As eval::runEpisode counts: the frames the agent stepped through until the end.
+        finished_frame = st->header.source_seq;
+      }
       const int idx = st->target_index;
       if (idx < 0 || idx >= n_targets) continue;
       if (st->state != "complete") query_of_target[idx] = st->query_id;
@@ -450,7 +474,11 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   int launcher_status = 0;
   if (launcher > 0) launcher_status = stopLauncher(launcher, 30.0);
   (*bridges)->stop(200);
-  for (const auto& r : result.targets) result.total_steps += r.steps;
+  if (finished_frame > 0) {
+    result.total_steps = static_cast<int>(finished_frame) - 1;
+  } else {
+    for (const auto& r : result.targets) result.total_steps += r.steps;
+  }
   result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (inf.end_reason == "launcher exited") {
     return Status(ErrorCode::kInternal,

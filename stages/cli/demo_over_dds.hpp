@@ -13,9 +13,12 @@ namespace divnav::cli {
 
 struct DemoDdsOptions {
   std::string out_dir;       ///< scene.json, episode.json, layout.yaml, launch.log go here.
-  double period_ms = 250.0;  ///< Every stage's period; phases spread in pipeline order.
-  double time_limit_s = 0;   ///< Wall-clock limit (0: targets x (budget + 100) periods + 60 s).
-  std::string dds_config;    ///< Cyclone XML (empty: $DIVNAV_DDS_CONFIG, else the source tree's).
+  double period_ms = 250.0;  ///< The frame period (release input) or every stage's period.
+  /// "input": the sim steps on actions, the other stages are released by their inputs;
+  /// "timer": every stage on a fixed grid, phases spread over the period in pipeline order.
+  std::string release = "input";
+  double time_limit_s = 0;  ///< Wall-clock limit (0: targets x (budget + 100) periods + 60 s).
+  std::string dds_config;   ///< Cyclone XML (empty: $DIVNAV_DDS_CONFIG, else the source tree's).
 };
 
 /// What the run used (for summary.json).

@@ -97,8 +97,18 @@ void DetectStage::tick(const TickContext& ctx) {
       }
     }
   }
-  auto o = observations_.take();
-  if (!o || classes_.empty()) return;
+  if (auto fresh = observations_.take()) {
+    held_ = std::move(fresh);  // a newer frame replaces one still waiting
+    held_since_ns_ = ctx.now_ns;
+  }
+  if (!held_ || classes_.empty()) return;
+  if (releasedByInput() && held_->header.query_epoch > query_id_) {
+    // Seen under a newer query: detect the classes of that query, as lockstep does (at most
+    // max_wait_ms for its query set).
+    if (ctx.now_ns - held_since_ns_ < maxWaitNs()) return;
+    health().addStale(1);
+  }
+  MessageRef<ObservationMsg> o = std::move(held_);
   auto what = [&] { return "observation " + std::to_string(o->header.source_seq); };
   if (Status s = o->validate(); !s) {
     reject(what(), s);

@@ -37,13 +37,7 @@ Status readName(ConfigFields& f, const std::string& type, std::string& name) {
   return Status::ok();
 }
 
-Status readSeed(ConfigFields& f, const char* key, std::uint64_t& out) {
-  int v = static_cast<int>(out);
-  if (Status s = f.get(key, v); !s) return s;
-  if (v < 0) return bad(f.where(), std::string("'") + key + "' must be >= 0");
-  out = static_cast<std::uint64_t>(v);
-  return Status::ok();
-}
+Status readSeed(ConfigFields& f, const char* key, std::uint64_t& out) { return f.get(key, out); }
 
 Status readProbability(ConfigFields& f, const char* key, double& out) {
   if (Status s = f.get(key, out); !s) return s;
@@ -96,7 +90,7 @@ Status readLvlm(ConfigFields& f, LvlmConfig& c) {
 // sim: scene_seed, scene_path, width_px, height_px, hfov_deg, max_depth_m,
 //      depth_noise_std_per_m, dropout_probability, noise_seed, episodes_path, generate_episode,
 //      episode_index, episode_seed, start_x_m, start_y_m, start_yaw_deg (all three or none),
-//      actions_per_tick, latest_action_only, step_on_action, action_timeout_ms,
+//      actions_per_tick, latest_action_only, step_on_action, action_timeout_ms, first_query_epoch,
 //      publish_ground_truth, forward_step_m, turn_step_deg
 StagePtr makeSim(const YAML::Node& n) {
   ConfigFields f(n, "stage 'sim'");
@@ -125,6 +119,7 @@ StagePtr makeSim(const YAML::Node& n) {
                   f.get("latest_action_only", c.latest_action_only),
                   f.get("step_on_action", c.step_on_action),
                   f.get("action_timeout_ms", c.action_timeout_ms),
+                  readSeed(f, "first_query_epoch", c.first_query_epoch),
                   f.get("publish_ground_truth", c.publish_ground_truth),
                   f.get("forward_step_m", c.agent.forward_step_m),
                   f.get("turn_step_deg", c.agent.turn_step_deg),

@@ -47,9 +47,7 @@ Status MissionStageConfig::validate() const {
   if (look_around_turns < 0) {
     return {ErrorCode::kInvalidArgument, "mission: look_around_turns must be >= 0"};
   }
-  if (!(input_wait_ms >= 0.0)) {
-    return {ErrorCode::kInvalidArgument, "mission: input_wait_ms must be >= 0 (0: one period)"};
-  }
+
   if (!(object_snap_radius_m >= 0.0) || !(object_reach_m > 0.0) ||
       !(face_tolerance_deg > 0.0 && face_tolerance_deg < 180.0) || !(box_half_size_m > 0.0)) {
     return {ErrorCode::kInvalidArgument,
@@ -200,8 +198,10 @@ void MissionStage::drainInputs() {
   const GridGeometry& g = config_.map.grid;
   // Query set: the answer to the instruction just sent.
   if (auto q = query_in_.take()) {
-    if (Status s = q->validate(); !s) {
-      reject("query set", s);
+    const Status valid = q->validate();
+    if (valid) query_set_seen_ = std::max(query_set_seen_, q->query_id);
+    if (!valid) {
+      reject("query set", valid);
     } else if (q->query_id == query_id_ && !query_ready_) {
       if (requery_pending_) {
         // OneMap baseline: only the primary target goes to the map.
@@ -275,6 +275,7 @@ void MissionStage::publishAction(ActionKind kind, const MsgHeader& h) {
     return;
   }
   a->header = h;
+  a->header.query_epoch = query_id_;  // the query in force for the frame this action leads to
   a->action_id = ++action_id_;
   a->kind = kind;
   action_out_.publish(std::move(a));
@@ -363,6 +364,11 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
     } else {
       follower_.clearPath();
       blocked = true;
+      if (++plan_failures_ <= 5 || plan_failures_ % 50 == 0) {
+        spdlog::info("{}: no path from ({:.2f}, {:.2f}) to the {} at ({:.2f}, {:.2f}): {} (#{})",
+                     name(), pose_.x_m, pose_.y_m, is_object ? "object" : "search goal", goal.x_m,
+                     goal.y_m, nav::planErrorName(plan.error), plan_failures_);
+      }
     }
     publishPath(h, goal, is_object, &plan);
   }
@@ -713,8 +719,11 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
   publishStatus(h, state, distance);
 }
 
-bool MissionStage::inputsReadyFor(std::uint64_t seq) const noexcept {
+bool MissionStage::inputsReadyFor(const MsgHeader& frame) const noexcept {
+  // The answer to the query in force for the frame (lockstep has it in the same step).
+  if (frame.query_epoch > query_set_seen_) return false;
   if (!query_ready_ || finished_ || next_pending_) return true;  // nothing of the frame is used
+  const std::uint64_t seq = frame.source_seq;
   if (awaiting_verdict_) return false;
   return candidates_ && candidates_->header.source_seq >= seq && layers_ &&
          layers_->header.source_seq >= seq && s_comb_seq_ >= seq && detections_ &&
@@ -727,6 +736,9 @@ void MissionStage::tick(const TickContext& ctx) {
   if (auto o = observation_in_.take()) {
     if (Status s = validateRigidTransform(o->T_W_C); !s) {
       reject("observation pose", s);
+    } else if (o->header.source_seq != 0 && o->header.source_seq <= last_acted_seq_) {
+      // A frame already acted on, delivered again (a late joiner's history): one action per
+      // frame.
     } else {
       // A newer frame replaces one still waiting for its products (the robot has moved on).
       pending_obs_ = std::move(o);
@@ -735,15 +747,12 @@ void MissionStage::tick(const TickContext& ctx) {
   }
   if (!pending_obs_) return;
   bool stale = false;
-  if (schedule().release == runtime::Release::kInput &&
-      !inputsReadyFor(pending_obs_->header.source_seq)) {
-    const std::int64_t wait_ns = config_.input_wait_ms > 0.0
-                                     ? static_cast<std::int64_t>(config_.input_wait_ms * 1e6)
-                                     : schedule().period_ns;
-    if (ctx.now_ns - pending_since_ns_ < wait_ns) return;  // not yet: wait for the frame
+  if (releasedByInput() && !inputsReadyFor(pending_obs_->header)) {
+    if (ctx.now_ns - pending_since_ns_ < maxWaitNs()) return;  // not yet: wait for the frame
     stale = true;
   }
   MessageRef<ObservationMsg> obs = std::move(pending_obs_);
+  last_acted_seq_ = obs->header.source_seq;
   pose_ = poseOf(*obs);
   health().setLastSourceSeq(obs->header.source_seq);
   (void)noteInputAge(obs->header, ctx.now_ns, "observation");
@@ -785,7 +794,6 @@ Status registerMissionStage(StageRegistry& registry) {
     }
     if (Status s = f.get("consensus_top_percent", cfg.consensus_top_percent); !s) return s;
     if (Status s = f.get("look_around_turns", cfg.look_around_turns); !s) return s;
-    if (Status s = f.get("input_wait_ms", cfg.input_wait_ms); !s) return s;
     if (Status s = f.finish(); !s) return s;
     std::size_t start = 0;
     while (start <= instructions.size() && !instructions.empty()) {

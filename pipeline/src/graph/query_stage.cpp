@@ -83,11 +83,22 @@ void QueryStage::tick(const TickContext& ctx) {
     }
   }
   if (engine_.queryCount() == 0) return;
-  // Released by input: act once per frame (a whole batch), not per tile. On a timer (and in
-  // lockstep) every tick acts, as the tiles of a tick are the frame's.
-  const bool by_timer = schedule().release == runtime::Release::kTimer;
-  if (!by_timer && !pending_ && !new_query) return;
+  if (releasedByInput()) {
+    // Once per frame (a whole batch), not per tile, and not for a query set alone: in lockstep
+    // the query set and the frame it is first used for arrive in the same step. A frame seen
+    // under a newer query waits for that query set (at most max_wait_ms).
+    if (!pending_) return;
+    if (last_header_.query_epoch > query_id_) {
+      if (pending_since_ns_ < 0) pending_since_ns_ = ctx.now_ns;
+      if (ctx.now_ns - pending_since_ns_ < maxWaitNs()) return;
+      health().addStale(1);
+    }
+    pending_since_ns_ = -1;
+    new_query = query_id_ != queried_id_;
+  }
+  // On a timer (and in lockstep) every tick acts: the tiles of a tick are the frame's.
   pending_ = false;
+  queried_id_ = query_id_;
   (void)noteInputAge(last_header_, ctx.now_ns, "map tiles");
   const SimilarityUpdateStats stats = engine_.update(replica_);
   ++ticks_since_full_;

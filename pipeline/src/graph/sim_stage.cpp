@@ -200,7 +200,10 @@ void SimStage::applyPending() {
     p = std::exchange(pending_, std::nullopt);
   }
   if (!p) return;
-  if (p->episode) episode_ = std::move(p->episode);
+  if (p->episode) {
+    episode_ = std::move(p->episode);
+    query_epoch_ = 0;  // a new episode: its mission starts its queries anew
+  }
   if (p->reset) {
     if (Status s = agent_.reset(p->pose); !s) {
       reject("agent reset", s);
@@ -257,6 +260,7 @@ void SimStage::applyAction(const ActionMsg& a) {
   }
   ++actions_applied_;
   last_action_id_ = a.action_id;
+  query_epoch_ = std::max(query_epoch_, a.header.query_epoch);
   path_length_m_ += outcome.moved_m;
   if (outcome.collided) ++collisions_;
 }
@@ -274,7 +278,7 @@ void SimStage::tick(const TickContext& ctx) {
       const std::int64_t timeout_ns =
           config_.action_timeout_ms > 0.0
               ? static_cast<std::int64_t>(config_.action_timeout_ms * 1e6)
-              : 2 * schedule().period_ns;
+              : maxWaitNs();
       if (ctx.now_ns - last_frame_ns_ < timeout_ns) return;  // not yet: wait for the action
       ++late_steps_;
       health().addStale(1);
@@ -318,6 +322,7 @@ void SimStage::publish(const TickContext& ctx) {
   MsgHeader header;
   header.source_seq = frame_;
   header.source_stamp_ns = ctx.now_ns;
+  header.query_epoch = std::max(query_epoch_, config_.first_query_epoch);
   obs->header = header;
   obs->frame_id = "sim_camera";
   obs->width_px = frame_scratch_.width_px;

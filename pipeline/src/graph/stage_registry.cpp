@@ -21,13 +21,10 @@ Status bad(const std::string& where, const std::string& what) {
 }  // namespace
 
 ConfigFields::ConfigFields(const YAML::Node& node, std::string where)
-    : node_(node), where_(std::move(where)), known_{"type",
-                                                    "name",
-                                                    "period_ms",
-                                                    "phase_ms",
-                                                    "release",
-                                                    "min_period_ms",
-                                                    "max_input_age_ms"} {}
+    : node_(node),
+      where_(std::move(where)),
+      known_{"type",    "name",          "period_ms",        "phase_ms",
+             "release", "min_period_ms", "max_input_age_ms", "max_wait_ms"} {}
 
 template <typename T>
 Status ConfigFields::getAs(const char* key, T& out, const char* type_name) {
@@ -46,6 +43,15 @@ Status ConfigFields::getAs(const char* key, T& out, const char* type_name) {
 }
 
 Status ConfigFields::get(const char* key, int& out) { return getAs(key, out, "integer"); }
+Status ConfigFields::get(const char* key, std::uint64_t& out) {
+  // yaml-cpp would wrap a negative scalar into a huge unsigned value: refuse it first.
+  if (node_ && node_.IsMap() && node_[key] && node_[key].IsScalar() &&
+      node_[key].Scalar().rfind('-', 0) == 0) {
+    return bad(where_,
+               std::string("'") + key + "' must be >= 0, got '" + node_[key].Scalar() + "'");
+  }
+  return getAs(key, out, "non-negative integer");
+}
 Status ConfigFields::get(const char* key, double& out) {
   double v = out;
   if (Status s = getAs(key, v, "number"); !s) return s;
@@ -155,10 +161,12 @@ Expected<std::unique_ptr<dataflow::Stage>> StageRegistry::create(const std::stri
   double phase_ms = 0.0;
   double min_period_ms = 0.0;
   double max_input_age_ms = 0.0;
+  double max_wait_ms = 0.0;
   std::string release = "timer";
-  for (Status s : {common.get("period_ms", period_ms), common.get("phase_ms", phase_ms),
-                   common.get("release", release), common.get("min_period_ms", min_period_ms),
-                   common.get("max_input_age_ms", max_input_age_ms)}) {
+  for (Status s :
+       {common.get("period_ms", period_ms), common.get("phase_ms", phase_ms),
+        common.get("release", release), common.get("min_period_ms", min_period_ms),
+        common.get("max_input_age_ms", max_input_age_ms), common.get("max_wait_ms", max_wait_ms)}) {
     if (!s) return s;
   }
   runtime::SchedulerConfig sched;
@@ -173,14 +181,16 @@ Expected<std::unique_ptr<dataflow::Stage>> StageRegistry::create(const std::stri
   if (Status s = sched.validate(); !s) {
     return bad("stage '" + type + "'", "period_ms/phase_ms/min_period_ms: " + s.message());
   }
-  if (!(max_input_age_ms >= 0.0)) {
-    return bad("stage '" + type + "'", "max_input_age_ms must be >= 0 (0: two periods)");
+  if (!(max_input_age_ms >= 0.0) || !(max_wait_ms >= 0.0)) {
+    return bad("stage '" + type + "'",
+               "max_input_age_ms and max_wait_ms must be >= 0 (0: two / four periods)");
   }
   auto stage = it->second(config);
   if (!stage) return stage.status();
   if (!*stage) return Status(ErrorCode::kInternal, "stage '" + type + "': factory returned null");
   (*stage)->setSchedule(sched);
   (*stage)->setMaxInputAgeNs(static_cast<std::int64_t>(std::llround(max_input_age_ms * 1e6)));
+  (*stage)->setMaxWaitNs(static_cast<std::int64_t>(std::llround(max_wait_ms * 1e6)));
   return stage;
 }
 
@@ -236,12 +246,12 @@ StagePtr makeUpdate(const YAML::Node& n) {
   UpdateStageConfig cfg;
   if (Status s = readMap(f, cfg); !s) return s;
   for (Status s : {f.get("checkpoint_path", cfg.checkpoint_path),
-                   f.get("checkpoint_every_ticks", cfg.checkpoint_every_ticks),
+                   f.get("checkpoint_every", cfg.checkpoint_every),
                    f.get("footprint_half_size_m", cfg.footprint_half_size_m),
                    f.get("footprint_bonus", cfg.footprint_bonus)}) {
     if (!s) return s;
   }
-  if (cfg.checkpoint_every_ticks < 0) return bad(f.where(), "checkpoint_every_ticks must be >= 0");
+  if (cfg.checkpoint_every < 1) return bad(f.where(), "checkpoint_every must be >= 1");
   if (cfg.footprint_half_size_m < 0.0 || cfg.footprint_bonus < 0.0f) {
     return bad(f.where(), "footprint_half_size_m and footprint_bonus must be >= 0");
   }

@@ -2,8 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <filesystem>
-
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/map/map_checkpoint.hpp"
 
@@ -11,16 +9,29 @@ namespace divnav::graph {
 
 using namespace dataflow;
 
-UpdateStage::UpdateStage(std::string name, const UpdateStageConfig& config, BeliefMap map)
-    : Stage(std::move(name)), config_(config), map_(std::move(map)) {
+UpdateStage::UpdateStage(std::string name, const UpdateStageConfig& config, BeliefMap map,
+                         std::unique_ptr<CheckpointWriter> writer)
+    : Stage(std::move(name)), config_(config), map_(std::move(map)), writer_(std::move(writer)) {
   published_version_.assign(static_cast<std::size_t>(map_.tilesX()) * map_.tilesY(), 0);
 }
 
+UpdateStage::~UpdateStage() = default;
+
 Expected<std::unique_ptr<UpdateStage>> UpdateStage::create(std::string name,
                                                            const UpdateStageConfig& config) {
+  if (config.checkpoint_every < 1) {
+    return Status(ErrorCode::kInvalidArgument, "update stage: checkpoint_every must be >= 1");
+  }
   auto map = BeliefMap::create(config.map);
   if (!map) return map.status();
-  return std::make_unique<UpdateStage>(std::move(name), config, std::move(*map));
+  std::unique_ptr<CheckpointWriter> writer;
+  if (!config.checkpoint_path.empty()) {
+    auto store = CheckpointStore::open(config.checkpoint_path, config.map);
+    if (!store) return store.status();
+    writer = std::make_unique<CheckpointWriter>(std::move(*store), map->tilesX() * map->tilesY(),
+                                                config.checkpoint_every);
+  }
+  return std::make_unique<UpdateStage>(std::move(name), config, std::move(*map), std::move(writer));
 }
 
 Status UpdateStage::connect(Bus& bus) {
@@ -28,24 +39,38 @@ Status UpdateStage::connect(Bus& bus) {
     return s;
   }
   if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kLatest); !s) return s;
-  // A reload publishes every tile at once: allow that many in flight.
-  const std::size_t tiles = std::min<std::size_t>(published_version_.size() + 16, kQueueCapacity);
+  // A reload publishes every tile at once: allow that many in flight, and as many again for the
+  // checkpoint writer, which holds the newest version of each tile until it is on disk.
+  const std::size_t tiles = published_version_.size() * (writer_ ? 2 : 1) + 16;
   if (Status s = bus.advertise(tiles_out_, topics::kMapTiles, name(), tiles); !s) return s;
+  if (writer_) {
+    // The writer reads the tiles this stage publishes: the same messages, no copy.
+    Subscription<MapTileMsg> own;
+    if (Status s =
+            bus.subscribe(own, topics::kMapTiles, Delivery::kQueue, &writer_->wake(), nullptr);
+        !s) {
+      return s;
+    }
+    writer_->setInput(own);
+  }
   return bus.advertise(layers_out_, topics::kLayers, name());
 }
 
 Status UpdateStage::start() {
-  if (config_.checkpoint_path.empty() || !std::filesystem::exists(config_.checkpoint_path)) {
+  if (writer_ == nullptr || !CheckpointStore::exists(config_.checkpoint_path)) {
+    if (writer_) writer_->start();
     return Status::ok();
   }
   CheckpointMeta meta;
-  if (Status s = loadMapCheckpoint(config_.checkpoint_path, map_, &meta); !s) return s;
+  if (Status s = CheckpointStore::load(config_.checkpoint_path, map_, &meta); !s) return s;
   last_source_seq_ = meta.last_source_seq;
   map_epoch_ = meta.map_epoch;
   query_id_ = meta.query_id;
-  checkpointed_generation_ = map_.generation();
+  batch_id_ = meta.batch_id;
   last_header_.source_seq = last_source_seq_;
+  writer_->start();
   std::fill(published_version_.begin(), published_version_.end(), 0);
+  republish_ = true;
   spdlog::info("[{}] reloaded {} ({} tiles, last fused frame {}, query {})", name(),
                config_.checkpoint_path, map_.allocatedTiles().size(), last_source_seq_, query_id_);
   return Status::ok();
@@ -53,17 +78,32 @@ Status UpdateStage::start() {
 
 void UpdateStage::tick(const TickContext& ctx) {
   ++ticks_;
+  const bool by_input = releasedByInput();
   bool progressed = false;  // a frame fused or the searched map reset: readers get a batch
   if (auto q = queries_.take()) {
     if (q->query_id > query_id_) {
       map_.resetChecked();  // a new query: the searched map C starts empty
       query_id_ = q->query_id;
       layers_dirty_ = true;
-      progressed = true;
+      // On a timer the reset goes out now; released by input it goes out with the next frame,
+      // as in lockstep, where the query and that frame arrive in the same step.
+      if (!by_input) progressed = true;
     }
   }
   const std::uint64_t lost_before = measurements_.dropped();
-  while (auto m = measurements_.take()) {
+  for (;;) {
+    if (!held_) held_ = measurements_.take();
+    if (!held_) break;
+    if (by_input && held_->header.query_epoch > query_id_) {
+      // The frame was seen under a newer query than the map has: wait for its query set (the
+      // searched map is reset before the frame is fused), at most max_wait_ms.
+      if (held_since_ns_ < 0) held_since_ns_ = ctx.now_ns;
+      if (ctx.now_ns - held_since_ns_ < maxWaitNs()) break;
+      (void)noteInputAge(held_->header, ctx.now_ns, "cell measurements (query set late)");
+      health().addStale(1);
+    }
+    held_since_ns_ = -1;
+    MessageRef<CellMeasurementsMsg> m = std::move(held_);
     const std::uint64_t seq = m->header.source_seq;
     if (seq != 0 && seq <= last_source_seq_) {
       ++replayed_skipped_;  // already in the map (replayed after a restart)
@@ -93,14 +133,15 @@ void UpdateStage::tick(const TickContext& ctx) {
     (void)noteInputAge(m->header, ctx.now_ns, "cell measurements");
   }
   lost("cell measurements", measurements_.dropped() - lost_before);
+  if (republish_) {  // after a reload: every tile, at once, for readers that start empty
+    progressed = true;
+    republish_ = false;
+  }
+  if (by_input && !progressed) return;  // nothing new of a frame to tell
+  const std::uint64_t batch_before = batch_id_;
   publishChangedTiles(progressed);
   if (layers_dirty_) publishLayers();
-  if (!config_.checkpoint_path.empty() && config_.checkpoint_every_ticks > 0 &&
-      ticks_ % static_cast<std::uint64_t>(config_.checkpoint_every_ticks) == 0 &&
-      map_.generation() != checkpointed_generation_) {
-    if (Status s = checkpoint(); !s)
-      spdlog::error("[{}] checkpoint failed: {}", name(), s.message());
-  }
+  if (writer_ && batch_id_ != batch_before) (void)writer_->markBatch(mark());
 }
 
 void UpdateStage::publishChangedTiles(bool progressed) {
@@ -167,23 +208,29 @@ void UpdateStage::publishLayers() {
   layers_dirty_ = false;
 }
 
+CheckpointMark UpdateStage::mark() const noexcept {
+  CheckpointMark m;
+  m.batch_id = batch_id_;
+  m.meta = CheckpointMeta{last_source_seq_, map_epoch_, query_id_, batch_id_};
+  m.generation = map_.generation();
+  return m;
+}
+
 Status UpdateStage::checkpoint() {
-  if (config_.checkpoint_path.empty()) return Status::ok();
-  CheckpointMeta meta{last_source_seq_, map_epoch_, query_id_};
-  if (Status s = saveMapCheckpoint(map_, config_.checkpoint_path, meta); !s) return s;
-  checkpointed_generation_ = map_.generation();
-  return Status::ok();
+  if (!writer_) return Status::ok();
+  return writer_->finish(mark(), 30'000);
 }
 
 void UpdateStage::stop() {
-  if (!config_.checkpoint_path.empty() && map_.generation() != checkpointed_generation_) {
-    if (Status s = checkpoint(); !s) {
-      spdlog::error("[{}] final checkpoint failed: {}", name(), s.message());
-    } else {
-      spdlog::info("[{}] checkpoint saved to {} (last frame {})", name(), config_.checkpoint_path,
-                   last_source_seq_);
-    }
+  if (!writer_) return;
+  if (Status s = checkpoint(); !s) {
+    spdlog::error("[{}] final checkpoint failed: {}", name(), s.message());
+  } else {
+    spdlog::info("[{}] checkpoint committed in {} (last frame {}, {} commits, {:.1f} MB written)",
+                 name(), config_.checkpoint_path, last_source_seq_, writer_->commits(),
+                 writer_->bytesWritten() / 1e6);
   }
+  writer_->stop();
 }
 
 }  // namespace divnav::graph

@@ -26,11 +26,11 @@ dds::QosBuilder qosFor(TopicKind kind, const BridgeOptions& o) {
   q.livelinessAutomatic(o.liveliness_lease_ms);
   switch (kind) {
     case TopicKind::kSensor:
-      q.reliable(o.max_blocking_ms).keepLast(1).volatileDurability().deadline(o.sensor_deadline_ms);
+      q.reliable(o.max_blocking_ms).keepLast(1).transientLocal(1).deadline(o.sensor_deadline_ms);
       break;
     case TopicKind::kStream:
     case TopicKind::kEvent:
-      q.reliable(o.max_blocking_ms).keepAll().volatileDurability();
+      q.reliable(o.max_blocking_ms).keepAll().transientLocal(o.stream_history);
       break;
     case TopicKind::kDurableStream:
       q.reliable(o.max_blocking_ms)

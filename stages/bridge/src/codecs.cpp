@@ -110,6 +110,7 @@ void toHeader(const MsgHeader& in, divnav_msg_Header& out) noexcept {
   out.source_seq = in.source_seq;
   out.seq = in.seq;
   out.publish_ns = in.publish_ns;
+  out.query_epoch = in.query_epoch;
 }
 
 void fromHeader(const divnav_msg_Header& in, MsgHeader& out) noexcept {
@@ -117,6 +118,7 @@ void fromHeader(const divnav_msg_Header& in, MsgHeader& out) noexcept {
   out.source_seq = in.source_seq;
   out.seq = in.seq;  // overwritten by the local publish
   out.publish_ns = in.publish_ns;
+  out.query_epoch = in.query_epoch;
 }
 
 // ---- decomposition ----------------------------------------------------------------------------

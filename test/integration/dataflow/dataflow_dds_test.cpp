@@ -183,7 +183,7 @@ class DdsRun {
 const std::string kMap = "map: {preset: sim, size_x: 128, size_y: 128, feature_dim: 16}";
 std::string integrateCfg() { return "{type: integrate, period_ms: 50, " + kMap + "}"; }
 std::string updateCfg(const fs::path& dir) {
-  return "{type: update, period_ms: 50, phase_ms: 10, checkpoint_every_ticks: 1, "
+  return "{type: update, period_ms: 50, phase_ms: 10, checkpoint_every: 1, "
          "checkpoint_path: " +
          (dir / "map.ckpt").string() + ", " + kMap + "}";
 }

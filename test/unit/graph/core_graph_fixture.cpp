@@ -12,7 +12,7 @@ UpdateStageConfig updateConfig(const std::string& checkpoint) {
   UpdateStageConfig c;
   c.map = smallMap();
   c.checkpoint_path = checkpoint;
-  c.checkpoint_every_ticks = 1;
+  c.checkpoint_every = 1;
   return c;
 }
 

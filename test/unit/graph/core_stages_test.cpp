@@ -3,6 +3,9 @@
 // bad input is rejected and counted while the stages keep running.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <unistd.h>
 #include <cmath>
 #include <filesystem>
@@ -164,25 +167,34 @@ void expectSameMap(const BeliefMap& a, const BeliefMap& b) {
 TEST(UpdateStage, CrashAndRestartReproducesTheNoFaultMap) {
   const auto stream = measurementStream(8);
   const std::string path = (std::filesystem::temp_directory_path() /
-                            ("divnav_update_restart_" + std::to_string(::getpid()) + ".ckpt"))
+                            ("divnav_update_restart_" + std::to_string(::getpid()) + ".ckpt.d"))
                                .string();
-  std::filesystem::remove(path);
+  std::filesystem::remove_all(path);
   UpdateHarness reference("");
   for (const auto& m : stream) reference.feed(m);
 
   {
     UpdateHarness first(path);
     for (int k = 0; k < 5; ++k) first.feed(stream[k]);
-    // Crash: destroyed without stop(); the checkpoint of the last tick is on disk.
+    // The writer commits off the tick: wait until the fifth frame's batch is on disk.
+    const CheckpointWriter* w = first.stage->checkpointWriter();
+    ASSERT_NE(w, nullptr);
+    for (int i = 0; i < 10'000 && w->committedBatch() < 5; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_EQ(w->committedBatch(), 5u);
+    // Crash: destroyed without stop(); what was committed is on disk.
   }
-  UpdateHarness second(path);
-  EXPECT_EQ(second.stage->lastSourceSeq(), 5u);
-  // The durable stream replays what it still holds (frames 3..8); 3..5 are already in the map.
-  for (int k = 2; k < 8; ++k) second.feed(stream[k]);
-  EXPECT_EQ(second.stage->replayedSkipped(), 3u);
-  EXPECT_EQ(second.stage->framesFused(), 3u);
-  expectSameMap(second.stage->map(), reference.stage->map());
-  std::filesystem::remove(path);
+  {
+    UpdateHarness second(path);
+    EXPECT_EQ(second.stage->lastSourceSeq(), 5u);
+    // The durable stream replays what it still holds (frames 3..8); 3..5 are already in the map.
+    for (int k = 2; k < 8; ++k) second.feed(stream[k]);
+    EXPECT_EQ(second.stage->replayedSkipped(), 3u);
+    EXPECT_EQ(second.stage->framesFused(), 3u);
+    expectSameMap(second.stage->map(), reference.stage->map());
+  }  // its checkpoint writer is gone: nothing writes into the folder any more
+  std::filesystem::remove_all(path);
 
   // Without skipping (no stream position) the replay would fuse frames twice: the check is real.
   UpdateHarness doubled("");

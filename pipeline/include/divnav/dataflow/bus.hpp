@@ -71,6 +71,18 @@ class Bus {
     out = *s;
     return Status::ok();
   }
+  /// With a consumer of its own (a helper thread of a stage): this wake signal and health
+  /// instead of the ones setSubscriber() gave.
+  template <typename T>
+  Status subscribe(Subscription<T>& out, const topics::TopicName& topic, Delivery delivery,
+                   runtime::WakeSignal* wake, runtime::StageHealth* health) {
+    runtime::WakeSignal* const w = subscriber_wake_;
+    runtime::StageHealth* const h = subscriber_health_;
+    setSubscriber(wake, health);
+    Status s = subscribe(out, topic, delivery);
+    setSubscriber(w, h);
+    return s;
+  }
 
   /// Typed access for bridges (nullptr if absent or of another type).
   template <typename T>

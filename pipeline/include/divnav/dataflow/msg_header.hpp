@@ -14,6 +14,11 @@ struct MsgHeader {
   std::uint64_t source_seq = 0;      ///< Sequence number of that observation (0: none).
   std::uint64_t seq = 0;             ///< Set by Publisher::publish: +1 per message of the topic.
   std::int64_t publish_ns = 0;       ///< Set by Publisher::publish: CLOCK_MONOTONIC at publish.
+  /// The query (instruction id) in force for that observation: the newest one the mission had
+  /// issued when it decided the action that led to the frame (0: unknown, e.g. a robot camera).
+  /// Stages released by input that use the query set wait for that query before they process
+  /// the frame, so every stage sees a frame with the same query as in lockstep.
+  std::uint64_t query_epoch = 0;
 };
 
 using runtime::monotonicNowNs;  ///< CLOCK_MONOTONIC ns (runtime/clock.hpp).

@@ -57,6 +57,16 @@ class Stage {
     return max_input_age_ns_ > 0 ? max_input_age_ns_ : 2 * schedule_.period_ns;
   }
 
+  /// Released by input: how long the stage holds an input that waits for something it depends
+  /// on (the query in force for the frame, the frame's other products, a verdict) before it goes
+  /// on without it (counted stale, logged). 0: four periods of the stage's schedule.
+  void setMaxWaitNs(std::int64_t ns) noexcept { max_wait_ns_ = ns; }
+  std::int64_t maxWaitNs() const noexcept {
+    return max_wait_ns_ > 0 ? max_wait_ns_ : 4 * schedule_.period_ns;
+  }
+  /// Whether the stage is released by its inputs (and so may wait for them).
+  bool releasedByInput() const noexcept { return schedule_.release == runtime::Release::kInput; }
+
   runtime::StageHealth& health() noexcept { return health_; }
   const runtime::StageHealth& health() const noexcept { return health_; }
   /// The signal this stage's input mailboxes notify (wired by the process host around
@@ -80,6 +90,7 @@ class Stage {
   runtime::StageHealth health_;
   runtime::WakeSignal wake_;
   std::int64_t max_input_age_ns_ = 0;
+  std::int64_t max_wait_ns_ = 0;
   std::uint64_t rejected_logged_ = 0;
   std::uint64_t lost_logged_ = 0;
   std::uint64_t stale_logged_ = 0;

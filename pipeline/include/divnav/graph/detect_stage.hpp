@@ -59,6 +59,8 @@ class DetectStage final : public dataflow::Stage {
   std::unique_ptr<Detector> detector_;
   sim::SimDetector* sim_detector_ = nullptr;  ///< Same object as detector_ when simulated.
   dataflow::Subscription<dataflow::ObservationMsg> observations_;
+  dataflow::MessageRef<dataflow::ObservationMsg> held_;  ///< Waiting for its query set.
+  std::int64_t held_since_ns_ = 0;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
   dataflow::Publisher<dataflow::DetectionsMsg> out_;
   std::vector<std::string> classes_;

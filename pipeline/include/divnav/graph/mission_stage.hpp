@@ -80,11 +80,6 @@ struct MissionStageConfig {
   /// At a reached search goal: turn this many steps (look around), then treat the goal as
   /// visited (ignored for the rest of the query) so the search moves on.
   int look_around_turns = 12;
-  /// Released by input (wall clock): how long an observation may wait for the products of its
-  /// own frame (candidates, S_comb, layers, detections, a pending verdict) before the mission
-  /// gives up on them for this step: it then stops the robot and decides nothing (counted as
-  /// stale). 0: one period of the stage's schedule. On a timer or in lockstep it never waits.
-  double input_wait_ms = 0.0;
 
   Status validate() const;
 };
@@ -111,8 +106,8 @@ class MissionStage final : public dataflow::Stage {
   };
 
   void drainInputs();
-  /// Released by input: whether the products of frame `seq` (or newer) are all here.
-  bool inputsReadyFor(std::uint64_t seq) const noexcept;
+  /// Released by input: whether the products of `frame` (or newer) are all here.
+  bool inputsReadyFor(const dataflow::MsgHeader& frame) const noexcept;
   void onObservation(const dataflow::MessageRef<dataflow::ObservationMsg>& ref);
   void sendInstruction(const std::string& text);
   void startTarget(int index);
@@ -189,8 +184,11 @@ class MissionStage final : public dataflow::Stage {
   // Released by input: the observation waiting for its frame's products, since when.
   dataflow::MessageRef<dataflow::ObservationMsg> pending_obs_;
   std::int64_t pending_since_ns_ = 0;
-  std::uint64_t s_comb_seq_ = 0;  ///< Source frame of the newest S_comb window applied.
+  std::uint64_t s_comb_seq_ = 0;      ///< Source frame of the newest S_comb window applied.
+  std::uint64_t query_set_seen_ = 0;  ///< Newest query set id received (any query).
+  std::uint64_t last_acted_seq_ = 0;  ///< Newest frame the mission acted on.
   std::uint64_t stale_steps_ = 0;
+  std::uint64_t plan_failures_ = 0;
   std::uint32_t request_id_ = 0;
   double target_z_ = 0.5;
   bool approach_blocked_ = false;
@@ -209,7 +207,12 @@ class MissionStage final : public dataflow::Stage {
 
 /// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
 /// instructions ("first|second|third", required), method (divnav | onemap), step_budget,
-/// continue_after_not_found, consensus_top_percent, look_around_turns, input_wait_ms.
+/// continue_after_not_found, consensus_top_percent, look_around_turns.
+///
+/// Released by input (wall clock), an observation waits up to max_wait_ms (stage_registry.hpp)
+/// for the products of its own frame (the query in force for it, candidates, S_comb, layers,
+/// detections, a pending verdict); past that the mission stops the robot for this step and
+/// decides nothing (counted stale). On a timer or in lockstep it never waits.
 Status registerMissionStage(StageRegistry& registry);
 
 }  // namespace divnav::graph

@@ -56,6 +56,8 @@ class QueryStage final : public dataflow::Stage {
   int batch_size_ = 0;
   int batch_tiles_ = 0;
   bool pending_ = false;  ///< Tiles of a whole batch arrived and were not yet queried.
+  std::int64_t pending_since_ns_ = -1;  ///< Released by input: waiting for the frame's query.
+  std::uint64_t queried_id_ = 0;        ///< The query of the last published window.
 };
 
 }  // namespace divnav::graph

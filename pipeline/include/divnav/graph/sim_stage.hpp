@@ -79,7 +79,10 @@ struct SimStageConfig {
   /// a late step). Implies latest_action_only. Best released by input (release: input) with
   /// min_period_ms = the frame period. Lockstep runs keep it off.
   bool step_on_action = false;
-  double action_timeout_ms = 0.0;  ///< 0: two periods of the stage's schedule.
+  double action_timeout_ms = 0.0;  ///< 0: max_wait_ms of the stage (stage_registry.hpp).
+  /// The query in force for the first frame (header.query_epoch): 1 when a mission starts the
+  /// episode with its first instruction. Later frames carry the epoch of the action applied.
+  std::uint64_t first_query_epoch = 0;
   bool publish_ground_truth = true;
   Status validate() const;
 };
@@ -154,6 +157,7 @@ class SimStage final : public dataflow::Stage {
   std::uint64_t last_action_id_ = 0;
   std::uint64_t lost_actions_seen_ = 0;
   std::int64_t last_frame_ns_ = 0;  ///< step_on_action: when the current frame was published
+  std::uint64_t query_epoch_ = 0;   ///< header.query_epoch of the next frame
   std::uint64_t late_steps_ = 0;
 };
 

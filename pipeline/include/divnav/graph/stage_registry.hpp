@@ -12,6 +12,8 @@
 ///   release: timer         # timer (fixed grid) | input (released by the arrival of input)
 ///   min_period_ms: 0       # release: input: least time between two ticks
 ///   max_input_age_ms: 0    # inputs older than this are counted stale (0: two periods)
+///   max_wait_ms: 0         # release: input: longest wait for what an input depends on
+///                          # (0: four periods)
 /// Every other key belongs to the type; an unknown key or a value of the wrong type is an error
 /// that names the key (nothing is silently ignored).
 
@@ -38,6 +40,7 @@ class ConfigFields {
   ConfigFields(const YAML::Node& node, std::string where);
 
   Status get(const char* key, int& out);
+  Status get(const char* key, std::uint64_t& out);  ///< A non-negative integer up to 2^64 - 1.
   Status get(const char* key, double& out);
   Status get(const char* key, float& out);
   Status get(const char* key, bool& out);
@@ -83,7 +86,7 @@ class StageRegistry {
 /// integrate, update, query, blend, select. Keys:
 ///   integrate: map, integration (sim | robot; default: robot when the map has the robot preset's
 ///              cell size, else sim)
-///   update:    map, checkpoint_path, checkpoint_every_ticks, footprint_half_size_m,
+///   update:    map, checkpoint_path (a folder), checkpoint_every, footprint_half_size_m,
 ///              footprint_bonus
 ///   query:     map, full_refresh_ticks
 ///   blend:     alpha

@@ -18,6 +18,7 @@
 #include "divnav/dataflow/map_tile_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
+#include "divnav/graph/checkpoint_writer.hpp"
 #include "divnav/map/belief_map.hpp"
 #include "divnav/map/exploration_layers.hpp"
 
@@ -25,15 +26,20 @@ namespace divnav::graph {
 
 struct UpdateStageConfig {
   BeliefMapConfig map = BeliefMapConfig::simulation();
-  std::string checkpoint_path;         ///< Empty: no checkpoints.
-  int checkpoint_every_ticks = 4;      ///< And on stop(), when the map changed since the last one.
+  /// Checkpoint folder (map/map_checkpoint.hpp), written off the tick by a CheckpointWriter.
+  /// Empty: no checkpoints.
+  std::string checkpoint_path;
+  int checkpoint_every = 4;  ///< Commit every N published batches (frames), and on stop().
   double footprint_half_size_m = 1.0;  ///< First frame: the robot's own 2 x 2 m counts as seen...
   float footprint_bonus = 10.0f;       ///< ...with this precision (OneMap).
 };
 
 class UpdateStage final : public dataflow::Stage {
  public:
-  UpdateStage(std::string name, const UpdateStageConfig& config, BeliefMap map);
+  UpdateStage(std::string name, const UpdateStageConfig& config, BeliefMap map,
+              std::unique_ptr<CheckpointWriter> writer = nullptr);
+  ~UpdateStage() override;
+  /// Opens the checkpoint folder if configured (an unusable folder is an error here).
   static Expected<std::unique_ptr<UpdateStage>> create(std::string name,
                                                        const UpdateStageConfig& config);
 
@@ -48,14 +54,17 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t lastSourceSeq() const noexcept { return last_source_seq_; }
   std::uint64_t framesFused() const noexcept { return frames_fused_; }
   std::uint64_t replayedSkipped() const noexcept { return replayed_skipped_; }
-  /// Saves now (normally done by tick/stop).
+  /// Commits everything published so far and waits for it (stop() does; tests). Ticks never wait.
   Status checkpoint();
+  /// The background writer (nullptr without a checkpoint folder).
+  const CheckpointWriter* checkpointWriter() const noexcept { return writer_.get(); }
 
  private:
   /// Publishes the tiles changed since the last batch as one batch; an empty batch (a marker)
   /// when `progressed` but no tile changed.
   void publishChangedTiles(bool progressed);
   void publishLayers();
+  CheckpointMark mark() const noexcept;
 
   UpdateStageConfig config_;
   BeliefMap map_;
@@ -71,10 +80,14 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t map_epoch_ = 0;
   std::uint64_t frames_fused_ = 0;
   std::uint64_t replayed_skipped_ = 0;
-  std::uint64_t checkpointed_generation_ = 0;
   std::uint64_t ticks_ = 0;
   std::uint64_t batch_id_ = 0;
   bool layers_dirty_ = true;
+  bool republish_ = false;  ///< A reload: publish every tile at the next tick.
+  /// Released by input: a frame waiting for the query set in force for it.
+  dataflow::MessageRef<dataflow::CellMeasurementsMsg> held_;
+  std::int64_t held_since_ns_ = -1;
+  std::unique_ptr<CheckpointWriter> writer_;
 };
 
 }  // namespace divnav::graph

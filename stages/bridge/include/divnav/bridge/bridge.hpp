@@ -39,8 +39,12 @@ struct BridgeOptions {
   std::int32_t durable_depth = 256;
   /// Cells per CellMeasurements chunk (<= kMaxChunkCells).
   std::uint32_t chunk_cells = 1024;
-  /// How long a reliable write may block when the readers' buffers are full.
+  /// How long a reliable write may block when the readers' buffers are full (on the send
+  /// thread, never on a stage's).
   std::int64_t max_blocking_ms = 1000;
+  /// Stream and event topics: samples kept for a reader that matches late (discovery at
+  /// start-up, a restart).
+  std::int32_t stream_history = 16;
   /// Sensor topics (observation, patch embeddings, detections) promise a sample at least this
   /// often (writer) and expect one (reader): 4 periods of 625 ms. A miss is counted and logged on
   /// the receiving side (a stalled camera, encoder or detector).

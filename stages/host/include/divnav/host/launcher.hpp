@@ -14,7 +14,7 @@
 ///   processes:
 ///     - name: robot
 ///       host: localhost         # optional; only this host is supported (else an error)
-///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt}]
+///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt.d}]
 
 #include <string>
 
