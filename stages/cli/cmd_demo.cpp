@@ -21,6 +21,7 @@
 #include "demo_over_dds.hpp"
 #include "demo_pictures.hpp"
 #include "divnav/eval/episode_runner.hpp"
+#include "health_json.hpp"
 
 namespace {
 
@@ -126,11 +127,19 @@ int runDemo(const DemoOptions& o) {
                       {"end", dds_info.end_reason}};
   }
   summary["episode"] = nlohmann::json::parse(eval::episodeToJson(*r));
+  summary["health"] = cli::healthToJson(trace.health);
   nlohmann::json qs = nlohmann::json::array();
   for (const auto& t : trace.targets) qs.push_back(t.query_texts);
   summary["query_sets"] = qs;
   summary["pictures"] = pictures;
   std::ofstream(dir + "/summary.json") << summary.dump(1) << "\n";
+  if (!trace.health.empty()) {
+    std::printf("demo: stage health at the end:\n%s",
+                runtime::formatHealthTable(trace.health).c_str());
+    for (const std::string& w : runtime::healthWarnings(trace.health)) {
+      std::printf("demo: %s\n", w.c_str());
+    }
+  }
   int found = 0;
   for (const auto& t : r->targets) found += t.outcome == eval::TargetOutcome::kSuccess ? 1 : 0;
   std::printf("demo: %d/%zu targets found correctly (", found, r->targets.size());

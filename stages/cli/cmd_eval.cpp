@@ -20,6 +20,7 @@
 #include "command_registry.hpp"
 #include "divnav/eval/episode_runner.hpp"
 #include "divnav/eval/metrics.hpp"
+#include "progress.hpp"
 
 namespace {
 
@@ -55,17 +56,6 @@ std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc, int k
     return j.dump();
   }
   return eval::episodeToJson(*r);
-}
-
-void progressBar(int done, int total, int errors, double elapsed_s) {
-  const int width = 40;
-  const int filled = total > 0 ? done * width / total : width;
-  const double eta = done > 0 ? elapsed_s / done * (total - done) : 0.0;
-  std::fprintf(stderr, "\r[%s%s] %d/%d episodes, %d errors, %.0f s elapsed, ETA %.0f s ",
-               std::string(static_cast<std::size_t>(filled), '#').c_str(),
-               std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, total,
-               errors, elapsed_s, eta);
-  std::fflush(stderr);
 }
 
 int runEval(const EvalOptions& o) {
@@ -134,7 +124,8 @@ int runEval(const EvalOptions& o) {
   }
   std::vector<std::string> partial(fds.size());
   int done = 0, errors = 0, open = static_cast<int>(fds.size());
-  progressBar(0, o.episodes, 0, 0.0);
+  cli::Progress progress("episodes");
+  progress.update(0, o.episodes, 0);
   while (open > 0) {
     std::vector<pollfd> pf;
     for (int fd : fds) pf.push_back({fd, POLLIN, 0});
@@ -163,11 +154,10 @@ int runEval(const EvalOptions& o) {
         }
       }
     }
-    progressBar(done, o.episodes, errors,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    progress.update(done, o.episodes, errors);
   }
   for (pid_t pid : pids) waitpid(pid, nullptr, 0);
-  std::fprintf(stderr, "\n");
+  progress.finish(done, o.episodes, errors);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::vector<eval::EpisodeResult> results;

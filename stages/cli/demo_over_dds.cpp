@@ -34,6 +34,7 @@
 #include "divnav/dataflow/stage_thread.hpp"
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/dataflow/validation_msgs.hpp"
+#include "divnav/dds/health_monitor.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/eval/geodesic.hpp"
 #include "divnav/graph/mission_stage.hpp"
@@ -305,6 +306,8 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   bo.sensor_deadline_ms = std::max<std::int64_t>(2500, static_cast<std::int64_t>(o.period_ms * 4));
   auto bridges = bridge::BridgeSet::attach(bus, *participant, bo, nullptr);
   if (!bridges) return bridges.status();
+  auto health = dds::HealthMonitor::create(*participant);
+  if (!health) return health.status();
   bus.freeze();
   if (Status s = (*bridges)->start(); !s) return s;
 
@@ -414,6 +417,7 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
       }
     }
     if (auto ob = obs_in.take()) obs = std::move(ob);
+    health->poll();
     if (auto q = qs_in.take()) texts[q->query_id] = q->texts;
     while (auto w = sim_in.take()) applyWindow(*w, s_i[w->query_id]);
     while (auto w = comb_in.take()) applyWindow(*w, s_comb[w->query_id]);
@@ -473,6 +477,9 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   std::fflush(stdout);
   int launcher_status = 0;
   if (launcher > 0) launcher_status = stopLauncher(launcher, 30.0);
+  // The processes publish their final counters as they stop.
+  health->poll();
+  tr.health = health->rows();
   (*bridges)->stop(200);
   if (finished_frame > 0) {
     result.total_steps = static_cast<int>(finished_frame) - 1;

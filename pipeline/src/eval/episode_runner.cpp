@@ -277,6 +277,10 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
                  mission.machine().stepsInQuery());
   }
   exec.stop();
+  if (trace) {
+    trace->health.clear();
+    for (Stage* s : stages) trace->health.push_back({"", s->name(), s->health().snapshot()});
+  }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

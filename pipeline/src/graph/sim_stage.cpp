@@ -272,8 +272,7 @@ void SimStage::tick(const TickContext& ctx) {
     auto a = actions_.take();
     while (a && a->header.source_seq != frame_) a = actions_.take();
     if (a) {
-      applyAction(*a);
-      (void)noteInputAge(a->header, ctx.now_ns, "action");
+      applyAction(*a);  // (its age is the frame period by construction: not recorded)
     } else {
       const std::int64_t timeout_ns =
           config_.action_timeout_ms > 0.0

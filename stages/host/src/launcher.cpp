@@ -13,10 +13,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <thread>
 #include <vector>
 
+#include "divnav/dds/health_monitor.hpp"
 #include "divnav/graph/stage_registry.hpp"
+#include "divnav/host/process_host.hpp"
 #include "divnav/runtime/shutdown.hpp"
 
 extern char** environ;
@@ -160,6 +163,26 @@ Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
     children.push_back(std::move(c));
   }
   const std::string exe = options.executable.empty() ? "/proc/self/exe" : options.executable;
+  // The launcher reads the stages' health on the layout's domain, for the table at the end.
+  std::optional<DdsSession> session;
+  std::optional<dds::HealthMonitor> health;
+  {
+    DdsOptions dds_options;
+    if (layout["dds"]) {
+      auto o = parseDdsOptions(layout["dds"], "layout dds");
+      if (!o) return o.status();
+      dds_options = *o;
+    }
+    if (dds_options.enabled) {
+      auto s = openDdsSession(dds_options, "launch");
+      if (s) {
+        session = std::move(*s);
+        auto m = dds::HealthMonitor::create(session->participant);
+        if (m) health = std::move(*m);
+      }
+      if (!health) spdlog::warn("[launch] no DDS session: no health table at the end");
+    }
+  }
   runtime::installShutdownHandlers();
   for (auto& c : children) {
     if (Status s = spawnChild(c, exe); !s) return s;
@@ -190,6 +213,7 @@ Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
       (void)poll(fds.data(), fds.size(), 100);
     else
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (health) health->poll();
     bool all_done = true;
     for (auto& c : children) {
       if (c.out_fd >= 0) forward(c);
@@ -227,6 +251,18 @@ Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
       all_done = all_done && c.done && c.pid <= 0;
     }
     if (all_done) break;
+  }
+  if (health) {
+    health->poll();
+    const auto rows = health->rows();
+    if (!rows.empty()) {
+      std::fprintf(stdout, "[launch] stage health at exit:\n%s",
+                   runtime::formatHealthTable(rows).c_str());
+      for (const std::string& w : runtime::healthWarnings(rows)) {
+        std::fprintf(stdout, "[launch] %s\n", w.c_str());
+      }
+      std::fflush(stdout);
+    }
   }
   bool ok = true;
   for (const auto& c : children) {

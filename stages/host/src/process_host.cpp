@@ -26,6 +26,48 @@ Expected<YAML::Node> loadYamlFile(const std::string& path) {
   }
 }
 
+Expected<DdsOptions> parseDdsOptions(const YAML::Node& node, const std::string& where) {
+  DdsOptions o;
+  graph::ConfigFields d(node, where);
+  for (Status s :
+       {d.get("enabled", o.enabled), d.get("domain", o.domain), d.get("config", o.config_path)}) {
+    if (!s) return s;
+  }
+  if (Status s = d.finish(); !s) return s;
+  return o;
+}
+
+Expected<DdsSession> openDdsSession(const DdsOptions& options, const std::string& who) {
+  int domain = options.domain;
+  if (domain < 0) {
+    if (const char* env = std::getenv("DIVNAV_DDS_DOMAIN"); env != nullptr) domain = std::atoi(env);
+  }
+  std::string config_path = options.config_path;
+  if (config_path.empty()) {
+    if (const char* env = std::getenv("DIVNAV_DDS_CONFIG"); env != nullptr) config_path = env;
+  }
+  const dds_domainid_t id = domain < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(domain);
+  DdsSession session;
+  session.domain_id = domain;
+  if (!config_path.empty()) {
+    if (domain < 0) return bad("dds: a config file needs an explicit domain id");
+    std::ifstream in(config_path);
+    if (!in) return Status(ErrorCode::kIo, "cannot open Cyclone config '" + config_path + "'");
+    std::stringstream text;
+    text << in.rdbuf();
+    auto d = dds::Domain::create(id, text.str());
+    if (!d) return d.status();
+    session.domain = std::move(*d);
+  }
+  auto p = dds::Participant::create(id);
+  if (!p) return p.status();
+  session.participant = std::move(*p);
+  spdlog::info("[{}] DDS domain {}{}", who,
+               domain < 0 ? std::string("default") : std::to_string(domain),
+               config_path.empty() ? "" : " (" + config_path + ")");
+  return session;
+}
+
 Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& config,
                                                            const graph::StageRegistry& registry) {
   if (!config || !config.IsMap()) return bad("process config must be a YAML map");
@@ -38,14 +80,9 @@ Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& con
   h->health_period_ns_ = static_cast<std::int64_t>(health_ms * 1e6);
   auto dds = f.child("dds");
   if (!dds) return dds.status();
-  {
-    graph::ConfigFields d(*dds, "process dds");
-    for (Status s : {d.get("enabled", h->dds_.enabled), d.get("domain", h->dds_.domain),
-                     d.get("config", h->dds_.config_path)}) {
-      if (!s) return s;
-    }
-    if (Status s = d.finish(); !s) return s;
-  }
+  auto dds_options = parseDdsOptions(*dds, "process dds");
+  if (!dds_options) return dds_options.status();
+  h->dds_ = *dds_options;
   auto br = f.child("bridge");
   if (!br) return br.status();
   {
@@ -91,35 +128,6 @@ Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& con
 
 ProcessHost::~ProcessHost() { stop(); }
 
-Status ProcessHost::openDds() {
-  int domain = dds_.domain;
-  if (domain < 0) {
-    if (const char* env = std::getenv("DIVNAV_DDS_DOMAIN"); env != nullptr) domain = std::atoi(env);
-  }
-  std::string config_path = dds_.config_path;
-  if (config_path.empty()) {
-    if (const char* env = std::getenv("DIVNAV_DDS_CONFIG"); env != nullptr) config_path = env;
-  }
-  const dds_domainid_t id = domain < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(domain);
-  if (!config_path.empty()) {
-    if (domain < 0) return bad("process dds: a config file needs an explicit domain id");
-    std::ifstream in(config_path);
-    if (!in) return Status(ErrorCode::kIo, "cannot open Cyclone config '" + config_path + "'");
-    std::stringstream text;
-    text << in.rdbuf();
-    auto d = dds::Domain::create(id, text.str());
-    if (!d) return d.status();
-    domain_ = std::move(*d);
-  }
-  auto p = dds::Participant::create(id);
-  if (!p) return p.status();
-  participant_ = std::move(*p);
-  spdlog::info("[{}] DDS domain {}{}", name_,
-               domain < 0 ? std::string("default") : std::to_string(domain),
-               config_path.empty() ? "" : " (" + config_path + ")");
-  return Status::ok();
-}
-
 Status ProcessHost::start() {
   if (started_) return bad("process already started");
   for (auto& s : stages_) {
@@ -128,16 +136,19 @@ Status ProcessHost::start() {
     }
   }
   if (dds_.enabled) {
-    if (Status s = openDds(); !s) return s;
-    auto b = bridge::BridgeSet::attach(bus_, participant_, bridge_options_, &bridge_health_);
+    auto session = openDdsSession(dds_, name_);
+    if (!session) return session.status();
+    dds_session_ = std::move(*session);
+    const dds::Participant& participant = dds_session_.participant;
+    auto b = bridge::BridgeSet::attach(bus_, participant, bridge_options_, &bridge_health_);
     if (!b) return b.status();
     bridges_ = std::move(*b);
     for (auto& s : stages_) {
-      auto hp = dds::HealthPublisher::create(participant_, s->name(), clock_, name_);
+      auto hp = dds::HealthPublisher::create(participant, s->name(), clock_, name_);
       if (!hp) return hp.status();
       health_.push_back(std::move(*hp));
     }
-    auto hp = dds::HealthPublisher::create(participant_, name_ + ".bridge", clock_, name_);
+    auto hp = dds::HealthPublisher::create(participant, name_ + ".bridge", clock_, name_);
     if (!hp) return hp.status();
     health_.push_back(std::move(*hp));
   }
@@ -187,6 +198,8 @@ void ProcessHost::stop() {
   publishHealth(divnav_msg_STAGE_STOPPING);
   for (auto it = threads_.rbegin(); it != threads_.rend(); ++it) (*it)->stopAndJoin();
   threads_.clear();
+  publishHealth(divnav_msg_STAGE_STOPPING);  // the final counters, for the launcher's table
+  for (auto& h : health_) (void)h.writer().waitForAcks(200);
   if (bridges_) {
     bridges_->stop(500);
     bridges_->logHopSummaries(name_);

@@ -26,6 +26,7 @@
 #include "divnav/bridge/codecs.hpp"
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/dds/conversions.hpp"
+#include "divnav/dds/health_monitor.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/dds/reader.hpp"
@@ -193,35 +194,13 @@ std::string queryCfg() {
 std::string blendCfg() { return "{type: blend, period_ms: 50, phase_ms: 30}"; }
 std::string selectCfg() { return "{type: select, period_ms: 50, phase_ms: 40, " + kMap + "}"; }
 
-/// The latest StageHealth of every stage on the domain.
-class HealthMonitor {
- public:
-  explicit HealthMonitor(const dds::Participant& p) {
-    auto t = dds::Topic<divnav_msg_StageHealth>::create(p, dds::topic_names::kStageHealth);
-    topic_ = std::move(*t);
-    const dds::QosBuilder q = dds::healthQos();
-    reader_ = std::move(*dds::Reader<divnav_msg_StageHealth>::create(p, topic_, q.get()));
-  }
-  void poll() {
-    dds_sample_info_t info{};
-    while (true) {
-      auto got = reader_.takeNext(sample_, info);
-      if (!got || !*got) break;
-      latest_[std::string(sample_->stage)] = sample_.get();
-    }
-  }
-  /// Copy of the stage's last health, or a zeroed one.
+/// The newest StageHealth of a stage, polled on every call.
+struct Health {
+  dds::HealthMonitor monitor;
   divnav_msg_StageHealth get(const std::string& stage) {
-    poll();
-    auto it = latest_.find(stage);
-    return it == latest_.end() ? divnav_msg_StageHealth{} : it->second;
+    monitor.poll();
+    return monitor.latest(stage);
   }
-
- private:
-  dds::Topic<divnav_msg_StageHealth> topic_;
-  dds::Reader<divnav_msg_StageHealth> reader_;
-  dds::Sample<divnav_msg_StageHealth> sample_;
-  std::map<std::string, divnav_msg_StageHealth> latest_;
 };
 
 bool waitUntil(const std::function<bool()>& pred, int timeout_ms) {
@@ -402,7 +381,7 @@ TEST(DataflowDds, MultiProcessLayoutMatchesTheLibraryBitwise) {
 
 TEST(DataflowDds, KilledAndRestartedUpdateProcessReproducesTheNoFaultMap) {
   DdsRun run;
-  HealthMonitor health(run.participant());
+  Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
   run.startProcess("integrate", {integrateCfg()});
   run.startProcess("update", {updateCfg(run.dir())});
   run.startProcess("offboard", {queryCfg(), blendCfg()});
@@ -429,7 +408,7 @@ TEST(DataflowDds, KilledAndRestartedUpdateProcessReproducesTheNoFaultMap) {
 
 TEST(DataflowDds, LateQueryProcessCatchesUpFromTheDurableTiles) {
   DdsRun run;
-  HealthMonitor health(run.participant());
+  Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
   run.startProcess("robot", {integrateCfg(), updateCfg(run.dir())});
   run.startProcess("blend", {blendCfg()});
   Feeder feeder(run.participant());
@@ -452,7 +431,7 @@ TEST(DataflowDds, LateQueryProcessCatchesUpFromTheDurableTiles) {
 
 TEST(DataflowDds, MalformedSamplesAreRejectedCountedAndTheStagesKeepRunning) {
   DdsRun run;
-  HealthMonitor health(run.participant());
+  Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
   run.startProcess("integrate", {integrateCfg()});
   run.startProcess("update", {updateCfg(run.dir())});
   const dds::Participant& p = run.participant();
@@ -556,7 +535,7 @@ TEST(DataflowDds, AStalledSensorIsNoticedThroughTheDeadline) {
 
 TEST(DataflowDds, LauncherRestartsACrashedProcessAndStopsAllOnSigint) {
   DdsRun run;  // domain, tag and temp dir; the launcher itself is the child here
-  HealthMonitor health(run.participant());
+  Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
   const fs::path layout = run.dir() / "layout.yaml";
   {
     std::ofstream out(layout);

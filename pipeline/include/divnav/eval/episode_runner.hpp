@@ -24,6 +24,7 @@
 #include "divnav/eval/metrics.hpp"
 #include "divnav/graph/mission_stage.hpp"
 #include "divnav/map/map_config.hpp"
+#include "divnav/runtime/health_table.hpp"
 #include "divnav/sim/episode.hpp"
 #include "divnav/sim/scene.hpp"
 
@@ -56,6 +57,9 @@ struct EpisodeTrace {
     sim::AgentPose found_pose;
   };
   std::vector<Target> targets;
+  /// Every stage's health at the end (in-process: the stages' own counters; over DDS: the
+  /// StageHealth topic, with the bridges' entries).
+  std::vector<runtime::HealthRow> health;
 };
 
 /// Called with every mission status (progress display).

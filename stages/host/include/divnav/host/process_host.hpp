@@ -40,6 +40,20 @@ struct DdsOptions {
   std::string config_path;  ///< Empty: $DIVNAV_DDS_CONFIG or CYCLONEDDS_URI.
 };
 
+/// A DDS domain (from a config file, if given) and a participant on it.
+struct DdsSession {
+  dds::Domain domain;  ///< Empty without a config file (the default domain from CYCLONEDDS_URI).
+  dds::Participant participant;
+  int domain_id = -1;
+};
+
+/// Opens the session `options` describe, with the environment defaults; `who` names the caller
+/// in the log line.
+Expected<DdsSession> openDdsSession(const DdsOptions& options, const std::string& who);
+
+/// The `dds:` map of a process or layout config (keys enabled, domain, config).
+Expected<DdsOptions> parseDdsOptions(const YAML::Node& node, const std::string& where);
+
 class ProcessHost {
  public:
   /// Parses the config and creates the stages (nothing runs yet). Bad config: a clear error.
@@ -63,7 +77,6 @@ class ProcessHost {
 
  private:
   ProcessHost() = default;
-  Status openDds();
   void publishHealth(divnav_msg_StageState state);
 
   std::string name_ = "process";
@@ -75,8 +88,7 @@ class ProcessHost {
   std::vector<std::unique_ptr<dataflow::Stage>> stages_;
   std::vector<std::unique_ptr<dataflow::StageThread>> threads_;
   runtime::StageHealth bridge_health_;
-  dds::Domain domain_;
-  dds::Participant participant_;
+  DdsSession dds_session_;
   std::unique_ptr<bridge::BridgeSet> bridges_;
   std::vector<dds::HealthPublisher> health_;
   bool started_ = false;

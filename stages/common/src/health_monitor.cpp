@@ -1,0 +1,69 @@
+#include "divnav/dds/health_monitor.hpp"
+
+#include <algorithm>
+
+#include "divnav/dds/qos.hpp"
+
+namespace divnav::dds {
+
+Expected<HealthMonitor> HealthMonitor::create(const Participant& participant) {
+  HealthMonitor m;
+  auto t = Topic<divnav_msg_StageHealth>::create(participant, topic_names::kStageHealth);
+  if (!t) return t.status();
+  m.topic_ = std::move(*t);
+  const QosBuilder q = healthQos();
+  auto r = Reader<divnav_msg_StageHealth>::create(participant, m.topic_, q.get());
+  if (!r) return r.status();
+  m.reader_ = std::move(*r);
+  return m;
+}
+
+void HealthMonitor::poll() {
+  dds_sample_info_t info{};
+  for (;;) {
+    auto got = reader_.takeNext(sample_, info);
+    if (!got || !*got) break;
+    latest_[std::string(sample_->stage)] = sample_.get();
+  }
+}
+
+divnav_msg_StageHealth HealthMonitor::latest(const std::string& stage) const {
+  auto it = latest_.find(stage);
+  return it == latest_.end() ? divnav_msg_StageHealth{} : it->second;
+}
+
+std::vector<runtime::HealthRow> HealthMonitor::rows() const {
+  std::vector<runtime::HealthRow> out;
+  for (const auto& [stage, m] : latest_) {
+    out.push_back(runtime::HealthRow{m.process, stage, fromHealthMessage(m)});
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const runtime::HealthRow& a, const runtime::HealthRow& b) {
+                     return a.process < b.process || (a.process == b.process && a.stage < b.stage);
+                   });
+  return out;
+}
+
+runtime::StageHealthSnapshot fromHealthMessage(const divnav_msg_StageHealth& m) noexcept {
+  runtime::StageHealthSnapshot s;
+  s.period_ns = m.period_ns;
+  s.ticks = m.ticks;
+  s.last_processing_ns = m.last_processing_ns;
+  s.max_processing_ns = m.max_processing_ns;
+  s.overruns = m.overruns;
+  s.skipped = m.skipped;
+  s.dropped = m.dropped;
+  s.lost = m.lost;
+  s.rejected = m.rejected;
+  s.stale = m.stale;
+  s.deadline_missed = m.deadline_missed;
+  s.last_source_seq = m.last_source_seq;
+  s.tick_p50_ns = m.tick_p50_ns;
+  s.tick_p99_ns = m.tick_p99_ns;
+  s.age_count = m.age_count;
+  s.age_p50_ns = m.age_p50_ns;
+  s.age_p99_ns = m.age_p99_ns;
+  return s;
+}
+
+}  // namespace divnav::dds
