@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -38,6 +39,8 @@ struct DemoOptions {
   double period_ms = 250.0;
   std::string release = "input";
   bool every_step = false;
+  std::string scene_path;    ///< A saved house (scene JSON) instead of the generated one.
+  std::string episode_path;  ///< Its episodes file (the first episode is run).
   double time_limit_s = 0.0;
   std::string dds_config;
 };
@@ -54,7 +57,27 @@ int runDemo(const DemoOptions& o) {
     spdlog::error("demo: cannot create \"{}\": {}", o.out_dir, ec.message());
     return 1;
   }
-  auto gen = eval::generateEpisode(o.seed, 3);
+  Expected<eval::GeneratedEpisode> gen = Status(ErrorCode::kInternal, "no episode");
+  if (o.scene_path.empty() != o.episode_path.empty()) {
+    spdlog::error("demo: --scene and --episode go together");
+    return 2;
+  }
+  if (!o.scene_path.empty()) {
+    auto scene = sim::loadScene(o.scene_path);
+    auto episodes = scene ? sim::loadEpisodes(o.episode_path)
+                          : Expected<std::vector<sim::Episode>>(scene.status());
+    if (!episodes || episodes->empty()) {
+      spdlog::error("demo: {}",
+                    episodes ? "the episodes file has no episode" : episodes.status().toString());
+      return 1;
+    }
+    eval::GeneratedEpisode g;
+    g.episode = episodes->front();
+    g.scene = std::make_shared<const sim::Scene>(std::move(*scene));
+    gen = std::move(g);
+  } else {
+    gen = eval::generateEpisode(o.seed, 3);
+  }
   if (!gen) {
     spdlog::error("demo: {}", gen.status().toString());
     return 1;
@@ -91,12 +114,13 @@ int runDemo(const DemoOptions& o) {
   };
   cli::DemoDdsInfo dds_info;
   Expected<eval::EpisodeResult> r = Status(ErrorCode::kInternal, "not run");
+  const bool env_level = std::getenv("SPDLOG_LEVEL") != nullptr;  // the user's choice wins
   if (o.in_process) {
-    spdlog::set_level(spdlog::level::warn);
+    if (!env_level) spdlog::set_level(spdlog::level::warn);
     r = eval::runEpisode(gen->scene, gen->episode, rc, &trace, on_status);
   } else {
     // Bridge deadline / liveliness notices while the processes come up are expected: errors only.
-    spdlog::set_level(spdlog::level::err);
+    if (!env_level) spdlog::set_level(spdlog::level::err);
     cli::DemoDdsOptions dop;
     dop.out_dir = o.out_dir;
     dop.period_ms = o.period_ms;
@@ -161,6 +185,9 @@ void setupDemo(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "demo", "SIMULATION ONLY: one 3-target episode in a generated house, with pictures");
   cmd->add_option("--seed", opt->seed, "House seed");
+  cmd->add_option("--scene", opt->scene_path,
+                  "A saved house (scene JSON) instead of a generated one");
+  cmd->add_option("--episode", opt->episode_path, "With --scene: its episodes JSON (the first)");
   cmd->add_option("--out", opt->out_dir, "Output folder");
   cmd->add_flag("--in-process", opt->in_process, "All stages in this process (lockstep)");
   cmd->add_option("--method", opt->method, "divnav | onemap");

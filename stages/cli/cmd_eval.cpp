@@ -1,8 +1,9 @@
 // `divnav eval`: SIMULATION ONLY. MultiON-style evaluation: N seeded episodes (episode k: the
 // house of seed S + k and its first 3-target episode) through the whole co-located graph in
-// lockstep on simulated time, in parallel worker processes (fork), scored from the simulator's
-// ground truth. Writes per-episode results and the summary (SRAT, Progress, Success, FP, TNF,
-// per-object SR, SPL, by instruction kind) as JSON.
+// lockstep on simulated time (or, --transport dds, every stage its own process over DDS on the
+// wall clock), in parallel worker processes (fork), scored from the simulator's ground truth.
+// Writes per-episode results and the summary (SRAT, Progress, Success, FP, TNF, per-object SR, SPL,
+// by instruction kind) as JSON.
 #include <poll.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
@@ -12,12 +13,14 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "command_registry.hpp"
+#include "demo_over_dds.hpp"
 #include "divnav/eval/episode_runner.hpp"
 #include "divnav/eval/metrics.hpp"
 #include "progress.hpp"
@@ -38,6 +41,8 @@ struct EvalOptions {
   int grid_cells = 600;
   double cell_m = 0.1;
   int feature_dim = 768;
+  std::string transport = "lockstep";
+  double period_ms = 250.0;
   bool verbose = false;
 };
 
@@ -50,7 +55,19 @@ std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc, int k
     return j.dump();
   }
   gen->episode.id = k;
-  auto r = eval::runEpisode(gen->scene, gen->episode, rc);
+  Expected<eval::EpisodeResult> r = Status(ErrorCode::kInternal, "not run");
+  if (o.transport == "dds") {
+    // Every stage its own process over DDS on the wall clock, as `divnav demo` runs them.
+    cli::DemoDdsOptions d;
+    d.out_dir = o.json_path + ".dds/episode-" + std::to_string(k);
+    d.period_ms = o.period_ms;
+    d.quiet = true;
+    std::error_code ec;
+    std::filesystem::create_directories(d.out_dir, ec);
+    r = cli::runEpisodeOverDds(*gen, rc, d, nullptr, {}, nullptr);
+  } else {
+    r = eval::runEpisode(gen->scene, gen->episode, rc);
+  }
   if (!r) {
     nlohmann::json j = {{"episode_id", k}, {"scene_seed", seed}, {"error", r.status().toString()}};
     return j.dump();
@@ -70,6 +87,10 @@ int runEval(const EvalOptions& o) {
   }
   if (o.episodes < 1 || o.jobs < 1 || o.step_budget < 1) {
     spdlog::error("eval: --episodes, --jobs and --step-budget must be >= 1");
+    return 2;
+  }
+  if (o.transport != "lockstep" && o.transport != "dds") {
+    spdlog::error("eval: --transport must be lockstep or dds, not \"{}\"", o.transport);
     return 2;
   }
   if (!o.verbose) spdlog::set_level(spdlog::level::warn);
@@ -181,11 +202,18 @@ int runEval(const EvalOptions& o) {
   const eval::Summary s = eval::summarize(results);
   nlohmann::json out;
   out["simulated"] = true;
-  out["command"] = {{"episodes", o.episodes}, {"seed", o.seed},
-                    {"method", o.method},     {"protocol", o.protocol},
-                    {"jobs", jobs},           {"step_budget", o.step_budget},
-                    {"image_px", o.image_px}, {"grid_cells", o.grid_cells},
-                    {"cell_m", o.cell_m},     {"feature_dim", o.feature_dim}};
+  out["command"] = {{"episodes", o.episodes},
+                    {"seed", o.seed},
+                    {"method", o.method},
+                    {"protocol", o.protocol},
+                    {"jobs", jobs},
+                    {"step_budget", o.step_budget},
+                    {"image_px", o.image_px},
+                    {"grid_cells", o.grid_cells},
+                    {"cell_m", o.cell_m},
+                    {"feature_dim", o.feature_dim},
+                    {"transport", o.transport}};
+  if (o.transport == "dds") out["command"]["period_ms"] = o.period_ms;
   out["summary"] = nlohmann::json::parse(eval::summaryToJson(s));
   out["wall_s"] = wall;
   out["mean_episode_wall_s"] = results.empty() ? 0.0 : episode_wall / results.size();
@@ -234,6 +262,10 @@ void setupEval(CLI::App& app) {
   cmd->add_option("--grid-cells", opt->grid_cells, "Map cells per side");
   cmd->add_option("--cell-m", opt->cell_m, "Map cell size (m)");
   cmd->add_option("--feature-dim", opt->feature_dim, "Embedding dimension (sim encoder + map)");
+  cmd->add_option("--transport", opt->transport,
+                  "lockstep (all stages in one process on simulated time) | dds (every stage its "
+                  "own process over Cyclone DDS on the wall clock, as divnav demo)");
+  cmd->add_option("--period-ms", opt->period_ms, "--transport dds: the frame period (wall clock)");
   cmd->add_flag("--verbose,-v", opt->verbose, "Log every stage's messages");
   cmd->callback([opt] { divnav::cli::setExitCode(runEval(*opt)); });
 }

@@ -72,8 +72,11 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
   // sim, encode, detect, integrate, update, query, blend, select, mission.
   auto phase = [&](int slot) { return period * slot / 9.0; };
   const std::string scene = dir + "/scene.json";
-  YAML::Node map;
+  YAML::Node map;  // the runner's map exactly (eval may change its size and cell)
   map["preset"] = "sim";
+  map["size_x"] = rc.map.grid.size_x;
+  map["size_y"] = rc.map.grid.size_y;
+  map["cell_size_m"] = rc.map.grid.cell_size_m;
   map["feature_dim"] = rc.map.feature_dim;
   auto stage = [&](const char* type, int slot) {
     YAML::Node s;
@@ -318,9 +321,10 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     return spawned.status();
   }
   pid_t launcher = *spawned;
-  std::printf(
-      "demo: %d processes over DDS (domain %d, tag %s, period %.0f ms); layout %s, log %s\n",
-      inf.processes, domain, tag.c_str(), o.period_ms, layout_path.c_str(), inf.log_path.c_str());
+  if (!o.quiet)
+    std::printf(
+        "demo: %d processes over DDS (domain %d, tag %s, period %.0f ms); layout %s, log %s\n",
+        inf.processes, domain, tag.c_str(), o.period_ms, layout_path.c_str(), inf.log_path.c_str());
   std::fflush(stdout);
 
   // --- evaluation, as eval::runEpisode does it -------------------------------------------------
@@ -424,11 +428,7 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     while (auto v = val_in.take()) ++validations;
     while (auto st = status_in.take()) {
       if (on_status) on_status(*st);
-      if (st->finished) {
-        finished = true;
-        // As eval::runEpisode counts: the frames the agent stepped through until the end.
-        finished_frame = st->header.source_seq;
-      }
+      if (st->finished) finished = true;
       const int idx = st->target_index;
       if (idx < 0 || idx >= n_targets) continue;
       if (st->state != "complete") query_of_target[idx] = st->query_id;
@@ -459,6 +459,15 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
       } else if (st->state == "terminated_not_found") {
         finishTarget(idx, eval::TargetOutcome::kNotFound, "terminated_not_found");
       }
+      if (!r.termination.empty() && finished_frame == 0) {
+        bool all = true;
+        for (const auto& t : result.targets) all = all && !t.termination.empty();
+        // As eval::runEpisode counts steps: the frames until the one the last target ended on.
+        if (all || (rc.protocol == eval::Protocol::kMultiOn &&
+                    r.outcome != eval::TargetOutcome::kSuccess)) {
+          finished_frame = st->header.source_seq;
+        }
+      }
     }
     if (finished) {
       inf.end_reason = "mission finished";
@@ -472,8 +481,9 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
                  : inf.end_reason == "interrupted"    ? "interrupted"
                                                       : "episode_cap");
   }
-  std::printf("demo: %s after %.1f s; stopping the processes\n", inf.end_reason.c_str(),
-              std::chrono::duration<double>(Clock::now() - t0).count());
+  if (!o.quiet)
+    std::printf("demo: %s after %.1f s; stopping the processes\n", inf.end_reason.c_str(),
+                std::chrono::duration<double>(Clock::now() - t0).count());
   std::fflush(stdout);
   int launcher_status = 0;
   if (launcher > 0) launcher_status = stopLauncher(launcher, 30.0);

@@ -17,6 +17,7 @@ struct DemoDdsOptions {
   /// "input": the sim steps on actions, the other stages are released by their inputs;
   /// "timer": every stage on a fixed grid, phases spread over the period in pipeline order.
   std::string release = "input";
+  bool quiet = false;       ///< No progress lines on stdout (divnav eval --transport dds).
   double time_limit_s = 0;  ///< Wall-clock limit (0: targets x (budget + 100) periods + 60 s).
   std::string dds_config;   ///< Cyclone XML (empty: $DIVNAV_DDS_CONFIG, else the source tree's).
 };

@@ -1,4 +1,5 @@
 // The `divnav` program: one binary, one subcommand per job (see `divnav --help`).
+#include <spdlog/cfg/env.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -23,6 +24,7 @@ int exitCode() { return g_exit_code; }
 }  // namespace divnav::cli
 
 int main(int argc, char** argv) {
+  spdlog::cfg::load_env_levels();  // SPDLOG_LEVEL=debug (or e.g. "warn,mission=debug")
   CLI::App app{"divnav: DIV-Nav open-vocabulary multi-object navigation"};
   app.require_subcommand(1);
   for (auto setup : divnav::cli::commandRegistry()) setup(app);

@@ -67,7 +67,7 @@ Status DetectStage::connect(Bus& bus) {
   if (!obs) return obs.status();
   observations_ = *obs;
   auto q =
-      bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kLatest);
+      bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kQueue);
   if (!q) return q.status();
   queries_ = *q;
   auto out =
@@ -79,35 +79,44 @@ Status DetectStage::connect(Bus& bus) {
 }
 
 void DetectStage::tick(const TickContext& ctx) {
-  if (auto q = queries_.take()) {
-    auto what = [&] { return "query set " + std::to_string(q->query_id); };
-    if (Status s = q->validate(); !s) {
+  auto apply = [&](const QuerySetMsg& q) {
+    auto what = [&] { return "query set " + std::to_string(q.query_id); };
+    if (Status s = q.validate(); !s) {
       reject(what(), s);
-    } else if (config_.expected_dim > 0 && q->embedding_dim != config_.expected_dim) {
+    } else if (config_.expected_dim > 0 && q.embedding_dim != config_.expected_dim) {
       reject(what(), Status(ErrorCode::kSizeMismatch,
-                            "embedding dim " + std::to_string(q->embedding_dim) + ", expected " +
+                            "embedding dim " + std::to_string(q.embedding_dim) + ", expected " +
                                 std::to_string(config_.expected_dim)));
     } else {
-      query_id_ = q->query_id;
+      query_id_ = q.query_id;
       classes_.clear();
       if (config_.all_query_texts) {
-        classes_ = q->texts;
+        classes_ = q.texts;
       } else {
-        classes_.push_back(q->texts.front());
+        classes_.push_back(q.texts.front());
       }
     }
+  };
+  inbox_.collect(queries_);
+  if (!releasedByInput()) {
+    if (const QuerySetMsg* q = inbox_.next(0, false)) apply(*q);
   }
   if (auto fresh = observations_.take()) {
     held_ = std::move(fresh);  // a newer frame replaces one still waiting
     held_since_ns_ = ctx.now_ns;
   }
-  if (!held_ || classes_.empty()) return;
-  if (releasedByInput() && held_->header.query_epoch > query_id_) {
-    // Seen under a newer query: detect the classes of that query, as lockstep does (at most
-    // max_wait_ms for its query set).
-    if (ctx.now_ns - held_since_ns_ < maxWaitNs()) return;
-    health().addStale(1);
+  if (!held_) return;
+  if (releasedByInput()) {
+    // The classes of the query in force for the frame, as lockstep detects them (a frame seen
+    // under a query whose set has not come yet waits for it, at most max_wait_ms).
+    const std::uint64_t epoch = held_->header.query_epoch;
+    if (inbox_.waitingFor(epoch)) {
+      if (ctx.now_ns - held_since_ns_ < maxWaitNs()) return;
+      health().addStale(1);
+    }
+    if (const QuerySetMsg* q = inbox_.next(epoch, true)) apply(*q);
   }
+  if (classes_.empty()) return;
   MessageRef<ObservationMsg> o = std::move(held_);
   auto what = [&] { return "observation " + std::to_string(o->header.source_seq); };
   if (Status s = o->validate(); !s) {

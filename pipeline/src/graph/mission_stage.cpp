@@ -225,7 +225,9 @@ void MissionStage::drainInputs() {
       reject("combined-map window", s ? Status(ErrorCode::kSizeMismatch, "another grid") : s);
       continue;
     }
-    if (!query_ready_ || w->query_id != query_id_) continue;
+    // Products of the current query are kept even if they came before its query set did (over
+    // DDS the query set and the first products travel different paths).
+    if (w->query_id != query_id_) continue;
     if (!s_comb_complete_) {
       if (!w->full) continue;
       s_comb_complete_ = true;
@@ -254,10 +256,10 @@ void MissionStage::drainInputs() {
     }
   }
   if (auto c = candidates_in_.take()) {
-    if (query_ready_ && c->query_id == query_id_) candidates_ = std::move(c);
+    if (c->query_id == query_id_) candidates_ = std::move(c);
   }
   if (auto d = detections_in_.take()) {
-    if (query_ready_ && d->query_id == query_id_) detections_ = std::move(d);
+    if (d->query_id == query_id_) detections_ = std::move(d);
   }
   while (auto v = verdict_in_.take()) {
     if (v->query_id != query_id_) continue;  // stale: another query
@@ -647,6 +649,10 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
   }
   std::optional<nav::Waypoint> search_goal;
   const int chosen = candidates_->chosen_index;
+  spdlog::debug(
+      "{}: frame {} pose ({:.3f}, {:.3f}, {:.3f}) state {} candidates {} (frame {}) chosen {}",
+      name(), h.source_seq, pose_.x_m, pose_.y_m, pose_.yaw_rad, nav::missionStateName(out->state),
+      items.size(), candidates_->header.source_seq, chosen);
   if (chosen >= 0 && static_cast<std::size_t>(chosen) < items.size() &&
       !excluded(items[static_cast<std::size_t>(chosen)].x_m,
                 items[static_cast<std::size_t>(chosen)].y_m)) {
@@ -722,7 +728,10 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
 bool MissionStage::inputsReadyFor(const MsgHeader& frame) const noexcept {
   // The answer to the query in force for the frame (lockstep has it in the same step).
   if (frame.query_epoch > query_set_seen_) return false;
-  if (!query_ready_ || finished_ || next_pending_) return true;  // nothing of the frame is used
+  // Waiting for the decomposition, or done: nothing of the frame is used. (A frame on which the
+  // next target starts still waits for its products: in lockstep they are computed before the
+  // next instruction goes out.)
+  if (!query_ready_ || finished_) return true;
   const std::uint64_t seq = frame.source_seq;
   if (awaiting_verdict_) return false;
   return candidates_ && candidates_->header.source_seq >= seq && layers_ &&

@@ -20,7 +20,7 @@ Expected<std::unique_ptr<QueryStage>> QueryStage::create(std::string name,
 
 Status QueryStage::connect(Bus& bus) {
   if (Status s = bus.subscribe(tiles_, topics::kMapTiles, Delivery::kQueue); !s) return s;
-  if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kLatest); !s) return s;
+  if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kQueue); !s) return s;
   return bus.advertise(out_, topics::kSimilarity, name());
 }
 
@@ -62,38 +62,52 @@ void QueryStage::tick(const TickContext& ctx) {
   if (batch_done) {
     pending_ = true;
     batch_tiles_ = 0;  // a repeated tile of the same batch starts a new count
-  } else if (batch_tiles_ > 0 && !ctx.by_input) {
-    pending_ = true;  // an idle tick: act on the part of a batch that arrived
+    partial_since_ns_ = -1;
+  } else if (batch_tiles_ > 0) {
+    // Part of a batch: its other tiles are on their way. Act on the part only if the rest has
+    // not come within max_wait_ms (a producer that stopped mid-batch; counted stale).
+    if (partial_since_ns_ < 0) partial_since_ns_ = ctx.now_ns;
+    if (releasedByInput() && ctx.now_ns - partial_since_ns_ >= maxWaitNs()) {
+      pending_ = true;
+      batch_tiles_ = 0;
+      partial_since_ns_ = -1;
+      health().addStale(1);
+    }
   }
 
   bool new_query = false;
-  if (auto q = queries_.take()) {
-    if (q->query_id != query_id_) {
-      Status s = q->validate();
-      if (s && q->embedding_dim != replica_.featureDim()) {
-        s = Status(ErrorCode::kSizeMismatch, "embedding dim differs from the map's");
-      }
-      if (s) s = engine_.setQueries(q->embeddings, static_cast<int>(q->texts.size()));
-      if (!s) {
-        reject("query set " + std::to_string(q->query_id), s);
-      } else {
-        query_id_ = q->query_id;
-        new_query = true;
-      }
+  auto apply = [&](const QuerySetMsg& q) {
+    Status s = q.validate();
+    if (s && q.embedding_dim != replica_.featureDim()) {
+      s = Status(ErrorCode::kSizeMismatch, "embedding dim differs from the map's");
     }
-  }
-  if (engine_.queryCount() == 0) return;
-  if (releasedByInput()) {
+    if (s) s = engine_.setQueries(q.embeddings, static_cast<int>(q.texts.size()));
+    if (!s) {
+      reject("query set " + std::to_string(q.query_id), s);
+      return;
+    }
+    query_id_ = q.query_id;
+    new_query = true;
+  };
+  inbox_.collect(queries_);
+  if (!releasedByInput()) {
+    if (const QuerySetMsg* q = inbox_.next(0, false)) apply(*q);
+    if (engine_.queryCount() == 0) return;
+  } else {
     // Once per frame (a whole batch), not per tile, and not for a query set alone: in lockstep
-    // the query set and the frame it is first used for arrive in the same step. A frame seen
-    // under a newer query waits for that query set (at most max_wait_ms).
+    // the query set and the frame it is first used for arrive in the same step. A frame is
+    // queried with the query in force for it (QueryInbox); one seen under a query whose set
+    // has not come yet waits for it (at most max_wait_ms).
     if (!pending_) return;
-    if (last_header_.query_epoch > query_id_) {
+    const std::uint64_t epoch = last_header_.query_epoch;
+    if (inbox_.waitingFor(epoch)) {
       if (pending_since_ns_ < 0) pending_since_ns_ = ctx.now_ns;
       if (ctx.now_ns - pending_since_ns_ < maxWaitNs()) return;
       health().addStale(1);
     }
     pending_since_ns_ = -1;
+    if (const QuerySetMsg* q = inbox_.next(epoch, true)) apply(*q);
+    if (engine_.queryCount() == 0) return;
     new_query = query_id_ != queried_id_;
   }
   // On a timer (and in lockstep) every tick acts: the tiles of a tick are the frame's.

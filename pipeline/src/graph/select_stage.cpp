@@ -1,5 +1,7 @@
 #include "divnav/graph/select_stage.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include "divnav/core/rigid_pose.hpp"
 #include "divnav/dataflow/topics.hpp"
 
@@ -58,14 +60,20 @@ void SelectStage::tick(const TickContext& ctx) {
       pose_seq_ = o->header.source_seq;
     }
   }
-  if (got_window) frame_pending_ = true;
+  if (got_window && !frame_pending_) {
+    frame_pending_ = true;
+    pending_since_ns_ = ctx.now_ns;
+  }
   if (!complete_ || !layers_ || !pose_) return;
-  if (schedule().release == runtime::Release::kInput) {
+  if (releasedByInput()) {
     // Released by input: one decision per S_comb frame, made once the layers and the pose of
-    // that frame (or newer) are here too; an idle tick decides with what there is.
+    // that frame (or newer) are here too (at most max_wait_ms, then with what there is).
     if (!frame_pending_) return;
     const std::uint64_t frame = last_header_.source_seq;
-    if (ctx.by_input && (layers_->header.source_seq < frame || pose_seq_ < frame)) return;
+    if (layers_->header.source_seq < frame || pose_seq_ < frame) {
+      if (ctx.now_ns - pending_since_ns_ < maxWaitNs()) return;
+      health().addStale(1);
+    }
   }
   frame_pending_ = false;
   (void)noteInputAge(last_header_, ctx.now_ns, "combined map");
@@ -77,6 +85,17 @@ void SelectStage::tick(const TickContext& ctx) {
   if (Status s = clusters_.extract(g, layers_->layers, combined_, cluster_out_); !s) {
     reject("cluster extraction input", s);
     return;
+  }
+  if (spdlog::should_log(spdlog::level::debug)) {
+    double sum = 0.0;
+    for (float v : combined_) sum += v;
+    std::size_t nav = 0;
+    for (std::uint8_t v : layers_->layers.navigable) nav += v;
+    spdlog::debug(
+        "{}: frame {} layers {} pose frame {} S_comb sum {:.6f} navigable {} frontiers {} "
+        "clusters {}",
+        name(), last_header_.source_seq, layers_->header.source_seq, pose_seq_, sum, nav,
+        frontier_out_.size(), cluster_out_.size());
   }
   all_.clear();
   all_.insert(all_.end(), frontier_out_.begin(), frontier_out_.end());

@@ -38,7 +38,7 @@ Status UpdateStage::connect(Bus& bus) {
   if (Status s = bus.subscribe(measurements_, topics::kCellMeasurements, Delivery::kQueue); !s) {
     return s;
   }
-  if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kLatest); !s) return s;
+  if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kQueue); !s) return s;
   // A reload publishes every tile at once: allow that many in flight, and as many again for the
   // checkpoint writer, which holds the newest version of each tile until it is on disk.
   const std::size_t tiles = published_version_.size() * (writer_ ? 2 : 1) + 16;
@@ -80,27 +80,35 @@ void UpdateStage::tick(const TickContext& ctx) {
   ++ticks_;
   const bool by_input = releasedByInput();
   bool progressed = false;  // a frame fused or the searched map reset: readers get a batch
-  if (auto q = queries_.take()) {
-    if (q->query_id > query_id_) {
-      map_.resetChecked();  // a new query: the searched map C starts empty
-      query_id_ = q->query_id;
-      layers_dirty_ = true;
-      // On a timer the reset goes out now; released by input it goes out with the next frame,
-      // as in lockstep, where the query and that frame arrive in the same step.
-      if (!by_input) progressed = true;
+  auto applyQuery = [&](const QuerySetMsg& q) {
+    if (q.query_id <= query_id_) return;
+    map_.resetChecked();  // a new query: the searched map C starts empty
+    query_id_ = q.query_id;
+    layers_dirty_ = true;
+  };
+  inbox_.collect(queries_);
+  if (!by_input) {
+    if (const QuerySetMsg* q = inbox_.next(0, false)) {
+      applyQuery(*q);
+      progressed = true;  // on a timer the reset goes out at once
     }
   }
   const std::uint64_t lost_before = measurements_.dropped();
   for (;;) {
     if (!held_) held_ = measurements_.take();
     if (!held_) break;
-    if (by_input && held_->header.query_epoch > query_id_) {
-      // The frame was seen under a newer query than the map has: wait for its query set (the
-      // searched map is reset before the frame is fused), at most max_wait_ms.
-      if (held_since_ns_ < 0) held_since_ns_ = ctx.now_ns;
-      if (ctx.now_ns - held_since_ns_ < maxWaitNs()) break;
-      (void)noteInputAge(held_->header, ctx.now_ns, "cell measurements (query set late)");
-      health().addStale(1);
+    if (by_input) {
+      // Released by input: the searched map is reset before the first frame of a new query is
+      // fused, as in lockstep (where the query set and that frame arrive in the same step); a
+      // frame seen under a query whose set has not come yet waits for it (max_wait_ms).
+      const std::uint64_t epoch = held_->header.query_epoch;
+      if (inbox_.waitingFor(epoch)) {
+        if (held_since_ns_ < 0) held_since_ns_ = ctx.now_ns;
+        if (ctx.now_ns - held_since_ns_ < maxWaitNs()) break;
+        (void)noteInputAge(held_->header, ctx.now_ns, "cell measurements (query set late)");
+        health().addStale(1);
+      }
+      if (const QuerySetMsg* q = inbox_.next(epoch, true)) applyQuery(*q);
     }
     held_since_ns_ = -1;
     MessageRef<CellMeasurementsMsg> m = std::move(held_);

@@ -193,6 +193,10 @@ class ReaderBridge final : public TopicBridge {
   Status init(dataflow::LocalTopic<Msg>& local, const dds::Participant& p,
               const BridgeOptions& options, runtime::WakeSignal*) {
     local_ = &local;
+    // Tiles come as one sample per tile, a whole map at once after a reload or a new query:
+    // room for all of them, so a batch is never cut into pieces by a full pool (the slots are
+    // only made when used).
+    if (local.kind() == dataflow::TopicKind::kKeyedState) local.raiseMaxSlots(4096);
     auto t = dds::Topic<Idl>::create(p, ddsName(topic_));
     if (!t) return t.status();
     dds_topic_ = std::move(*t);

@@ -139,6 +139,7 @@ Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
     if (Status s = pf.get("name", pname); !s) return s;
     if (Status s = pf.get("host", host); !s) return s;
     (void)pf.child("stages");
+    if (auto rt = pf.child("rt"); !rt) return rt.status();
     double health_ms = 0.0;
     if (Status s = pf.get("health_period_ms", health_ms); !s) return s;
     if (Status s = pf.finish(); !s) return s;
@@ -153,6 +154,7 @@ Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
     if (layout["dds"]) cfg["dds"] = layout["dds"];
     if (layout["bridge"]) cfg["bridge"] = layout["bridge"];
     if (p["health_period_ms"]) cfg["health_period_ms"] = p["health_period_ms"];
+    if (p["rt"]) cfg["rt"] = p["rt"];
     cfg["stages"] = p["stages"];
     ChildProc c;
     c.name = pname;

@@ -83,6 +83,11 @@ Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& con
   auto dds_options = parseDdsOptions(*dds, "process dds");
   if (!dds_options) return dds_options.status();
   h->dds_ = *dds_options;
+  auto rt = f.child("rt");
+  if (!rt) return rt.status();
+  auto rt_options = parseRealtimeOptions(*rt, "process rt");
+  if (!rt_options) return rt_options.status();
+  h->rt_ = *rt_options;
   auto br = f.child("bridge");
   if (!br) return br.status();
   {
@@ -130,6 +135,17 @@ ProcessHost::~ProcessHost() { stop(); }
 
 Status ProcessHost::start() {
   if (started_) return bad("process already started");
+  // Before any thread exists (DDS's and the stages'), so all of them inherit the settings.
+  if (rt_.any()) {
+    const RealtimeReport r = applyRealtime(rt_);
+    for (const std::string& line : r.lines) {
+      if (line.find("not permitted") != std::string::npos) {
+        spdlog::warn("[{}] real-time setting {}", name_, line);
+      } else {
+        spdlog::info("[{}] real-time setting {}", name_, line);
+      }
+    }
+  }
   for (auto& s : stages_) {
     if (Status st = dataflow::connectStage(*s, bus_); !st) {
       return Status(st.code(), "stage '" + s->name() + "': " + st.message());

@@ -18,6 +18,9 @@
 #include <thread>
 #include <vector>
 
+#include "divnav/sim/episode.hpp"
+#include "sim_test_scenes.hpp"
+
 extern char** environ;
 
 namespace {
@@ -105,6 +108,90 @@ TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {
         << stage << "\n"
         << launch_log;
   }
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(dir, ec);
+}
+
+/// The distributed pipeline does what the lockstep graph does: in a small hand-made room (so the
+/// episode does not depend on the house generator), the multi-process demo over DDS and the
+/// in-process lockstep run end every target the same way, after the same number of steps and
+/// the same path, the agent moves and reaches a target.
+TEST(DemoOverDds, DoesWhatTheLockstepRunDoes) {
+  using namespace divnav;
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("divnav-demo-eq-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
+  fs::create_directories(dir);
+  const sim::Scene scene = sim::testing::makeTwoRemotesRoom();
+  ASSERT_TRUE(sim::saveScene(scene, (dir / "room.json").string()).isOk());
+  sim::Episode e;
+  e.start = sim::AgentPose{3.0, 3.2, -1.5707963};
+  auto target = [](const char* instruction, sim::InstructionKind kind, std::uint32_t id,
+                   const char* category) {
+    sim::EpisodeTarget t;
+    t.instruction = instruction;
+    t.kind = kind;
+    t.instance_id = id;
+    t.category = category;
+    return t;
+  };
+  e.targets.push_back(target("navigate to the sofa", sim::InstructionKind::kSimple, 5, "sofa"));
+  e.targets.push_back(target("find the table", sim::InstructionKind::kSimple, 4, "table"));
+  sim::EpisodeTarget remote =
+      target("find the remote on the sofa", sim::InstructionKind::kRelation, 7, "remote");
+  remote.relation = "on";
+  remote.reference = "sofa";
+  remote.ambiguous_category = true;
+  e.targets.push_back(remote);
+  ASSERT_TRUE(sim::saveEpisodes({e}, (dir / "episode.json").string()).isOk());
+  const std::vector<std::string> common = {"demo",
+                                           "--scene",
+                                           (dir / "room.json").string(),
+                                           "--episode",
+                                           (dir / "episode.json").string(),
+                                           "--step-budget",
+                                           "60",
+                                           "--feature-dim",
+                                           "64",
+                                           "--image-px",
+                                           "128"};
+  auto run = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> args = common;
+    args.push_back("--out");
+    args.push_back((dir / name).string());
+    args.insert(args.end(), extra.begin(), extra.end());
+    const fs::path log = dir / (name + ".log");
+    const int code = runDivnav(args, log, 300.0);
+    EXPECT_EQ(code, 0) << readFile(log) << readFile(dir / name / "launch.log");
+    return nlohmann::json::parse(readFile(dir / name / "summary.json"));
+  };
+  const auto lockstep = run("lockstep", {"--in-process"});
+  const auto dds = run("dds", {"--period-ms", "100", "--dds-config",
+                               std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml"});
+  const auto& a = lockstep.at("episode").at("targets");
+  const auto& b = dds.at("episode").at("targets");
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  double moved_m = 0.0;
+  int reached = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(a[i].at("outcome"), b[i].at("outcome")) << "target " << i;
+    EXPECT_EQ(a[i].at("steps"), b[i].at("steps")) << "target " << i;
+    EXPECT_DOUBLE_EQ(a[i].at("path_length_m").get<double>(), b[i].at("path_length_m").get<double>())
+        << "target " << i;
+    moved_m += b[i].at("path_length_m").get<double>();
+    reached += b[i].at("outcome") == "success" ? 1 : 0;
+  }
+  EXPECT_EQ(lockstep.at("episode").at("total_steps"), dds.at("episode").at("total_steps"));
+  EXPECT_GT(moved_m, 0.5);
+  EXPECT_GE(reached, 1) << dds.dump(1);
+  // The health table of every stage process is in the summary.
+  int stages = 0;
+  for (const auto& h : dds.at("health")) {
+    stages += h.at("stage").get<std::string>().find(".bridge") == std::string::npos ? 1 : 0;
+  }
+  EXPECT_EQ(stages, 11) << dds.at("health").dump(1);
+  std::printf("lockstep %s\ndds      %s\n", a.dump().c_str(), b.dump().c_str());
   std::error_code ec;
   if (!HasFailure()) fs::remove_all(dir, ec);
 }

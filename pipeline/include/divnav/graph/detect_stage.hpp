@@ -18,6 +18,7 @@
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
+#include "divnav/graph/query_inbox.hpp"
 #include "divnav/perception/detector.hpp"
 #include "divnav/sim/scene.hpp"
 #include "divnav/sim/sim_detector.hpp"
@@ -62,6 +63,7 @@ class DetectStage final : public dataflow::Stage {
   dataflow::MessageRef<dataflow::ObservationMsg> held_;  ///< Waiting for its query set.
   std::int64_t held_since_ns_ = 0;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
+  QueryInbox inbox_;
   dataflow::Publisher<dataflow::DetectionsMsg> out_;
   std::vector<std::string> classes_;
   std::uint64_t query_id_ = 0;

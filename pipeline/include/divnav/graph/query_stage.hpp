@@ -6,7 +6,7 @@
 /// or restarted blend stage catches up.
 ///
 /// Frames: tiles come in batches (map_tile_msg.hpp). Released by input, the stage acts once a
-/// batch is whole (or a newer one starts, or at an idle tick with part of one), so it publishes
+/// batch is whole (or a newer one starts, or part of one has waited max_wait_ms), so it publishes
 /// one window per frame; a frame that changed nothing gets an empty window, so downstream
 /// stages know the frame is done ("not yet" is never mistaken for "nothing").
 
@@ -16,6 +16,7 @@
 #include "divnav/dataflow/map_window_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
+#include "divnav/graph/query_inbox.hpp"
 #include "divnav/map/belief_map.hpp"
 #include "divnav/query/similarity_engine.hpp"
 
@@ -46,6 +47,7 @@ class QueryStage final : public dataflow::Stage {
   SimilarityEngine engine_;
   dataflow::Subscription<dataflow::MapTileMsg> tiles_;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
+  QueryInbox inbox_;
   dataflow::Publisher<dataflow::MapWindowMsg> out_;
   dataflow::MsgHeader last_header_;
   std::uint64_t query_id_ = 0;
@@ -57,6 +59,7 @@ class QueryStage final : public dataflow::Stage {
   int batch_tiles_ = 0;
   bool pending_ = false;  ///< Tiles of a whole batch arrived and were not yet queried.
   std::int64_t pending_since_ns_ = -1;  ///< Released by input: waiting for the frame's query.
+  std::int64_t partial_since_ns_ = -1;  ///< Since when part of a batch has been here.
   std::uint64_t queried_id_ = 0;        ///< The query of the last published window.
 };
 

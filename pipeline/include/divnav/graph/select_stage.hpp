@@ -52,6 +52,7 @@ class SelectStage final : public dataflow::Stage {
   std::optional<nav::Pose2D> pose_;
   std::uint64_t pose_seq_ = 0;  ///< Source frame of pose_.
   bool frame_pending_ = false;  ///< An S_comb window arrived and was not yet decided on.
+  std::int64_t pending_since_ns_ = 0;
   dataflow::MsgHeader last_header_;
   std::uint64_t query_id_ = 0;
   bool complete_ = false;

@@ -19,6 +19,7 @@
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/graph/checkpoint_writer.hpp"
+#include "divnav/graph/query_inbox.hpp"
 #include "divnav/map/belief_map.hpp"
 #include "divnav/map/exploration_layers.hpp"
 
@@ -71,6 +72,7 @@ class UpdateStage final : public dataflow::Stage {
   ExplorationScratch layers_scratch_;
   dataflow::Subscription<dataflow::CellMeasurementsMsg> measurements_;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
+  QueryInbox inbox_;
   dataflow::Publisher<dataflow::MapTileMsg> tiles_out_;
   dataflow::Publisher<dataflow::LayersMsg> layers_out_;
   std::vector<std::uint64_t> published_version_;  ///< Per tile index; 0 = never published.

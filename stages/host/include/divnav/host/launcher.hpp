@@ -14,6 +14,7 @@
 ///   processes:
 ///     - name: robot
 ///       host: localhost         # optional; only this host is supported (else an error)
+///       rt: {priority: 10, cpus: [1], mlockall: true}   # optional (realtime.hpp)
 ///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt.d}]
 
 #include <string>

@@ -12,6 +12,7 @@
 ///     domain: 0                     # default: $DIVNAV_DDS_DOMAIN, else Cyclone's default
 ///     config: deploy/cyclone/loopback.xml   # default: $DIVNAV_DDS_CONFIG, else CYCLONEDDS_URI
 ///   bridge: {durable_depth: 256, chunk_cells: 1024, max_blocking_ms: 1000}
+///   rt: {mlockall: true, priority: 10, cpus: [1], malloc_keep: true}   # realtime.hpp
 ///   health_period_ms: 500
 ///   stages:                         # stage configs (stage_registry.hpp), `type` required
 ///     - {type: integrate, period_ms: 625, map: {preset: sim}}
@@ -30,6 +31,7 @@
 #include "divnav/dds/health_publisher.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/graph/stage_registry.hpp"
+#include "divnav/host/realtime.hpp"
 #include "divnav/runtime/clock.hpp"
 
 namespace divnav::host {
@@ -81,6 +83,7 @@ class ProcessHost {
 
   std::string name_ = "process";
   DdsOptions dds_;
+  RealtimeOptions rt_;
   bridge::BridgeOptions bridge_options_;
   std::int64_t health_period_ns_ = 500'000'000;
   runtime::SteadyClock clock_;

@@ -1,0 +1,7 @@
+# The process host's pieces that need no DDS domain (stages/host).
+if(NOT TARGET divnav_host)
+  return()
+endif()
+divnav_test(test_host
+  SOURCES realtime_test.cpp
+  DEPS divnav_host)
