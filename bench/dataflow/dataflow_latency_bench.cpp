@@ -29,6 +29,7 @@
 
 #include "divnav/bridge/bridge.hpp"
 #include "divnav/core/hash_uniform.hpp"
+#include "divnav/dataflow/candidates_msg.hpp"
 #include "divnav/dataflow/map_window_msg.hpp"
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
@@ -37,6 +38,7 @@
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/graph/stage_registry.hpp"
+#include "divnav/runtime/health_table.hpp"
 
 extern char** environ;
 
@@ -57,7 +59,8 @@ struct Config {
   int grid_cols = 8;
   int queries = 3;
   bool ddsperf = false;
-  double lead_ms = 50.0;  // frames are published this long before the integrate stage's tick
+  double lead_ms = 50.0;  // timer release: frames this long before the integrate stage's tick
+  std::string release = "input";  // input: stages released by their inputs; timer: fixed phases
 };
 
 std::string readFile(const std::string& path) {
@@ -72,7 +75,10 @@ std::vector<std::string> stageYaml(const Config& c, const fs::path& /*dir*/) {
                           ", size_y: " + std::to_string(c.size) +
                           ", feature_dim: " + std::to_string(c.dim) + "}";
   const std::string period = "period_ms: " + std::to_string(c.period_ms);
-  auto phase = [&](double f) { return "phase_ms: " + std::to_string(f * c.period_ms); };
+  auto phase = [&](double f) {
+    return c.release == "input" ? std::string("release: input")
+                                : "phase_ms: " + std::to_string(f * c.period_ms);
+  };
   return {
       "{type: integrate, " + period + ", " + phase(0.0) + ", " + map + "}",
       "{type: update, " + period + ", " + phase(0.16) + ", " + map + "}",  // no checkpoint
@@ -89,11 +95,14 @@ struct Endpoint {
   Publisher<PatchEmbeddingsMsg> patches;
   Publisher<QuerySetMsg> qset;
   Subscription<MapWindowMsg> combined_in;
+  Subscription<CandidatesMsg> candidates_in;
   runtime::WakeSignal wake;
   std::thread collector;
   std::atomic<bool> stop{false};
   std::vector<std::int64_t> latency_ns;  // written by the collector thread
+  std::vector<std::int64_t> candidates_ns;
   std::vector<std::uint8_t> seen;
+  std::vector<std::uint8_t> seen_candidates;
   std::atomic<std::uint64_t> last_seq{0};
 
   void connect(Bus& bus, int frames) {
@@ -105,9 +114,13 @@ struct Endpoint {
     bus.setSubscriber(&wake, nullptr);
     combined_in = *bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
                                                Delivery::kQueue);
+    candidates_in = *bus.subscribe<CandidatesMsg>(topics::kCandidates.name,
+                                                  topics::kCandidates.kind, Delivery::kQueue);
     bus.setSubscriber(nullptr, nullptr);
     seen.assign(static_cast<std::size_t>(frames) + 2, 0);
+    seen_candidates.assign(static_cast<std::size_t>(frames) + 2, 0);
     latency_ns.reserve(static_cast<std::size_t>(frames));
+    candidates_ns.reserve(static_cast<std::size_t>(frames));
   }
 
   /// After bus.freeze(): a thread stamps each S_comb window on arrival.
@@ -120,6 +133,12 @@ struct Endpoint {
           if (s == 0 || s >= seen.size() || seen[s]) continue;
           seen[s] = 1;
           latency_ns.push_back(monotonicNowNs() - m->header.source_stamp_ns);
+        }
+        while (auto m = candidates_in.take()) {
+          const std::uint64_t s = m->header.source_seq;
+          if (s == 0 || s >= seen_candidates.size() || seen_candidates[s]) continue;
+          seen_candidates[s] = 1;
+          candidates_ns.push_back(monotonicNowNs() - m->header.source_stamp_ns);
           last_seq.store(s, std::memory_order_release);
         }
         (void)wake.waitChangedUntilNs(seen_count, monotonicNowNs() + 100'000'000, &stop);
@@ -159,7 +178,6 @@ struct Endpoint {
     if (!o || !p) return;
     const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
     o->header.source_seq = seq;
-    o->header.source_stamp_ns = monotonicNowNs();
     o->width_px = c.width;
     o->height_px = c.height;
     o->depth_m.assign(static_cast<std::size_t>(c.width) * c.height, 2.0f + 0.2f * (k % 3));
@@ -182,24 +200,35 @@ struct Endpoint {
     p->dim = c.dim;
     p->data.resize(static_cast<std::size_t>(c.grid_rows) * c.grid_cols * c.dim);
     for (std::size_t i = 0; i < p->data.size(); ++i) p->data[i] = hashUniform(seq * 1000003 + i);
+    // The frame's stamp when it enters the graph (filling the synthetic frame is not the graph's).
+    o->header.source_stamp_ns = monotonicNowNs();
+    p->header.source_stamp_ns = o->header.source_stamp_ns;
     obs.publish(std::move(o));
     patches.publish(std::move(p));
   }
 };
 
-void report(const char* mode, const Config& c, const std::vector<std::int64_t>& lat_in) {
+void reportOne(const char* mode, const char* what, const Config& c,
+               const std::vector<std::int64_t>& lat_in) {
   std::vector<std::int64_t> lat = lat_in;
   std::sort(lat.begin(), lat.end());
   if (lat.empty()) {
-    std::printf("%-10s  no S_comb came back\n", mode);
+    std::printf("%-10s  %-10s no message came back\n", mode, what);
     return;
   }
   auto at = [&](double q) {
     return lat[std::min(lat.size() - 1, static_cast<std::size_t>(q * lat.size()))] / 1e6;
   };
   std::printf(
-      "%-10s  frames %3zu/%d  e2e p50 %8.2f ms  p99 %8.2f ms  max %8.2f ms  (period %.0f ms)\n",
-      mode, lat.size(), c.frames, at(0.5), at(0.99), lat.back() / 1e6, c.period_ms);
+      "%-10s  obs -> %-10s frames %3zu/%d  p50 %8.2f ms  p90 %8.2f ms  p99 %8.2f ms  max %8.2f ms"
+      "  (period %.0f ms, release %s)\n",
+      mode, what, lat.size(), c.frames, at(0.5), at(0.9), at(0.99), lat.back() / 1e6, c.period_ms,
+      c.release.c_str());
+}
+
+void report(const char* mode, const Config& c, const Endpoint& e) {
+  reportOne(mode, "S_comb", c, e.latency_ns);
+  reportOne(mode, "candidates", c, e.candidates_ns);
 }
 
 void feed(Endpoint& e, const Config& c) {
@@ -255,7 +284,10 @@ int runInProcess(const Config& c, const fs::path& dir) {
   feed(e, c);
   for (auto& t : threads) t->stopAndJoin();
   e.stopCollector();
-  report("inproc", c, e.latency_ns);
+  std::vector<runtime::HealthRow> rows;
+  for (auto& s : stages) rows.push_back({"inproc", s->name(), s->health().snapshot()});
+  std::printf("%s", runtime::formatHealthTable(rows).c_str());
+  report("inproc", c, e);
   return 0;
 }
 
@@ -341,7 +373,7 @@ int runDds(const Config& c, const fs::path& dir, bool multi, std::map<std::strin
     int st = 0;
     waitpid(pid, &st, 0);
   }
-  report(multi ? "multi" : "all-in-one", c, e.latency_ns);
+  report(multi ? "multi" : "all-in-one", c, e);
   (*bridges)->logHopSummaries("bench");
   // The children's hop lines: "[proc] hop divnav/X: n=.. p50_us=.. p99_us=.. max_us=..
   // mean_bytes=..".
@@ -383,16 +415,20 @@ int main(int argc, char** argv) {
   app.add_option("--height", c.height, "image height (px)");
   app.add_option("--patch-rows", c.grid_rows, "patch grid rows");
   app.add_option("--patch-cols", c.grid_cols, "patch grid cols");
-  app.add_option("--lead-ms", c.lead_ms, "publish frames this long before integrate's tick");
+  app.add_option("--lead-ms", c.lead_ms,
+                 "release timer: publish frames this long before integrate's tick");
+  app.add_option("--release", c.release,
+                 "input (stages released by their inputs) | timer (fixed phases 0/16/32/48/64 %)")
+      ->check(CLI::IsMember({"input", "timer"}));
   app.add_flag("--ddsperf", c.ddsperf, "run ddsperf ping/pong at each topic's payload size");
   CLI11_PARSE(app, argc, argv);
   const fs::path dir = fs::temp_directory_path() / ("divnav-bench-df-" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::printf(
       "# map %dx%d dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at %.0f ms, "
-      "lead %.0f ms; stage phases 0/16/32/48/64 %% of the period\n",
+      "release %s (timer: lead %.0f ms, phases 0/16/32/48/64 %% of the period)\n",
       c.size, c.size, c.dim, c.width, c.height, c.grid_rows, c.grid_cols, c.queries, c.frames,
-      c.period_ms, c.lead_ms);
+      c.period_ms, c.release.c_str(), c.lead_ms);
   std::map<std::string, Hop> hops;
   std::stringstream ms(modes);
   for (std::string m; std::getline(ms, m, ',');) {

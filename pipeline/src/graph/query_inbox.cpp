@@ -25,7 +25,7 @@ void QueryInbox::collect(dataflow::Subscription<dataflow::QuerySetMsg>& in) {
 const dataflow::QuerySetMsg* QueryInbox::next(std::uint64_t epoch, bool by_input) {
   if (pending_.empty()) return nullptr;
   std::size_t n = pending_.size();  // the sets that apply: a prefix of the ascending list
-  if (by_input) {
+  if (by_input && epoch != 0) {     // epoch 0: not known (a robot's camera): the newest applies
     n = 0;
     while (n < pending_.size() && pending_[n]->query_id <= epoch) ++n;
     if (n == 0) return nullptr;

@@ -86,9 +86,12 @@ Status SimDetector::detect(const EncoderInput& input, const std::vector<std::str
     return status;
   }
   std::sort(visible_.begin(), visible_.end());  // deterministic order
-  class_categories_.resize(classes.size());
-  for (std::size_t c = 0; c < classes.size(); ++c)
-    class_categories_[c] = detectorCategory(classes[c]);
+  if (classes != categories_for_) {             // a new query: map its texts to categories once
+    categories_for_ = classes;
+    class_categories_.resize(classes.size());
+    for (std::size_t c = 0; c < classes.size(); ++c)
+      class_categories_[c] = detectorCategory(classes[c]);
+  }
 
   for (std::size_t c = 0; c < classes.size(); ++c) {
     const std::string& wanted = class_categories_[c];

@@ -161,7 +161,14 @@ class WriterBridge final : public TopicBridge {
 
  private:
   void send(const Msg& m) {
-    if (Status s = codec_.encode(m, write_); !s) {
+    const std::int64_t t0 = dataflow::monotonicNowNs();
+    const Status s = codec_.encode(m, write_);
+    const std::int64_t took = dataflow::monotonicNowNs() - t0;
+    // relaxed: a statistic; only the send thread writes it.
+    if (took > stats_.max_write_ns.load(std::memory_order_relaxed)) {
+      stats_.max_write_ns.store(took, std::memory_order_relaxed);
+    }
+    if (!s) {
       const auto n = stats_.write_failed.fetch_add(1, std::memory_order_relaxed) + 1;
       if (health_ != nullptr) health_->addDropped(1);
       if (shouldLog(n)) {
@@ -373,7 +380,12 @@ HopSummary TopicBridge::hopSummary() const {
 
 void BridgeSet::logHopSummaries(const std::string& process) const {
   for (const auto& b : bridges_) {
-    if (b->isWriter()) continue;
+    if (b->isWriter()) {
+      const auto& st = b->stats();
+      spdlog::info("[{}] sent divnav/{}: n={} failed={} max_write_ms={:.1f}", process, b->topic(),
+                   st.written.load(), st.write_failed.load(), st.max_write_ns.load() * 1e-6);
+      continue;
+    }
     const HopSummary h = b->hopSummary();
     const auto& st = b->stats();
     spdlog::info(

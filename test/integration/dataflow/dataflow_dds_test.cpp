@@ -125,6 +125,8 @@ class DdsRun {
   }
   void restart(const std::string& name) { spawn(children_.at(name)); }
   void kill(const std::string& name, int sig) { stopChild(children_.at(name), sig); }
+  /// Sends `sig` without waiting for anything (SIGSTOP / SIGCONT).
+  void signal(const std::string& name, int sig) { ::kill(children_.at(name).pid, sig); }
   /// SIGTERM every child and wait; returns false if one did not exit with 0.
   bool stopAll() {
     bool ok = true;
@@ -246,9 +248,10 @@ class Feeder {
     m.decomposition.query_set = m.texts;
     qset_.publish(std::move(q));
   }
-  void publishFrame(int k) {
+  /// Frame k of the sequence, as source frame `seq` (0: k + 1).
+  void publishFrame(int k, std::uint64_t seq = 0) {
     const auto f = frame(k);
-    const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
+    if (seq == 0) seq = static_cast<std::uint64_t>(k) + 1;
     Loan<ObservationMsg> o = obs_.loan();
     ObservationMsg& om = must(o);
     om.header.source_seq = seq;
@@ -588,6 +591,60 @@ TEST(DataflowDds, LauncherRestartsACrashedProcessAndStopsAllOnSigint) {
       << readFile(log);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << readFile(log);
   EXPECT_NE(readFile(log).find("offboard exited with 0"), std::string::npos) << readFile(log);
+}
+
+TEST(DataflowDds, AStoppedReaderProcessDoesNotSlowTheWritersTick) {
+  // The query stage writes a full S_i window (3 x 128 x 128 floats, 196 KB) per frame to a blend
+  // process that is stopped (SIGSTOP): its reliable keep-all writer fills the reader's buffers
+  // and Cyclone's writer history, and a write then blocks (up to max_blocking_ms = 1000 ms). It
+  // blocks on the process's send thread, never in the query stage's tick.
+  DdsRun run;
+  Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
+  const std::string query =
+      "{type: query, release: input, period_ms: 50, full_refresh_ticks: 1, " + kMap + "}";
+  run.startProcess("producer",
+                   {"{type: integrate, release: input, period_ms: 50, " + kMap + "}",
+                    "{type: update, release: input, period_ms: 50, " + kMap + "}", query});
+  run.startProcess("blend", {"{type: blend, release: input, period_ms: 50}"});
+  Feeder feeder(run.participant());
+  ASSERT_TRUE(waitUntil([&] { return feeder.matched(topics::kObservation.name) > 0; }, 10000))
+      << run.logs();
+  feeder.publishQuery();
+  auto frames = [&](int from, int to) {
+    for (int k = from; k < to; ++k) {
+      feeder.publishFrame(k % kFrames, static_cast<std::uint64_t>(k) + 1);  // new frames, same room
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  };
+  frames(0, 40);
+  ASSERT_TRUE(waitUntil([&] { return health.get("query").ticks > 20; }, 10000)) << run.logs();
+  const divnav_msg_StageHealth before = health.get("query");
+  run.signal("blend", SIGSTOP);
+  frames(40, 300);  // ~50 MB of windows, far beyond the writer history: the writes block
+  const std::uint64_t ticks_before = before.ticks;
+  ASSERT_TRUE(waitUntil([&] { return health.get("query").ticks > ticks_before + 100; }, 20000))
+      << run.logs();
+  const divnav_msg_StageHealth during = health.get("query");
+  run.signal("blend", SIGCONT);
+  const divnav_msg_StageHealth bridge = health.get("producer.bridge");
+  std::printf(
+      "query tick p99 %.1f ms before, %.1f ms with the reader stopped (max %.1f ms); "
+      "producer bridge dropped %llu\n",
+      before.tick_p99_ns * 1e-6, during.tick_p99_ns * 1e-6, during.max_processing_ns * 1e-6,
+      static_cast<unsigned long long>(bridge.dropped));
+  // Generous bounds for a loaded machine: a tick that waited on a blocked write would take up to
+  // the 1000 ms max_blocking_ms.
+  EXPECT_LT(during.max_processing_ns, 500'000'000) << run.logs();
+  EXPECT_LT(during.tick_p99_ns, before.tick_p99_ns + 100'000'000) << run.logs();
+  EXPECT_TRUE(run.stopAll()) << run.logs();
+  // The scenario is real: the send thread's writes of the windows did wait for the reader.
+  const std::string logs = run.logs();
+  const auto at = logs.find("sent divnav/similarity_maps:");
+  ASSERT_NE(at, std::string::npos) << logs;
+  const std::string line = logs.substr(at, logs.find('\n', at) - at);
+  std::printf("%s\n", line.c_str());
+  const double max_write_ms = std::stod(line.substr(line.find("max_write_ms=") + 13));
+  EXPECT_GT(max_write_ms, 50.0) << line;
 }
 
 }  // namespace

@@ -9,5 +9,6 @@ if(graph_tests)
 endif()
 divnav_test(test_graph_allocation
   SOURCES steady_state_allocation.cpp core_graph_fixture.cpp
-  DEPS divnav_graph divnav_test_support divnav_test_malloc_counter
+  DEPS divnav_graph divnav_sim divnav_language divnav_test_support divnav_test_malloc_counter
+       divnav_test_sim_scenes
   LABELS nosan)

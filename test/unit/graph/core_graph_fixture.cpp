@@ -46,9 +46,9 @@ SelectStageConfig selectConfig() {
   return c;
 }
 
-Graph::Graph(int query_count)
+Graph::Graph(int query_count, const std::string& checkpoint)
     : integrate("integrate", IntegrateStageConfig{smallMap(), IntegrationConfig::simulation()}),
-      update(std::move(*UpdateStage::create("update", updateConfig("")))),
+      update(std::move(*UpdateStage::create("update", updateConfig(checkpoint)))),
       query(std::move(*QueryStage::create("query", QueryStageConfig{smallMap(), 0}))),
       blend("blend", BlendStageConfig{}),
       select("select", selectConfig()),

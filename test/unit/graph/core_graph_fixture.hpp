@@ -41,7 +41,8 @@ void fillPatches(const divnav::testing::SyntheticFrame& f, std::uint64_t seq,
                  PatchEmbeddingsMsg& p);
 
 struct Graph {
-  explicit Graph(int query_count);
+  /// `checkpoint`: the update stage's checkpoint folder (empty: none).
+  explicit Graph(int query_count, const std::string& checkpoint = "");
   void publishQuery(int count);
   void publishFrame(int k, std::uint64_t seq);
   void publishFrame(int k) { publishFrame(k, static_cast<std::uint64_t>(k) + 1); }

@@ -25,7 +25,8 @@ class QueryInbox {
   void collect(dataflow::Subscription<dataflow::QuerySetMsg>& in);
 
   /// The set to apply before processing a frame with `epoch` (by_input) or now (timer): the
-  /// newest pending set with id <= epoch (timer: the newest), nullptr if none. What it returns is
+  /// newest pending set with id <= epoch (timer, or epoch 0 = not known: the newest), nullptr if
+  /// none. What it returns is
   /// the applied one from then on: the caller applies it (or rejects it) and does not ask again.
   const dataflow::QuerySetMsg* next(std::uint64_t epoch, bool by_input);
 

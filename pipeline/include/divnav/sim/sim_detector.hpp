@@ -67,6 +67,7 @@ class SimDetector final : public Detector {
   std::vector<PixelBox> boxes_;
   std::vector<std::uint32_t> visible_;
   std::vector<std::string> class_categories_;
+  std::vector<std::string> categories_for_;  ///< The classes class_categories_ belong to.
 };
 
 }  // namespace divnav::sim

@@ -66,6 +66,7 @@ struct TopicBridgeStats {
   std::atomic<std::uint64_t> pool_exhausted{0};   ///< Times the receive side waited for a buffer.
   std::atomic<std::uint64_t> deadline_missed{0};  ///< Sensor input silent past its deadline.
   std::atomic<std::uint64_t> writers_lost{0};     ///< Matched writers that lost liveliness.
+  std::atomic<std::int64_t> max_write_ns{0};      ///< Longest write (send thread): flow control.
 };
 
 /// Per-hop latency of a received topic: sender's local publish (header.publish_ns, CLOCK_MONOTONIC,
