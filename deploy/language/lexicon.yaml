@@ -168,16 +168,29 @@ inferred_places:
 # parsed as targets. Longest trigger wins.
 demands:
   - {triggers: ["on fire", "there is a fire", "burning"], object: "fire extinguisher"}
-  - {triggers: ["dry my hands", "dry my face", "wet hands", "dry myself"], object: "towel"}
+  - {triggers: ["dry my hands", "dry my face", "wet hands", "dry myself", "hands are wet",
+                "something to dry"], object: "towel"}
   - {triggers: ["wash my hands", "wash my face"], object: "sink"}
+  - {triggers: ["greasy", "lather", "scrub"], object: "soap"}
   - {triggers: ["thirsty", "something to drink"], object: "water bottle"}
+  - {triggers: ["hot drink", "cup of tea", "some tea", "some coffee"], object: "cup"}
   - {triggers: ["hungry", "something to eat", "a snack"], object: "refrigerator"}
+  - {triggers: ["piece of fruit", "some fruit", "a healthy snack"], object: "apple"}
   - {triggers: ["i am cold", "i'm cold", "freezing"], object: "blanket"}
-  - {triggers: ["tired", "sleepy", "lie down", "take a nap"], object: "bed"}
+  - {triggers: ["tired", "sleepy", "lie down", "take a nap", "some sleep"], object: "bed"}
   - {triggers: ["sit down", "take a seat", "rest my legs"], object: "chair"}
-  - {triggers: ["too dark", "can't see", "cannot see"], object: "lamp"}
-  - {triggers: ["brush my teeth"], object: "toothbrush"}
+  - {triggers: ["too dark", "can't see", "cannot see", "more light"], object: "lamp"}
+  - {triggers: ["brush my teeth", "teeth need brushing", "clean my teeth"], object: "toothbrush"}
   - {triggers: ["watch tv", "watch television", "watch the news"], object: "television"}
+  - {triggers: ["something on tv", "tv channel", "change the channel", "too loud"],
+     object: "remote"}
+  - {triggers: ["read a story", "something to read", "reading a novel", "read a book"],
+     object: "book"}
+  - {triggers: ["answer an email", "check my emails", "write a report"], object: "laptop"}
+  - {triggers: ["raining", "pouring", "dry in the rain"], object: "umbrella"}
+  - {triggers: ["something to cuddle", "soft toy", "cuddly toy"], object: "teddy bear"}
+  - {triggers: ["throw away", "rubbish", "garbage"], object: "trash can"}
+  - {triggers: ["call my", "text a friend", "make a call"], object: "phone"}
   - {triggers: ["spilled", "mess on the floor"], object: "paper towel"}
   - {triggers: ["write something down", "take notes", "write a note"], object: "pen"}
   - {triggers: ["plants need water", "water the plants"], object: "watering can"}

@@ -51,7 +51,7 @@ int runDemo(const DemoOptions& o) {
     spdlog::error("demo: cannot create \"{}\": {}", o.out_dir, ec.message());
     return 1;
   }
-  auto gen = eval::generateEpisode(o.seed, 3);
+  auto gen = eval::generateEpisode(o.seed);
   if (!gen) {
     spdlog::error("demo: {}", gen.status().toString());
     return 1;

@@ -1,25 +1,31 @@
 // `divnav eval`: SIMULATION ONLY. MultiON-style evaluation: N seeded episodes (episode k: the
-// house of seed S + k and its first 3-target episode) through the whole co-located graph in
-// lockstep on simulated time, in parallel worker processes (fork), scored from the simulator's
-// ground truth. Writes per-episode results and the summary (SRAT, Progress, Success, FP, TNF,
-// per-object SR, SPL, by instruction kind) as JSON.
+// house of seed S + k / P and its 3-target episode k % P, P episodes per house, targets drawn
+// across every instruction kind) through the whole co-located graph in lockstep on simulated
+// time, in parallel worker processes (fork), scored from the simulator's ground truth. Writes
+// per-episode results and the summary (SRAT, Progress, Success, FP, TNF with its causes,
+// per-object SR, SPL, validations, by instruction kind and by number of relations) as JSON.
 #include <poll.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "command_registry.hpp"
 #include "divnav/eval/episode_runner.hpp"
 #include "divnav/eval/metrics.hpp"
+#include "divnav/query/blend.hpp"
+#include "divnav/sim/episode.hpp"
 
 namespace {
 
@@ -37,12 +43,20 @@ struct EvalOptions {
   int grid_cells = 600;
   double cell_m = 0.1;
   int feature_dim = 768;
+  int episodes_per_house = 5;
+  std::string kinds;  ///< Comma-separated instruction kinds; empty: all.
+  // DIV-Nav ablations and the blur study.
+  std::string query_scope = "all";
+  bool no_validation = false;
+  double alpha = kDefaultBlendAlpha;
+  double blur_scale = 1.0;
   bool verbose = false;
 };
 
-std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc, int k) {
-  const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(k);
-  auto gen = eval::generateEpisode(seed, 3);
+std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc,
+                   const sim::EpisodeConfig& ec, int k) {
+  const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(k / o.episodes_per_house);
+  auto gen = eval::generateEpisode(seed, k % o.episodes_per_house, ec);
   if (!gen) {
     nlohmann::json j = {
         {"episode_id", k}, {"scene_seed", seed}, {"error", gen.status().toString()}};
@@ -57,7 +71,22 @@ std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc, int k
   return eval::episodeToJson(*r);
 }
 
+/// Progress on stderr: a bar redrawn in place on a terminal; in a log (not a terminal) one line
+/// per finished episode and one every 15 s while none finishes.
 void progressBar(int done, int total, int errors, double elapsed_s) {
+  static const bool tty = isatty(STDERR_FILENO) != 0;
+  if (!tty) {
+    static int last_done = -1;
+    static double last_s = -1e9;
+    if (done == last_done && elapsed_s - last_s < 15.0) return;
+    last_done = done;
+    last_s = elapsed_s;
+    const double eta = done > 0 ? elapsed_s / done * (total - done) : 0.0;
+    std::fprintf(stderr, "eval: %d/%d episodes, %d errors, %.0f s elapsed, ETA %.0f s\n", done,
+                 total, errors, elapsed_s, eta);
+    std::fflush(stderr);
+    return;
+  }
   const int width = 40;
   const int filled = total > 0 ? done * width / total : width;
   const double eta = done > 0 ? elapsed_s / done * (total - done) : 0.0;
@@ -78,8 +107,34 @@ int runEval(const EvalOptions& o) {
     spdlog::error("eval: --protocol must be multion or realworld, not \"{}\"", o.protocol);
     return 2;
   }
-  if (o.episodes < 1 || o.jobs < 1 || o.step_budget < 1) {
-    spdlog::error("eval: --episodes, --jobs and --step-budget must be >= 1");
+  if (o.episodes < 1 || o.jobs < 1 || o.step_budget < 1 || o.episodes_per_house < 1) {
+    spdlog::error("eval: --episodes, --jobs, --step-budget and --episodes-per-house must be >= 1");
+    return 2;
+  }
+  sim::EpisodeConfig ec;
+  ec.count = o.episodes_per_house;
+  std::stringstream kind_list(o.kinds);
+  for (std::string name; std::getline(kind_list, name, ',');) {
+    const auto kind = sim::instructionKindFromName(name);
+    if (!kind) {
+      spdlog::error(
+          "eval: --kinds: unknown kind \"{}\" (simple, attribute, relation, demand, "
+          "non_proximity, fine_grained, two_relations)",
+          name);
+      return 2;
+    }
+    ec.kinds.push_back(*kind);
+  }
+  const auto scope = queryScopeFromName(o.query_scope);
+  if (!scope || *scope == QueryScope::kPrimary) {
+    spdlog::error(
+        "eval: --query-scope must be all or stated (the onemap method is the primary "
+        "scope), not \"{}\"",
+        o.query_scope);
+    return 2;
+  }
+  if (!(o.alpha >= 0.0 && o.alpha <= 1.0) || !(o.blur_scale >= 0.0 && o.blur_scale <= 20.0)) {
+    spdlog::error("eval: --alpha must be in [0, 1] and --blur-scale in [0, 20]");
     return 2;
   }
   if (!o.verbose) spdlog::set_level(spdlog::level::warn);
@@ -92,6 +147,13 @@ int runEval(const EvalOptions& o) {
   rc.map.grid.size_y = o.grid_cells;
   rc.map.grid.cell_size_m = o.cell_m;
   rc.map.feature_dim = o.feature_dim;
+  rc.query_scope = *scope;
+  rc.validation = !o.no_validation;
+  rc.blend_alpha = static_cast<float>(o.alpha);
+  // The blur study: sigma = range x depth_factor x scale; the kernel's half-width grows with it
+  // (capped at 1 m, 21 x 21 cells at 0.1 m); 0 turns the blur off.
+  rc.integration.depth_factor *= o.blur_scale;
+  rc.integration.blur_radius_m = std::min(rc.integration.blur_radius_m * o.blur_scale, 1.0);
 
   const int jobs = std::min(o.jobs, o.episodes);
   const auto t0 = std::chrono::steady_clock::now();
@@ -114,7 +176,7 @@ int runEval(const EvalOptions& o) {
     if (pid == 0) {
       close(p[0]);
       for (int k = j; k < o.episodes; k += jobs) {
-        std::string line = std::to_string(k) + " " + runOne(o, rc, k) + "\n";
+        std::string line = std::to_string(k) + " " + runOne(o, rc, ec, k) + "\n";
         std::size_t off = 0;
         while (off < line.size()) {
           const ssize_t w = write(p[1], line.data() + off, line.size() - off);
@@ -167,7 +229,7 @@ int runEval(const EvalOptions& o) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   for (pid_t pid : pids) waitpid(pid, nullptr, 0);
-  std::fprintf(stderr, "\n");
+  if (isatty(STDERR_FILENO) != 0) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::vector<eval::EpisodeResult> results;
@@ -189,13 +251,37 @@ int runEval(const EvalOptions& o) {
     per.push_back(nlohmann::json::parse(l));
   }
   const eval::Summary s = eval::summarize(results);
+  // The kind mix of the generated targets (all of them, attempted or not).
+  std::map<std::string, int> kind_mix;
+  std::map<std::string, int> relation_mix;
+  for (const eval::EpisodeResult& r : results) {
+    for (const eval::TargetResult& t : r.targets) {
+      ++kind_mix[t.kind];
+      ++relation_mix[std::to_string(t.relations)];
+    }
+  }
   nlohmann::json out;
   out["simulated"] = true;
-  out["command"] = {{"episodes", o.episodes}, {"seed", o.seed},
-                    {"method", o.method},     {"protocol", o.protocol},
-                    {"jobs", jobs},           {"step_budget", o.step_budget},
-                    {"image_px", o.image_px}, {"grid_cells", o.grid_cells},
-                    {"cell_m", o.cell_m},     {"feature_dim", o.feature_dim}};
+  out["command"] = {{"episodes", o.episodes},
+                    {"seed", o.seed},
+                    {"episodes_per_house", o.episodes_per_house},
+                    {"kinds", o.kinds.empty() ? std::string("all") : o.kinds},
+                    {"method", o.method},
+                    {"protocol", o.protocol},
+                    {"jobs", jobs},
+                    {"step_budget", o.step_budget},
+                    {"image_px", o.image_px},
+                    {"grid_cells", o.grid_cells},
+                    {"cell_m", o.cell_m},
+                    {"feature_dim", o.feature_dim},
+                    {"query_scope", o.query_scope},
+                    {"validation", !o.no_validation},
+                    {"alpha", o.alpha},
+                    {"blur_scale", o.blur_scale},
+                    {"blur_radius_m", rc.integration.blur_radius_m},
+                    {"depth_factor", rc.integration.depth_factor}};
+  out["kind_mix"] = kind_mix;
+  out["relation_mix"] = relation_mix;
   out["summary"] = nlohmann::json::parse(eval::summaryToJson(s));
   out["wall_s"] = wall;
   out["mean_episode_wall_s"] = results.empty() ? 0.0 : episode_wall / results.size();
@@ -211,17 +297,23 @@ int runEval(const EvalOptions& o) {
   std::printf(
       "eval (SIMULATED) method %s protocol %s: %d episodes (%d errors), %d/%d targets attempted\n"
       "  SRAT %.3f  Progress %.3f  Success %.3f  FP %.3f  TNF %.3f  per-object SR %.3f  SPL %.3f\n"
-      "  %.1f s wall, %d agent steps; wrote %s\n",
+      "  %d validation requests; %.1f s wall, %d agent steps; wrote %s\n",
       o.method.c_str(), o.protocol.c_str(), s.episodes, static_cast<int>(errs.size()), s.attempted,
-      s.targets, s.srat, s.progress, s.success, s.fp_rate, s.tnf_rate, s.per_object_sr, s.spl, wall,
-      total_steps, o.json_path.c_str());
-  for (const auto& [kind, row] : s.by_kind) {
-    std::printf("  %-14s attempted %3d/%3d  SR %.2f  FP %.2f  TNF %.2f\n", kind.c_str(),
-                row.attempted, row.targets,
-                row.attempted ? static_cast<double>(row.success) / row.attempted : 0.0,
-                row.attempted ? static_cast<double>(row.false_positive) / row.attempted : 0.0,
-                row.attempted ? static_cast<double>(row.not_found) / row.attempted : 0.0);
-  }
+      s.targets, s.srat, s.progress, s.success, s.fp_rate, s.tnf_rate, s.per_object_sr, s.spl,
+      s.validations, wall, total_steps, o.json_path.c_str());
+  const auto printRow = [](const std::string& label, const eval::KindRow& row) {
+    const auto rate = [&](int n) {
+      return row.attempted ? static_cast<double>(n) / row.attempted : 0.0;
+    };
+    std::printf("  %-16s attempted %3d/%3d  SR %.2f  FP %.2f  TNF %.2f  validations %d\n",
+                label.c_str(), row.attempted, row.targets, rate(row.success),
+                rate(row.false_positive), rate(row.not_found), row.validations);
+  };
+  for (const auto& [kind, row] : s.by_kind) printRow(kind, row);
+  for (const auto& [n, row] : s.by_relations) printRow(std::to_string(n) + " relations", row);
+  std::printf("  TNF causes:");
+  for (const auto& [cause, n] : s.tnf_causes) std::printf(" %s %d", cause.c_str(), n);
+  std::printf("\n");
   return errs.empty() ? 0 : 3;
 }
 
@@ -231,7 +323,12 @@ void setupEval(CLI::App& app) {
       "eval",
       "SIMULATION ONLY: MultiON-style evaluation on seeded simulated houses (episodes in "
       "parallel processes, simulated time)");
-  cmd->add_option("--episodes", opt->episodes, "Number of episodes (house seed = seed + k)");
+  cmd->add_option("--episodes", opt->episodes,
+                  "Number of episodes (episode k: house seed + k / P, its episode k % P)");
+  cmd->add_option("--episodes-per-house", opt->episodes_per_house,
+                  "Episodes per house P (MultiON minival: 100 episodes in 20 scenes)");
+  cmd->add_option("--kinds", opt->kinds,
+                  "Comma-separated instruction kinds to draw targets from (default: all)");
   cmd->add_option("--seed", opt->seed, "First house seed");
   cmd->add_option("--method", opt->method, "divnav | onemap (baseline: primary target only)");
   cmd->add_option("--protocol", opt->protocol,
@@ -244,6 +341,16 @@ void setupEval(CLI::App& app) {
   cmd->add_option("--grid-cells", opt->grid_cells, "Map cells per side");
   cmd->add_option("--cell-m", opt->cell_m, "Map cell size (m)");
   cmd->add_option("--feature-dim", opt->feature_dim, "Embedding dimension (sim encoder + map)");
+  cmd->add_option("--query-scope", opt->query_scope,
+                  "divnav ablation: all (Q of the decomposition) | stated (without the "
+                  "inferred/implied targets)");
+  cmd->add_flag("--no-validation", opt->no_validation,
+                "divnav ablation: FOUND at the approached detection, without validation");
+  cmd->add_option("--alpha", opt->alpha,
+                  "divnav ablation: S_comb = alpha S_int + (1 - alpha) max (1: S_int only, 0: max "
+                  "only; default 0.9)");
+  cmd->add_option("--blur-scale", opt->blur_scale,
+                  "Blur sigma (and kernel half-width) x this; 0: blur off (default 1)");
   cmd->add_flag("--verbose,-v", opt->verbose, "Log every stage's messages");
   cmd->callback([opt] { divnav::cli::setExitCode(runEval(*opt)); });
 }

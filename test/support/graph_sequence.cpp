@@ -48,7 +48,7 @@ std::vector<float> sequenceCombined(int frames, int query_count) {
     EXPECT_TRUE(integrator.integrate(f.input, m).isOk());
     EXPECT_TRUE(map.integrate(m).isOk());
     if (k == 0) {
-      EXPECT_TRUE(map.addPrecisionBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
+      EXPECT_TRUE(map.addFootprintBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
     }
   }
   SimilarityEngine engine(cfg);

@@ -21,6 +21,7 @@
 #include "divnav/runtime/clock.hpp"
 #include "divnav/sim/scene_generator.hpp"
 #include "divnav/sim/sim_random.hpp"
+#include "divnav/sim/vocabulary.hpp"
 
 namespace divnav::eval {
 
@@ -40,22 +41,26 @@ const char* kindLabel(sim::InstructionKind kind) noexcept {
       return "non-proximity";
     case sim::InstructionKind::kFineGrained:
       return "fine-grained";
+    case sim::InstructionKind::kTwoRelations:
+      return "two-relation";
   }
   return "unknown";
 }
 
-Expected<GeneratedEpisode> generateEpisode(std::uint64_t seed, int targets) {
-  auto scene = sim::generateScene(seed);
+Expected<GeneratedEpisode> generateEpisode(std::uint64_t scene_seed, int index,
+                                           sim::EpisodeConfig ec) {
+  if (index < 0) return Status(ErrorCode::kInvalidArgument, "episode index must be >= 0");
+  auto scene = sim::generateScene(scene_seed);
   if (!scene) return scene.status();
-  sim::EpisodeConfig ec;
-  ec.count = 1;
-  ec.seed = seed;
-  ec.targets_per_episode = targets;
+  ec.count = std::max(ec.count, index + 1);
   auto eps = sim::generateEpisodes(*scene, ec);
   if (!eps) return eps.status();
-  if (eps->empty()) return Status(ErrorCode::kUnavailable, "no episode for this scene");
+  if (static_cast<int>(eps->size()) <= index) {
+    return Status(ErrorCode::kUnavailable,
+                  "no episode " + std::to_string(index) + " for this scene");
+  }
   GeneratedEpisode g;
-  g.episode = eps->front();
+  g.episode = (*eps)[static_cast<std::size_t>(index)];
   g.scene = std::make_shared<const sim::Scene>(std::move(*scene));
   return g;
 }
@@ -116,6 +121,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   if (Status s = require(detect, "detect stage"); !s) return s;
   graph::IntegrateStageConfig ic;
   ic.map = cfg.map;
+  ic.integration = cfg.integration;
   graph::IntegrateStage integrate("integrate", ic);
   graph::UpdateStageConfig uc;
   uc.map = cfg.map;
@@ -125,13 +131,15 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   qc.map = cfg.map;
   auto query = graph::QueryStage::create("query", qc);
   if (Status s = require(query, "query stage"); !s) return s;
-  graph::BlendStage blend("blend", graph::BlendStageConfig{});
+  graph::BlendStage blend("blend", graph::BlendStageConfig{cfg.blend_alpha});
   graph::SelectStageConfig selc;
   selc.map = cfg.map;
   graph::SelectStage select("select", selc);
   graph::MissionStageConfig mc;
   mc.map = cfg.map;
   mc.method = cfg.method;
+  mc.query_scope = cfg.query_scope;
+  mc.validation = cfg.validation;
   for (const auto& t : episode.targets) mc.instructions.push_back(t.instruction);
   mc.mission.step_budget = cfg.step_budget;
   mc.mission.continue_after_not_found = cfg.protocol == Protocol::kRealWorld;
@@ -175,6 +183,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
     auto& r = result.targets[static_cast<std::size_t>(i)];
     r.instruction = episode.targets[static_cast<std::size_t>(i)].instruction;
     r.kind = kindLabel(episode.targets[static_cast<std::size_t>(i)].kind);
+    r.relations = episode.targets[static_cast<std::size_t>(i)].relationCount();
   }
   if (trace) {
     trace->targets.assign(static_cast<std::size_t>(n_targets), {});
@@ -192,6 +201,8 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   MessageRef<GroundTruthMsg> gt;
   MessageRef<ObservationMsg> obs;
   std::vector<std::string> texts;
+  std::string primary;  // of the latest query set
+  std::uint64_t rejections_at_start = 0;
 
   auto snapshotMaps = [&](int index) {
     if (!trace || index < 0) return;
@@ -212,6 +223,13 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
     r.steps = steps;
     r.path_length_m = gt ? gt->path_length_m - start_path : 0.0;
     r.validations = static_cast<int>(mission.validationsSent() - validations_at_start);
+    r.rejections = static_cast<int>(mission.rejections() - rejections_at_start);
+    r.approach_timeouts = mission.machine().approachTimeouts();
+    r.checked_resets = mission.machine().checkedResets();
+    r.query_set = texts;
+    // Did the decomposition name the target? (the simulator's vocabulary: ground truth side)
+    r.primary_ok =
+        sim::detectorCategory(primary) == episode.targets[static_cast<std::size_t>(index)].category;
     snapshotMaps(index);
     if (cfg.protocol == Protocol::kMultiOn && outcome != TargetOutcome::kSuccess) stop = true;
   };
@@ -220,7 +238,10 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
     exec.step();
     if (auto g = gt_in->take()) gt = std::move(g);
     if (auto o = obs_in->take()) obs = std::move(o);
-    if (auto q = qs_in->take()) texts = q->texts;
+    if (auto q = qs_in->take()) {
+      texts = q->texts;
+      primary = q->decomposition.primary;
+    }
     if (trace && gt) trace->trajectory.push_back({gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad});
     while (auto st = status_in->take()) {
       if (on_status) on_status(*st);
@@ -230,6 +251,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
         current = idx;
         start_path = gt ? gt->path_length_m : 0.0;
         validations_at_start = mission.validationsSent();
+        rejections_at_start = mission.rejections();
         auto& r = result.targets[static_cast<std::size_t>(idx)];
         const auto& target = episode.targets[static_cast<std::size_t>(idx)];
         if (gt) {

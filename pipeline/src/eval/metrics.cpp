@@ -47,21 +47,32 @@ Summary summarize(const std::vector<EpisodeResult>& episodes) {
     for (const TargetResult& t : e.targets) {
       ++s.targets;
       KindRow& k = s.by_kind[t.kind.empty() ? "unknown" : t.kind];
+      KindRow& r = s.by_relations[t.relations];
       ++k.targets;
+      ++r.targets;
       if (t.outcome == TargetOutcome::kNotAttempted) continue;
       ++s.attempted;
-      ++k.attempted;
+      s.validations += t.validations;
+      for (KindRow* row : {&k, &r}) {
+        ++row->attempted;
+        row->validations += t.validations;
+        row->primary_wrong += t.primary_ok ? 0 : 1;
+      }
       const bool ok = t.outcome == TargetOutcome::kSuccess;
       if (ok) {
         ++found;
         ++s.successes;
         ++k.success;
+        ++r.success;
       } else if (t.outcome == TargetOutcome::kFalsePositive) {
         ++s.false_positives;
         ++k.false_positive;
+        ++r.false_positive;
       } else {
         ++s.not_found;
         ++k.not_found;
+        ++r.not_found;
+        ++s.tnf_causes[t.termination.empty() ? "unknown" : t.termination];
       }
       if (t.shortest_m >= 0.0) {
         ++s.spl_targets;
@@ -97,13 +108,19 @@ std::string episodeToJson(const EpisodeResult& e) {
   for (const TargetResult& t : e.targets) {
     j["targets"].push_back({{"instruction", t.instruction},
                             {"kind", t.kind},
+                            {"relations", t.relations},
                             {"outcome", targetOutcomeName(t.outcome)},
                             {"steps", t.steps},
                             {"path_length_m", t.path_length_m},
                             {"shortest_m", t.shortest_m},
                             {"found_distance_m", t.found_distance_m},
                             {"termination", t.termination},
-                            {"validations", t.validations}});
+                            {"validations", t.validations},
+                            {"rejections", t.rejections},
+                            {"approach_timeouts", t.approach_timeouts},
+                            {"checked_resets", t.checked_resets},
+                            {"query_set", t.query_set},
+                            {"primary_ok", t.primary_ok}});
   }
   return j.dump();
 }
@@ -129,8 +146,14 @@ bool episodeFromJson(const std::string& text, EpisodeResult& out) {
       r.path_length_m = t.value("path_length_m", 0.0);
       r.shortest_m = t.value("shortest_m", -1.0);
       r.found_distance_m = t.value("found_distance_m", -1.0);
+      r.relations = t.value("relations", 0);
       r.termination = t.value("termination", std::string());
       r.validations = t.value("validations", 0);
+      r.rejections = t.value("rejections", 0);
+      r.approach_timeouts = t.value("approach_timeouts", 0);
+      r.checked_resets = t.value("checked_resets", 0);
+      r.query_set = t.value("query_set", std::vector<std::string>());
+      r.primary_ok = t.value("primary_ok", true);
       out.targets.push_back(std::move(r));
     }
   } catch (const nlohmann::json::exception&) {
@@ -155,18 +178,26 @@ std::string summaryToJson(const Summary& s) {
   j["per_object_SR"] = s.per_object_sr;
   j["SPL"] = s.spl;
   j["spl_targets"] = s.spl_targets;
+  j["validations"] = s.validations;
+  const auto rowJson = [](const KindRow& row) {
+    return nlohmann::json{{"targets", row.targets},
+                          {"attempted", row.attempted},
+                          {"success", row.success},
+                          {"false_positive", row.false_positive},
+                          {"not_found", row.not_found},
+                          {"validations", row.validations},
+                          {"primary_wrong", row.primary_wrong},
+                          {"SR", ratio(row.success, row.attempted)},
+                          {"FP", ratio(row.false_positive, row.attempted)},
+                          {"TNF", ratio(row.not_found, row.attempted)}};
+  };
   nlohmann::json k = nlohmann::json::object();
-  for (const auto& [name, row] : s.by_kind) {
-    k[name] = {{"targets", row.targets},
-               {"attempted", row.attempted},
-               {"success", row.success},
-               {"false_positive", row.false_positive},
-               {"not_found", row.not_found},
-               {"SR", ratio(row.success, row.attempted)},
-               {"FP", ratio(row.false_positive, row.attempted)},
-               {"TNF", ratio(row.not_found, row.attempted)}};
-  }
+  for (const auto& [name, row] : s.by_kind) k[name] = rowJson(row);
   j["by_kind"] = k;
+  nlohmann::json r = nlohmann::json::object();
+  for (const auto& [n, row] : s.by_relations) r[std::to_string(n)] = rowJson(row);
+  j["by_relations"] = r;
+  j["tnf_causes"] = s.tnf_causes;
   return j.dump(1);
 }
 

@@ -21,6 +21,7 @@ struct DecomposeJob {
   std::uint64_t seq = 0;  ///< Stage-internal: +1 per accepted instruction.
   std::uint64_t query_id = 0;
   std::string text;
+  QueryScope scope = QueryScope::kAll;
   MsgHeader header;
   std::int64_t taken_ns = 0;
 };
@@ -28,6 +29,7 @@ struct DecomposeJob {
 struct DecomposeResult {
   std::uint64_t seq = 0;
   std::uint64_t query_id = 0;
+  QueryScope scope = QueryScope::kAll;
   MsgHeader header;
   std::int64_t taken_ns = 0;
   std::int64_t done_ns = 0;
@@ -50,9 +52,11 @@ detail::DecomposeResult runDecompose(detail::DecomposeJob& job, Decomposer& deco
   detail::DecomposeResult r;
   r.seq = job.seq;
   r.query_id = job.query_id;
+  r.scope = job.scope;
   r.header = job.header;
   r.taken_ns = job.taken_ns;
   auto d = decomposer.decompose(job.text);
+  if (d) applyQueryScope(*d, job.scope);
   if (!d) {
     r.status = d.status();
   } else if (d->query_set.empty() || d->query_set.size() > 16) {
@@ -180,7 +184,7 @@ void DecomposeStage::tick(const TickContext&) {
       reject(what, Status(ErrorCode::kInvalidArgument, "duplicate instruction"));
       continue;
     }
-    detail::DecomposeJob job{seq_ + 1, m->query_id, m->text, m->header, monotonicNowNs()};
+    detail::DecomposeJob job{seq_ + 1, m->query_id, m->text, m->scope, m->header, monotonicNowNs()};
     if (config_.synchronous) {
       ++seq_;
       last_query_id_ = m->query_id;
@@ -236,8 +240,9 @@ void DecomposeStage::publishResult(detail::DecomposeResult& r) {
     reject(what, s);
     return;
   }
-  spdlog::info("[{}] query {}: primary '{}', Q = {} texts ({}), {:.1f} ms", name(), msg->query_id,
-               msg->decomposition.primary, msg->texts.size(), msg->decomposition.source,
+  spdlog::info("[{}] query {}: primary '{}', Q = {} texts ({}, scope {}), {:.1f} ms", name(),
+               msg->query_id, msg->decomposition.primary, msg->texts.size(),
+               msg->decomposition.source, queryScopeName(r.scope),
                1e-6 * static_cast<double>(latency));
   ++published_;
   out_.publish(std::move(msg));

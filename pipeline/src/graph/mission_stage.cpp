@@ -149,6 +149,7 @@ void MissionStage::sendInstruction(const std::string& text) {
   }
   m->query_id = query_id_;
   m->text = text;
+  m->scope = config_.method == MissionMethod::kOneMap ? QueryScope::kPrimary : config_.query_scope;
   instruction_out_.publish(std::move(m));
 }
 
@@ -156,13 +157,13 @@ void MissionStage::startTarget(int index) {
   target_index_ = index;
   instruction_ = config_.instructions[static_cast<std::size_t>(index)];
   query_ready_ = false;
-  requery_pending_ = config_.method == MissionMethod::kOneMap;
   s_comb_complete_ = false;
   consensus_dirty_ = false;
   candidates_ = {};
   detections_ = {};
   rejected_.clear();
   visited_.clear();
+  checked_resets_ = 0;
   look_turns_ = 0;
   verdict_.reset();
   request_open_ = false;
@@ -197,18 +198,8 @@ void MissionStage::drainInputs() {
     if (Status s = q->validate(); !s) {
       reject("query set", s);
     } else if (q->query_id == query_id_ && !query_ready_) {
-      if (requery_pending_) {
-        // OneMap baseline: only the primary target goes to the map.
-        requery_pending_ = false;
-        decomposition_ = q->decomposition;
-        const std::string primary = q->texts.front();
-        spdlog::info("{}: onemap baseline: primary target \"{}\" of \"{}\"", name(), primary,
-                     instruction_);
-        sendInstruction(primary);
-      } else {
-        if (config_.method == MissionMethod::kDivNav) decomposition_ = q->decomposition;
-        query_ready_ = true;
-      }
+      decomposition_ = q->decomposition;
+      query_ready_ = true;
     }
   }
   // S_comb windows of the current query (from its first full window on).
@@ -288,6 +279,7 @@ void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, d
   m->distance_to_goal_m = distance;
   m->found = found_;
   m->finished = finished_;
+  m->checked_resets = checked_resets_;
   status_out_.publish(std::move(m));
 }
 
@@ -612,6 +604,15 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   } else {
     held_.valid = false;
   }
+  if (out->no_goal_reset) {
+    // No goal left (OneMap): the map owner resets C when the status shows the count grow, and
+    // the search goals reached so far are open again. Rejected places stay rejected.
+    ++checked_resets_;
+    visited_.clear();
+    planned_goal_.reset();
+    spdlog::info("{}: \"{}\": no candidate left, searched map C reset ({})", name(), instruction_,
+                 checked_resets_);
+  }
   if (out->mark_searched) {
     rejected_.push_back({out->searched_place, std::max(out->searched_radius_m, 0.5)});
     ++rejections_;
@@ -619,7 +620,7 @@ void MissionStage::onObservation(const ObservationMsg& obs) {
   }
   if (out->request_validation) {
     request_id_ = out->validation_request_id;
-    if (config_.method == MissionMethod::kOneMap) {
+    if (config_.method == MissionMethod::kOneMap || !config_.validation) {
       verdict_ = nav::ValidationVerdict{request_id_, true};  // no validation: FOUND on consensus
     } else {
       request_open_ = true;
@@ -732,9 +733,11 @@ Status registerMissionStage(StageRegistry& registry) {
     auto map = parseMapConfig(*map_node, f.where());
     if (!map) return map.status();
     cfg.map = *map;
-    std::string instructions, method = "divnav";
+    std::string instructions, method = "divnav", scope = "all";
     if (Status s = f.get("instructions", instructions); !s) return s;
     if (Status s = f.get("method", method); !s) return s;
+    if (Status s = f.get("query_scope", scope); !s) return s;
+    if (Status s = f.get("validation", cfg.validation); !s) return s;
     if (Status s = f.get("step_budget", cfg.mission.step_budget); !s) return s;
     if (Status s = f.get("continue_after_not_found", cfg.mission.continue_after_not_found); !s) {
       return s;
@@ -755,6 +758,13 @@ Status registerMissionStage(StageRegistry& registry) {
                     f.where() + ": method must be divnav or onemap, not '" + method + "'");
     }
     cfg.method = *m;
+    auto q = queryScopeFromName(scope);
+    if (!q) {
+      return Status(
+          ErrorCode::kInvalidArgument,
+          f.where() + ": query_scope must be all, stated or primary, not '" + scope + "'");
+    }
+    cfg.query_scope = *q;
     if (Status s = cfg.validate(); !s) {
       return Status(s.code(), f.where() + ": " + s.message());
     }

@@ -28,6 +28,7 @@ Status UpdateStage::connect(Bus& bus) {
     return s;
   }
   if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kLatest); !s) return s;
+  if (Status s = bus.subscribe(mission_, topics::kMissionStatus, Delivery::kLatest); !s) return s;
   // A reload publishes every tile at once: allow that many in flight.
   const std::size_t tiles = std::min<std::size_t>(published_version_.size() + 16, kQueueCapacity);
   if (Status s = bus.advertise(tiles_out_, topics::kMapTiles, name(), tiles); !s) return s;
@@ -44,6 +45,7 @@ Status UpdateStage::start() {
   map_epoch_ = meta.map_epoch;
   query_id_ = meta.query_id;
   checkpointed_generation_ = map_.generation();
+  adopt_checked_resets_ = true;  // C came back as it was: the next status gives the count
   last_header_.source_seq = last_source_seq_;
   std::fill(published_version_.begin(), published_version_.end(), 0);
   spdlog::info("[{}] reloaded {} ({} tiles, last fused frame {}, query {})", name(),
@@ -57,6 +59,18 @@ void UpdateStage::tick(const TickContext&) {
     if (q->query_id > query_id_) {
       map_.resetChecked();  // a new query: the searched map C starts empty
       query_id_ = q->query_id;
+      checked_resets_ = 0;
+      layers_dirty_ = true;
+    }
+  }
+  if (auto st = mission_.take(); st && st->query_id == query_id_) {
+    // The mission found no goal left and asked for C to be reset (OneMap), once per count.
+    if (adopt_checked_resets_) {
+      checked_resets_ = st->checked_resets;
+      adopt_checked_resets_ = false;
+    } else if (st->checked_resets > checked_resets_) {
+      map_.resetChecked();
+      checked_resets_ = st->checked_resets;
       layers_dirty_ = true;
     }
   }
@@ -79,7 +93,7 @@ void UpdateStage::tick(const TickContext&) {
       continue;
     }
     if (frames_fused_ == 0 && last_source_seq_ == 0 && config_.footprint_bonus > 0.0f) {
-      (void)map_.addPrecisionBonus(m->cells.camera_x_m, m->cells.camera_y_m,
+      (void)map_.addFootprintBonus(m->cells.camera_x_m, m->cells.camera_y_m,
                                    config_.footprint_half_size_m, config_.footprint_bonus);
     }
     ++frames_fused_;

@@ -19,6 +19,7 @@ IntegrationConfig IntegrationConfig::realRobot() {
   c.optimal_factor_m = 2.5;
   c.max_depth_m = 6.0;
   c.blur_radius_m = 0.4;
+  c.hole_depth_m = 0.1;
   return c;
 }
 

@@ -7,19 +7,8 @@
 namespace divnav {
 namespace {
 
-/// Max valid depth of the frame (0 if none), used to replace +inf before pooling.
-float maxValidDepth(const DepthImageView& depth, double max_depth_m) {
-  float best = 0.0f;
-  const std::size_t n = depth.pixelCount();
-  for (std::size_t i = 0; i < n; ++i) {
-    const float d = depth.depth_m[i];
-    if (isValidDepth(d, max_depth_m) && d > best) best = d;
-  }
-  return best;
-}
-
-inline float cleanDepth(float d, float inf_value) {
-  if (d == std::numeric_limits<float>::infinity()) return inf_value;
+/// Depth as OneMap's pooling sees it: NaN, 0 and negative -> 0; +inf stays +inf.
+inline float cleanDepth(float d) {
   if (!(d > 0.0f)) return 0.0f;  // NaN, 0, negative
   return d;
 }
@@ -52,7 +41,11 @@ void gradientMagnitude(const float* pooled, int width, int height, float scale_x
     for (int u = 0; u < width; ++u) {
       const float dx = gradientAt(row, u, width, 1) / scale_x;
       const float dy = gradientAt(pooled + u, v, height, width) / scale_y;
-      out[static_cast<std::size_t>(v) * width + u] = std::sqrt(dx * dx + dy * dy);
+      const float g = std::sqrt(dx * dx + dy * dy);
+      // Next to a +inf region the difference is inf (or NaN for inf - inf): OneMap's score is then
+      // 0 or NaN, i.e. the pixel is dropped. +inf does that through the max-pool and the weight.
+      out[static_cast<std::size_t>(v) * width + u] =
+          std::isnan(g) ? std::numeric_limits<float>::infinity() : g;
     }
   }
 }
@@ -65,11 +58,10 @@ void computePixelWeights(const DepthImageView& depth, const CameraIntrinsics& in
   const int w = depth.width_px;
   const int h = depth.height_px;
   scratch.cleaned.create(h, w, CV_32F);
-  const float inf_value = maxValidDepth(depth, config.max_depth_m);
   for (int v = 0; v < h; ++v) {
     float* dst = scratch.cleaned.ptr<float>(v);
     const float* src = depth.depth_m + static_cast<std::size_t>(v) * w;
-    for (int u = 0; u < w; ++u) dst[u] = cleanDepth(src[u], inf_value);
+    for (int u = 0; u < w; ++u) dst[u] = cleanDepth(src[u]);
   }
   const int k = config.pool_window_px;
   scratch.pooled.create(h, w, CV_32F);
@@ -90,7 +82,9 @@ void computePixelWeights(const DepthImageView& depth, const CameraIntrinsics& in
     const float* src = depth.depth_m + static_cast<std::size_t>(v) * w;
     float* out = weights.data() + static_cast<std::size_t>(v) * w;
     for (int u = 0; u < w; ++u) {
-      out[u] = isValidDepth(src[u], config.max_depth_m) ? pixelWeight(src[u], g[u], config) : 0.0f;
+      out[u] = isValidDepth(src[u], config.max_depth_m) && std::isfinite(g[u])
+                   ? pixelWeight(src[u], g[u], config)
+                   : 0.0f;
     }
   }
 }
@@ -100,9 +94,8 @@ void computePixelWeightsReference(const DepthImageView& depth, const CameraIntri
   const int w = depth.width_px;
   const int h = depth.height_px;
   const std::size_t n = depth.pixelCount();
-  const float inf_value = maxValidDepth(depth, config.max_depth_m);
   std::vector<float> cleaned(n), pooled(n), grad(n), grad_pooled(n);
-  for (std::size_t i = 0; i < n; ++i) cleaned[i] = cleanDepth(depth.depth_m[i], inf_value);
+  for (std::size_t i = 0; i < n; ++i) cleaned[i] = cleanDepth(depth.depth_m[i]);
   slidingWindowExtremumReference(cleaned.data(), w, h, config.pool_window_px, Extremum::kMin,
                                  pooled.data());
   gradientMagnitude(pooled.data(), w, h, static_cast<float>(intrinsics.fx_px / w),
@@ -112,8 +105,9 @@ void computePixelWeightsReference(const DepthImageView& depth, const CameraIntri
   weights.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const float d = depth.depth_m[i];
-    weights[i] =
-        isValidDepth(d, config.max_depth_m) ? pixelWeight(d, grad_pooled[i], config) : 0.0f;
+    weights[i] = isValidDepth(d, config.max_depth_m) && std::isfinite(grad_pooled[i])
+                     ? pixelWeight(d, grad_pooled[i], config)
+                     : 0.0f;
   }
 }
 

@@ -149,10 +149,14 @@ Expected<json> LvlmValidator::buildMessages(const ValidationRequest& request) co
                     {"y_min", scaled(b.y_min_px)},
                     {"x_max", scaled(b.x_max_px)},
                     {"y_max", scaled(b.y_max_px)}};
+  json constraints = json::array();
+  for (const DecomposedTarget* t : statedConstraints(request.decomposition)) {
+    constraints.push_back({{"relation", t->relation}, {"object", t->text}});
+  }
   const std::map<std::string, std::string> values = {
       {"instruction_json", dumpData(json(*instruction))},
       {"primary_json", dumpData(json(request.decomposition.primary))},
-      {"query_set_json", dumpData(json(request.decomposition.query_set))},
+      {"constraints_json", dumpData(constraints)},
       {"box_json", dumpData(box)}};
   auto system = prompts_.system.render(values);
   if (!system) return system.status();

@@ -147,30 +147,30 @@ Status BeliefMap::integrate(const CellMeasurements& m) {
   return Status::ok();
 }
 
-Status BeliefMap::addPrecisionBonus(double x_m, double y_m, double half_size_m, float bonus) {
+Status BeliefMap::addFootprintBonus(double x_m, double y_m, double half_size_m, float bonus) {
   if (!std::isfinite(x_m) || !std::isfinite(y_m) || !std::isfinite(half_size_m) ||
       !std::isfinite(bonus) || half_size_m < 0.0 || bonus < 0.0f) {
     return {ErrorCode::kInvalidArgument, "footprint bonus needs finite, non-negative values"};
   }
   const auto& g = config_.grid;
   const double cs = g.cell_size_m;
-  // Cells whose centre lies in [x - h, x + h] x [y - h, y + h].
-  const double lo_x = std::ceil((x_m - half_size_m) / cs - 0.5) + g.size_x / 2;
-  const double hi_x = std::floor((x_m + half_size_m) / cs - 0.5) + g.size_x / 2;
-  const double lo_y = std::ceil((y_m - half_size_m) / cs - 0.5) + g.size_y / 2;
-  const double hi_y = std::floor((y_m + half_size_m) / cs - 0.5) + g.size_y / 2;
-  const int x0 = static_cast<int>(std::max(0.0, lo_x));
-  const int x1 = static_cast<int>(std::min<double>(g.size_x - 1, hi_x));
-  const int y0 = static_cast<int>(std::max(0.0, lo_y));
-  const int y1 = static_cast<int>(std::min<double>(g.size_y - 1, hi_y));
-  if (x0 > x1 || y0 > y1) return Status::ok();
+  const double h = std::nearbyint(half_size_m / cs);
+  // OneMap's metric_to_px: int(x / cell + centre + 1e-9).
+  const double px = std::floor(x_m / cs + g.size_x / 2 + 1e-9);
+  const double py = std::floor(y_m / cs + g.size_y / 2 + 1e-9);
+  const int x0 = static_cast<int>(std::clamp(px - h, 0.0, static_cast<double>(g.size_x)));
+  const int x1 = static_cast<int>(std::clamp(px + h, 0.0, static_cast<double>(g.size_x)));
+  const int y0 = static_cast<int>(std::clamp(py - h, 0.0, static_cast<double>(g.size_y)));
+  const int y1 = static_cast<int>(std::clamp(py + h, 0.0, static_cast<double>(g.size_y)));
+  if (x0 >= x1 || y0 >= y1) return Status::ok();
   ++generation_;
   const int t = config_.tile_size_cells;
-  for (int iy = y0; iy <= y1; ++iy) {
-    for (int ix = x0; ix <= x1; ++ix) {
+  for (int iy = y0; iy < y1; ++iy) {
+    for (int ix = x0; ix < x1; ++ix) {
       MapTile& tile = ensureTile(ix / t, iy / t);
       const int local = (iy % t) * t + (ix % t);
       tile.precision[local] += bonus;
+      tile.checked_precision[local] += bonus;
       tile.cell_version[local] = generation_;
       tile.version = generation_;
     }

@@ -33,6 +33,8 @@ const char* terminationReasonName(TerminationReason reason) noexcept {
       return "no_candidates";
     case TerminationReason::kStepBudget:
       return "step_budget";
+    case TerminationReason::kApproachTimeout:
+      return "approach_timeout";
   }
   return "unknown";
 }
@@ -60,11 +62,10 @@ std::string MissionConfig::describe() const {
   return s.str();
 }
 
-MissionStateMachine::MissionStateMachine(MissionConfig config) {
-  if (config.validate()) config_ = config;
-}
+MissionStateMachine::MissionStateMachine(MissionConfig config) : config_(config) {}
 
 Status MissionStateMachine::begin(int query_count) {
+  if (Status s = config_.validate(); !s) return s;
   if (query_count < 1) {
     return {ErrorCode::kInvalidArgument, "a mission needs at least one query"};
   }
@@ -84,6 +85,8 @@ void MissionStateMachine::startQuery(int index) noexcept {
   termination_ = TerminationReason::kNone;
   rejected_count_ = 0;
   rejected_next_ = 0;
+  checked_resets_ = 0;
+  approach_timeouts_ = 0;
 }
 
 Status MissionStateMachine::nextQuery() {
@@ -170,8 +173,11 @@ Expected<MissionOutput> MissionStateMachine::step(const MissionInput& in) noexce
     } else {
       no_candidate_steps_ = in.candidate_count == 0 ? no_candidate_steps_ + 1 : 0;
       if (no_candidate_steps_ >= config_.no_candidate_patience) {
-        state_ = MissionState::kTerminatedNotFound;
-        termination_ = TerminationReason::kNoCandidates;
+        // No goal left: everything explored is searched. OneMap resets C and searches on, so
+        // the explored places become cluster candidates again.
+        out.no_goal_reset = true;
+        ++checked_resets_;
+        no_candidate_steps_ = 0;
       }
     }
   } else if (state_ == MissionState::kApproaching) {
@@ -194,6 +200,7 @@ Expected<MissionOutput> MissionStateMachine::step(const MissionInput& in) noexce
       ++request_id_;
       out.request_validation = true;
     } else if (in.approach_blocked || phase_steps_ >= config_.approach_timeout_steps) {
+      if (!in.approach_blocked) ++approach_timeouts_;
       reject(out);
     }
   } else if (state_ == MissionState::kValidating && !out.request_validation) {
@@ -212,8 +219,10 @@ Expected<MissionOutput> MissionStateMachine::step(const MissionInput& in) noexce
   // Budget (checked last, so an arrival in the final budgeted step is still validated).
   if ((state_ == MissionState::kSearching || state_ == MissionState::kApproaching) &&
       steps_ >= config_.step_budget) {
+    termination_ = state_ == MissionState::kApproaching ? TerminationReason::kApproachTimeout
+                   : in.candidate_count == 0            ? TerminationReason::kNoCandidates
+                                                        : TerminationReason::kStepBudget;
     state_ = MissionState::kTerminatedNotFound;
-    termination_ = TerminationReason::kStepBudget;
   }
   fill(out);
   return out;

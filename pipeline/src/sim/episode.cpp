@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -17,14 +18,78 @@
 namespace divnav::sim {
 namespace {
 
-constexpr InstructionKind kAllKinds[] = {
-    InstructionKind::kSimple, InstructionKind::kAttribute,    InstructionKind::kRelation,
-    InstructionKind::kDemand, InstructionKind::kNonProximity, InstructionKind::kFineGrained};
+/// Command frames around the target's noun phrase: mostly phrasings the lexicon's command
+/// prefixes cover, in several word orders and with punctuation.
+struct Frame {
+  const char* before;
+  const char* after;
+};
+constexpr Frame kFrames[] = {
+    {"find the ", ""},
+    {"go to the ", ""},
+    {"look for the ", ""},
+    {"navigate to the ", ""},
+    {"where is the ", "?"},
+    {"can you find the ", "?"},
+    {"please find me the ", "."},
+    {"I'm looking for the ", "."},
+    {"search for the ", ""},
+    {"take me to the ", ""},
+    {"show me the ", ""},
+    {"locate the ", ""},
+    {"could you look for the ", ", please?"},
+    {"I want to find the ", ""},
+    {"the ", ""},
+    {"Find the ", "!"},
+};
 
-const char* const kVerbs[] = {"find the", "go to the", "look for the", "navigate to the"};
+/// Relation words the templates use for a recorded relation (all in the lexicon and understood
+/// by scene_relations).
+std::vector<std::string> relationWords(const std::string& relation) {
+  if (relation == "on") return {"on", "on top of"};
+  if (relation == "inside") return {"in", "inside"};
+  if (relation == "under") return {"under", "underneath", "beneath"};
+  if (relation == "next to") return {"next to", "beside", "by"};
+  return {relation};
+}
 
-std::string phraseFor(std::uint64_t h, const std::string& what) {
-  return std::string(kVerbs[h % 4]) + " " + what;
+template <typename T>
+const T& pickOne(SimRandom& rng, const std::vector<T>& items) {
+  return items[rng.index(items.size())];
+}
+
+/// The category's name, or with probability 0.35 one of its synonyms.
+std::string nounFor(const std::string& category, SimRandom& rng) {
+  const CategoryInfo* info = findCategory(category);
+  if (info == nullptr || info->synonyms.empty() || !rng.bernoulli(0.35)) return category;
+  return pickOne(rng, info->synonyms);
+}
+
+/// The room's name, or with probability 0.35 another word for it ("lounge", "restroom").
+std::string roomFor(const std::string& room, SimRandom& rng) {
+  const auto type = roomTypeFromText(room);
+  if (!type || !rng.bernoulli(0.35)) return room;
+  std::vector<std::string> words;
+  for (const auto& [word, t] : roomWords()) {
+    if (t == *type) words.push_back(word);
+  }
+  return pickOne(rng, words);
+}
+
+/// A reference: a room word or a category name, either with its synonyms.
+std::string referenceFor(const std::string& reference, SimRandom& rng) {
+  return roomTypeFromText(reference) ? roomFor(reference, rng) : nounFor(reference, rng);
+}
+
+/// " that is ", " which is " or " " in front of a relation.
+std::string linkFor(SimRandom& rng) {
+  static const std::vector<std::string> links = {" ", " ", " ", " that is ", " which is "};
+  return pickOne(rng, links);
+}
+
+std::string frame(const std::string& phrase, SimRandom& rng) {
+  const Frame& f = kFrames[rng.index(std::size(kFrames))];
+  return std::string(f.before) + phrase + f.after;
 }
 
 /// Free cells (agent disc fits) over the scene's floor plan.
@@ -105,6 +170,14 @@ class ReachGrid {
 
 }  // namespace
 
+const std::vector<InstructionKind>& allInstructionKinds() {
+  static const std::vector<InstructionKind> kinds = {
+      InstructionKind::kSimple,      InstructionKind::kAttribute,    InstructionKind::kRelation,
+      InstructionKind::kDemand,      InstructionKind::kNonProximity, InstructionKind::kFineGrained,
+      InstructionKind::kTwoRelations};
+  return kinds;
+}
+
 const char* instructionKindName(InstructionKind kind) noexcept {
   switch (kind) {
     case InstructionKind::kSimple:
@@ -119,12 +192,14 @@ const char* instructionKindName(InstructionKind kind) noexcept {
       return "non_proximity";
     case InstructionKind::kFineGrained:
       return "fine_grained";
+    case InstructionKind::kTwoRelations:
+      return "two_relations";
   }
   return "unknown";
 }
 
 std::optional<InstructionKind> instructionKindFromName(std::string_view name) {
-  for (const auto k : kAllKinds) {
+  for (const auto k : allInstructionKinds()) {
     if (name == instructionKindName(k)) return k;
   }
   return std::nullopt;
@@ -155,38 +230,49 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
     by_category[inst.category].push_back(&inst);
     if (!inst.attributes.fine_name.empty()) ++fine_count[inst.attributes.fine_name];
   }
-  const auto add = [&](InstructionKind kind, const Instance& inst, const std::string& what,
-                       const std::string& relation, const std::string& reference,
-                       bool verbatim = false) {
-    const std::string text = verbatim ? what : phraseFor(fnv1a64(what) ^ inst.id, what);
+  const auto add = [&](EpisodeTarget t, const Instance& inst, const std::string& text) {
     if (!seen_instructions.insert(text).second) return;
-    EpisodeTarget t;
     t.instruction = text;
-    t.kind = kind;
     t.instance_id = inst.id;
     t.category = inst.category;
-    t.relation = relation;
-    t.reference = reference;
     t.ambiguous_category = by_category[inst.category].size() > 1;
-    out.push_back(t);
+    out.push_back(std::move(t));
   };
-  const auto countMatching = [&](const std::string& category, const std::string& relation,
-                                 const std::string& reference, const Instance** match) {
-    int n = 0;
-    for (const Instance* y : by_category[category]) {
-      const auto h = relationHolds(scene, *y, relation, reference);
-      if (h && *h) {
-        ++n;
-        *match = y;
-      }
-    }
-    return n;
+  const auto target = [](InstructionKind kind, std::string relation = "",
+                         std::string reference = "") {
+    EpisodeTarget t;
+    t.kind = kind;
+    t.relation = std::move(relation);
+    t.reference = std::move(reference);
+    return t;
+  };
+  // Instances of `category` for which every (relation, reference) pair holds.
+  const auto countMatching =
+      [&](const std::string& category,
+          std::initializer_list<std::pair<std::string, std::string>> constraints,
+          const Instance** match) {
+        int n = 0;
+        for (const Instance* y : by_category[category]) {
+          bool all = true;
+          for (const auto& [relation, reference] : constraints) {
+            const auto h = relationHolds(scene, *y, relation, reference);
+            all = all && h && *h;
+          }
+          if (all) {
+            ++n;
+            *match = y;
+          }
+        }
+        return n;
+      };
+  const auto roomOf = [&](const Instance& inst) {
+    return std::string(roomTypeName(scene.rooms[static_cast<std::size_t>(inst.room_id)].type));
   };
   for (const auto& inst : scene.instances) {
     if (inst.kind == InstanceKind::kStructure) continue;
     const auto& same = by_category[inst.category];
     if (same.size() == 1 && inst.category != "rug") {
-      add(InstructionKind::kSimple, inst, inst.category, "", "");
+      add(target(InstructionKind::kSimple), inst, "find the " + inst.category);
     }
     if (same.size() > 1) {
       for (const std::string* attr : {&inst.attributes.colour, &inst.attributes.material}) {
@@ -195,17 +281,19 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
           return y->attributes.colour == *attr || y->attributes.material == *attr;
         });
         if (n == 1) {
-          add(InstructionKind::kAttribute, inst, *attr + " " + inst.category, "", "");
+          EpisodeTarget t = target(InstructionKind::kAttribute);
+          t.attribute = *attr;
+          add(t, inst, "find the " + *attr + " " + inst.category);
           break;
         }
       }
       // Containment in a room.
       if (inst.room_id >= 0) {
-        const std::string room =
-            roomTypeName(scene.rooms[static_cast<std::size_t>(inst.room_id)].type);
+        const std::string room = roomOf(inst);
         const Instance* match = nullptr;
-        if (countMatching(inst.category, "in", room, &match) == 1 && match == &inst) {
-          add(InstructionKind::kRelation, inst, inst.category + " in the " + room, "in", room);
+        if (countMatching(inst.category, {{"in", room}}, &match) == 1 && match == &inst) {
+          add(target(InstructionKind::kRelation, "in", room), inst,
+              "find the " + inst.category + " in the " + room);
         }
       }
     }
@@ -214,20 +302,33 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
       const Instance* t = scene.findInstance(r.target_id);
       if (t == nullptr || t->kind != InstanceKind::kFurniture) continue;
       const std::string word = relationTypeName(r.type);
+      const std::string phrase = inst.category + " " + word + " the " + t->category;
       const Instance* match = nullptr;
-      if (countMatching(inst.category, word, t->category, &match) == 1 && match == &inst) {
-        add(InstructionKind::kRelation, inst, inst.category + " " + word + " the " + t->category,
-            word, t->category);
+      if (countMatching(inst.category, {{word, t->category}}, &match) == 1 && match == &inst) {
+        add(target(InstructionKind::kRelation, word, t->category), inst, "find the " + phrase);
+      }
+      // Two relations: the placement and the room ("the cup on the table in the kitchen").
+      if (same.size() > 1 && inst.room_id >= 0) {
+        const std::string room = roomOf(inst);
+        if (countMatching(inst.category, {{word, t->category}, {"in", room}}, &match) == 1 &&
+            match == &inst) {
+          EpisodeTarget two = target(InstructionKind::kTwoRelations, word, t->category);
+          two.relation2 = "in";
+          two.reference2 = room;
+          add(two, inst, "find the " + phrase + " in the " + room);
+        }
       }
     }
     if (!inst.attributes.fine_name.empty() && fine_count[inst.attributes.fine_name] == 1) {
-      add(InstructionKind::kFineGrained, inst, inst.attributes.fine_name, "", "");
+      EpisodeTarget t = target(InstructionKind::kFineGrained);
+      t.attribute = inst.attributes.fine_name;  // the fine name stands for the object
+      add(t, inst, "find the " + inst.attributes.fine_name);
     }
   }
   for (const Demand& d : demands()) {
     const auto it = by_category.find(d.category);
     if (it != by_category.end() && it->second.size() == 1) {
-      add(InstructionKind::kDemand, *it->second.front(), d.text, "", "", /*verbatim=*/true);
+      add(target(InstructionKind::kDemand), *it->second.front(), d.texts.front());
     }
   }
   for (const auto& [category, list] : by_category) {
@@ -239,9 +340,10 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
     if (rooms.size() < 2) continue;
     for (const RoomType room : rooms) {
       const Instance* match = nullptr;
-      if (countMatching(category, "not in", roomTypeName(room), &match) == 1) {
-        add(InstructionKind::kNonProximity, *match, category + " not in the " + roomTypeName(room),
-            "not in", roomTypeName(room));
+      const std::string name = roomTypeName(room);
+      if (countMatching(category, {{"not in", name}}, &match) == 1) {
+        add(target(InstructionKind::kNonProximity, "not in", name), *match,
+            "find the " + category + " not in the " + name);
       }
     }
   }
@@ -251,10 +353,53 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
   return out;
 }
 
+std::string phraseTarget(const EpisodeTarget& t, SimRandom& rng) {
+  std::string text;
+  switch (t.kind) {
+    case InstructionKind::kSimple:
+      text = frame(nounFor(t.category, rng), rng);
+      break;
+    case InstructionKind::kAttribute:
+      text = frame(t.attribute + " " + nounFor(t.category, rng), rng);
+      break;
+    case InstructionKind::kFineGrained:
+      text = frame(t.attribute, rng);
+      break;
+    case InstructionKind::kDemand: {
+      const std::string* chosen = &t.instruction;
+      for (const Demand& d : demands()) {
+        if (d.category == t.category) chosen = &pickOne(rng, d.texts);
+      }
+      text = *chosen;
+      break;
+    }
+    case InstructionKind::kRelation:
+    case InstructionKind::kTwoRelations: {
+      text = nounFor(t.category, rng) + linkFor(rng) + pickOne(rng, relationWords(t.relation)) +
+             " the " + referenceFor(t.reference, rng);
+      if (t.kind == InstructionKind::kTwoRelations) {
+        text += " " + t.relation2 + " the " + referenceFor(t.reference2, rng);
+      }
+      text = frame(text, rng);
+      break;
+    }
+    case InstructionKind::kNonProximity: {
+      static const std::vector<std::string> negations = {" not in the ", " that is not in the ",
+                                                         " which isn't in the ", " outside the "};
+      text = frame(
+          nounFor(t.category, rng) + pickOne(rng, negations) + referenceFor(t.reference, rng), rng);
+      break;
+    }
+  }
+  return text;
+}
+
 Expected<std::vector<Episode>> generateEpisodes(const Scene& scene, const EpisodeConfig& config) {
   if (Status s = config.validate(); !s) return s;
   if (Status s = scene.validate(); !s) return s;
   const std::vector<EpisodeTarget> all = enumerateTargets(scene);
+  const std::vector<InstructionKind>& kinds =
+      config.kinds.empty() ? allInstructionKinds() : config.kinds;
   const ReachGrid grid(scene, config.agent, config.grid_m);
   std::vector<std::size_t> free_cells;
   for (std::size_t i = 0; i < grid.cellCount(); ++i) {
@@ -271,6 +416,7 @@ Expected<std::vector<Episode>> generateEpisodes(const Scene& scene, const Episod
       const auto seen = grid.reachable(start);
       std::vector<const EpisodeTarget*> reachable;
       for (const auto& t : all) {
+        if (std::find(kinds.begin(), kinds.end(), t.kind) == kinds.end()) continue;
         if (grid.reaches(seen, scene.instances[t.instance_id - 1].bounds, reach_radius)) {
           reachable.push_back(&t);
         }
@@ -282,19 +428,20 @@ Expected<std::vector<Episode>> generateEpisodes(const Scene& scene, const Episod
                   grid.cy(static_cast<int>(start / grid.nx())), rng.uniform(-M_PI, M_PI)};
       std::set<std::uint32_t> used;
       for (int slot = 0; slot < config.targets_per_episode; ++slot) {
-        const int first_kind = (e * config.targets_per_episode + slot) % 6;
-        const EpisodeTarget* chosen = nullptr;
-        for (int k = 0; k < 6 && chosen == nullptr; ++k) {
-          const InstructionKind kind = kAllKinds[(first_kind + k) % 6];
-          std::vector<const EpisodeTarget*> options;
-          for (const EpisodeTarget* t : reachable) {
-            if (t->kind == kind && used.count(t->instance_id) == 0) options.push_back(t);
-          }
-          if (!options.empty()) chosen = options[rng.index(options.size())];
+        // The kind first (uniform over the kinds with a target left), then a target of it, so
+        // every kind is as likely in every slot whatever the house offers most of.
+        std::map<InstructionKind, std::vector<const EpisodeTarget*>> options;
+        for (const EpisodeTarget* t : reachable) {
+          if (used.count(t->instance_id) == 0) options[t->kind].push_back(t);
         }
-        if (chosen == nullptr) break;
+        if (options.empty()) break;
+        auto it = options.begin();
+        std::advance(it, static_cast<std::ptrdiff_t>(rng.index(options.size())));
+        const EpisodeTarget* chosen = pickOne(rng, it->second);
         used.insert(chosen->instance_id);
-        ep.targets.push_back(*chosen);
+        EpisodeTarget target = *chosen;
+        target.instruction = phraseTarget(*chosen, rng);
+        ep.targets.push_back(std::move(target));
       }
       if (static_cast<int>(ep.targets.size()) == config.targets_per_episode) {
         episodes.push_back(std::move(ep));
@@ -330,6 +477,10 @@ std::string episodesToJson(const std::vector<Episode>& episodes, int indent) {
                          {"category", t.category},
                          {"relation", t.relation},
                          {"reference", t.reference},
+                         {"relation2", t.relation2},
+                         {"reference2", t.reference2},
+                         {"attribute", t.attribute},
+                         {"relations", t.relationCount()},
                          {"ambiguous_category", t.ambiguous_category}});
     }
     ej["targets"] = targets;
@@ -363,6 +514,9 @@ Expected<std::vector<Episode>> episodesFromJson(std::string_view text) {
         t.category = tj.at("category").get<std::string>();
         t.relation = tj.value("relation", std::string());
         t.reference = tj.value("reference", std::string());
+        t.relation2 = tj.value("relation2", std::string());
+        t.reference2 = tj.value("reference2", std::string());
+        t.attribute = tj.value("attribute", std::string());
         t.ambiguous_category = tj.value("ambiguous_category", false);
         ep.targets.push_back(t);
       }

@@ -16,6 +16,11 @@ std::optional<RelationQuery> parseRelation(std::string_view phrase) {
     q.negated = true;
     norm = norm.substr(4);
   }
+  if (norm == "outside" || norm == "outside of") {  // "the chair outside the kitchen"
+    q.type = RelationType::kInside;
+    q.negated = !q.negated;
+    return q;
+  }
   if (norm == "far from" || norm == "far away from") {
     q.type = RelationType::kNear;
     q.negated = !q.negated;

@@ -80,15 +80,17 @@ Expected<ValidationResult> SimValidator::groundTruth(const ValidationRequest& re
   std::string skipped;
   bool any_constraint = !parts.attributes.empty();
   const Instance* satisfying = nullptr;
+  // Only what the instruction states is checked: an inferred place ("cup" -> in the kitchen)
+  // or an implied object only steered the search.
+  const std::vector<const DecomposedTarget*> constraints = statedConstraints(request.decomposition);
   for (const Instance* inst : candidates) {
     const Attributes& a = inst->attributes;
     bool all = attributesMatch(parts.attributes, a.colour, a.material, a.size);
-    for (const DecomposedTarget& t : request.decomposition.targets) {
-      if (t.is_primary || t.relation.empty()) continue;
-      const auto holds = relationHolds(*scene_, *inst, t.relation, t.text);
+    for (const DecomposedTarget* t : constraints) {
+      const auto holds = relationHolds(*scene_, *inst, t->relation, t->text);
       if (!holds) {
-        if (skipped.find(t.text) == std::string::npos)
-          skipped += " '" + t.relation + " " + t.text + "'";
+        if (skipped.find(t->text) == std::string::npos)
+          skipped += " '" + t->relation + " " + t->text + "'";
         continue;
       }
       any_constraint = true;

@@ -781,13 +781,18 @@ Status InstructionCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   toHeader(m.header, s_.header);
   s_.query_id = m.query_id;
   if (Status s = putStr(s_.text, m.text, "instruction.text"); !s) return s;
+  s_.scope = static_cast<divnav_msg_QueryScope>(static_cast<int>(m.scope));
   return write(s_);
 }
 
 Expected<bool> InstructionCodec::decode(const Idl& s, Msg& out) {
+  if (s.scope > divnav_msg_QUERY_PRIMARY) {
+    return err(ErrorCode::kOutOfRange, "instruction: query scope out of range");
+  }
   fromHeader(s.header, out.header);
   out.query_id = s.query_id;
   out.text = getStr(s.text);  // untrusted: the decompose stage sanitises it
+  out.scope = static_cast<QueryScope>(static_cast<int>(s.scope));
   return true;
 }
 
@@ -916,6 +921,7 @@ Status MissionStatusCodec::encode(const Msg& m, const SampleWriter<Idl>& write) 
   s_.distance_to_goal_m = m.distance_to_goal_m;
   s_.found = m.found;
   s_.finished = m.finished;
+  s_.checked_resets = m.checked_resets;
   return write(s_);
 }
 
@@ -934,6 +940,7 @@ Expected<bool> MissionStatusCodec::decode(const Idl& s, Msg& out) {
   out.distance_to_goal_m = s.distance_to_goal_m;
   out.found = s.found;
   out.finished = s.finished;
+  out.checked_resets = s.checked_resets;
   return true;
 }
 

@@ -260,7 +260,12 @@ TEST(Codecs, SmallMessagesRoundTrip) {
 
   InstructionMsg i;
   i.text = "find a chair";
-  EXPECT_EQ(roundTrip<InstructionCodec>(i).text, "find a chair");
+  i.scope = QueryScope::kPrimary;
+  const InstructionMsg ri = roundTrip<InstructionCodec>(i);
+  EXPECT_EQ(ri.text, "find a chair");
+  EXPECT_EQ(ri.scope, QueryScope::kPrimary);
+  i.scope = QueryScope::kStated;
+  EXPECT_EQ(roundTrip<InstructionCodec>(i).scope, QueryScope::kStated);
 
   DetectionsMsg d;
   DetectionItem item;
@@ -283,7 +288,10 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   MissionStatusMsg ms;
   ms.state = "EXPLORE";
   ms.target_count = 3;
-  EXPECT_EQ(roundTrip<MissionStatusCodec>(ms).state, "EXPLORE");
+  ms.checked_resets = 2;
+  const MissionStatusMsg rms = roundTrip<MissionStatusCodec>(ms);
+  EXPECT_EQ(rms.state, "EXPLORE");
+  EXPECT_EQ(rms.checked_resets, 2u);
 
   GroundTruthMsg g;
   g.targets.push_back(GroundTruthTarget{"the cup", "simple", 9, {1, 2, 3}});
@@ -294,6 +302,11 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   InstructionMsg longer;
   longer.text.assign(2000, 'x');
   EXPECT_FALSE(ic.encode(longer, [](const divnav_msg_Instruction&) { return Status::ok(); }));
+  // A query scope outside the enum is refused on the receiving side.
+  divnav_msg_Instruction bad_scope{};
+  bad_scope.scope = static_cast<divnav_msg_QueryScope>(7);
+  InstructionMsg rx;
+  EXPECT_FALSE(ic.decode(bad_scope, rx).hasValue());
 }
 
 }  // namespace

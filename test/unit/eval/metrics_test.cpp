@@ -1,6 +1,8 @@
 // The MultiON metrics on hand-made episode results (definitions in metrics.hpp).
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "divnav/eval/metrics.hpp"
 
 namespace divnav::eval {
@@ -81,6 +83,41 @@ TEST(Metrics, RealWorldEveryTargetAttempted) {
   EXPECT_DOUBLE_EQ(s.spl, 0.0);
 }
 
+// Table II's second grouping (by the number of stated relations), the TNF causes and the
+// validation counts.
+TEST(Metrics, ByRelationCountTnfCausesAndValidations) {
+  auto eps = multiOnEpisodes();
+  eps[0].targets[2].relations = 1;  // proximity, success
+  eps[1].targets[1].relations = 2;  // proximity (two relations), false positive
+  eps[2].targets[0].relations = 1;  // proximity, not found
+  eps[2].targets[0].termination = "no_candidates";
+  eps[3].targets[2].relations = 1;  // non-proximity, not found
+  eps[3].targets[2].termination = "approach_timeout";
+  eps[0].targets[2].validations = 2;
+  eps[1].targets[1].validations = 1;
+  eps[2].targets[1].validations = 5;  // not attempted: not counted
+  eps[0].targets[1].primary_ok = false;
+  const Summary s = summarize(eps);
+  EXPECT_EQ(s.by_relations.at(0).attempted, 5);
+  EXPECT_EQ(s.by_relations.at(0).success, 5);
+  EXPECT_EQ(s.by_relations.at(0).primary_wrong, 1);
+  EXPECT_EQ(s.by_relations.at(1).attempted, 3);
+  EXPECT_EQ(s.by_relations.at(1).success, 1);
+  EXPECT_EQ(s.by_relations.at(1).not_found, 2);
+  EXPECT_EQ(s.by_relations.at(2).false_positive, 1);
+  EXPECT_EQ(s.validations, 3);
+  EXPECT_EQ(s.by_kind.at("proximity").validations, 3);
+  EXPECT_EQ(s.tnf_causes.at("no_candidates"), 1);
+  EXPECT_EQ(s.tnf_causes.at("approach_timeout"), 1);
+  int causes = 0;
+  for (const auto& [cause, n] : s.tnf_causes) causes += n;
+  EXPECT_EQ(causes, s.not_found);
+  const auto j = nlohmann::json::parse(summaryToJson(s));
+  EXPECT_EQ(j["by_relations"]["1"]["attempted"], 3);
+  EXPECT_EQ(j["tnf_causes"]["approach_timeout"], 1);
+  EXPECT_EQ(j["validations"], 3);
+}
+
 TEST(Metrics, EmptyInputGivesZeros) {
   const Summary s = summarize({});
   EXPECT_EQ(s.episodes, 0);
@@ -103,6 +140,15 @@ TEST(Metrics, EpisodeJsonRoundTrip) {
   EXPECT_EQ(back.targets[1].outcome, O::kFalsePositive);
   EXPECT_EQ(back.targets[2].outcome, O::kNotAttempted);
   EXPECT_DOUBLE_EQ(back.targets[0].shortest_m, 2.0);
+  eps[1].targets[0].relations = 2;
+  eps[1].targets[0].query_set = {"cup", "table"};
+  eps[1].targets[0].approach_timeouts = 1;
+  eps[1].targets[0].primary_ok = false;
+  ASSERT_TRUE(episodeFromJson(episodeToJson(eps[1]), back));
+  EXPECT_EQ(back.targets[0].relations, 2);
+  EXPECT_EQ(back.targets[0].query_set, (std::vector<std::string>{"cup", "table"}));
+  EXPECT_EQ(back.targets[0].approach_timeouts, 1);
+  EXPECT_FALSE(back.targets[0].primary_ok);
   EXPECT_FALSE(episodeFromJson("not json", back));
   EXPECT_FALSE(episodeFromJson("{\"targets\": 3}", back));
 }

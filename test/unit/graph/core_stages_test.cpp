@@ -199,5 +199,51 @@ TEST(UpdateStage, CrashAndRestartReproducesTheNoFaultMap) {
   EXPECT_NE(a, b);
 }
 
+// Issue 10, defect 4: the mission found no goal left and asks (mission_status checked_resets) for
+// C to be reset within the query, as OneMap does; once per count, and only for the current query.
+TEST(UpdateStage, ResetsTheSearchedMapWhenTheMissionAsks) {
+  const auto stream = measurementStream(5);
+  UpdateHarness h("");
+  auto qpub = *h.bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "t");
+  auto spub = *h.bus.advertise<MissionStatusMsg>(topics::kMissionStatus.name,
+                                                 topics::kMissionStatus.kind, "t");
+  auto status = [&](std::uint64_t query_id, std::uint32_t resets) {
+    Loan<MissionStatusMsg> m = spub.loan();
+    must(m).query_id = query_id;
+    must(m).checked_resets = resets;
+    spub.publish(std::move(m));
+    h.stage->tick(TickContext{});
+  };
+  auto checkedSum = [&] {
+    std::vector<float> c;
+    h.stage->map().denseCheckedPrecision(c);
+    double sum = 0.0;
+    for (float v : c) sum += v;
+    return sum;
+  };
+  {
+    Loan<QuerySetMsg> q = qpub.loan();
+    must(q).query_id = 1;
+    qpub.publish(std::move(q));
+  }
+  for (int k = 0; k < 3; ++k) h.feed(stream[k]);
+  const double checked = checkedSum();
+  ASSERT_GT(checked, 0);
+  status(1, 0);
+  EXPECT_EQ(checkedSum(), checked);  // no request yet
+  status(1, 1);
+  EXPECT_EQ(checkedSum(), 0);                      // reset
+  EXPECT_GT(h.stage->map().counts().explored, 0);  // E stays
+  h.feed(stream[3]);
+  const double again = checkedSum();
+  EXPECT_GT(again, 0);
+  status(1, 1);  // the same count: already done
+  EXPECT_EQ(checkedSum(), again);
+  status(2, 5);  // another query's count: not this query's request
+  EXPECT_EQ(checkedSum(), again);
+  status(1, 2);
+  EXPECT_EQ(checkedSum(), 0);
+}
+
 }  // namespace
 }  // namespace divnav::graph

@@ -34,11 +34,12 @@ struct DecomposeRig {
     EXPECT_TRUE(exec.start().isOk());
   }
   ~DecomposeRig() { exec.stop(); }
-  void send(std::uint64_t id, const std::string& text) {
+  void send(std::uint64_t id, const std::string& text, QueryScope scope = QueryScope::kAll) {
     Loan<InstructionMsg> m = in.loan();
     ASSERT_TRUE(m);
     m->query_id = id;
     m->text = text;
+    m->scope = scope;
     in.publish(std::move(m));
   }
   /// Steps until a query set comes out (asynchronous: the worker needs real time; bounded).
@@ -87,6 +88,35 @@ TEST(DecomposeStage, SynchronousGivesTheQuerySetInTheSameTick) {
   ASSERT_TRUE(enc->encode(std::string_view("table"), std::span<float>(e)).isOk());
   for (int k = 0; k < 768; ++k) EXPECT_EQ(q->embeddings[768 + k], e[k]);
   EXPECT_EQ(rig.stage->latency().count, 1u);
+}
+
+// The OneMap baseline's scope: the same decomposition, Q = {primary} (issue 10, defect 2: it used
+// to re-send the primary's text, which the rules decomposed again into {cup, kitchen}).
+TEST(DecomposeStage, QueryScopeRestrictsQ) {
+  DecomposeRig rig(sync());
+  rig.send(1, "find the cup", QueryScope::kPrimary);
+  rig.exec.step();
+  auto q = rig.out.take();
+  ASSERT_TRUE(q);
+  EXPECT_EQ(q->texts, std::vector<std::string>{"cup"});
+  EXPECT_EQ(q->embeddings.size(), static_cast<std::size_t>(q->embedding_dim));
+  EXPECT_EQ(q->decomposition.query_set, std::vector<std::string>{"cup"});
+  EXPECT_EQ(q->decomposition.targets.size(), 2u);  // cup and the inferred kitchen, for the record
+  rig.send(2, "find the remote on the table", QueryScope::kStated);
+  rig.exec.step();
+  q = rig.out.take();
+  ASSERT_TRUE(q);
+  EXPECT_EQ(q->texts, (std::vector<std::string>{"remote", "table"}));
+  rig.send(3, "find the cup", QueryScope::kStated);
+  rig.exec.step();
+  q = rig.out.take();
+  ASSERT_TRUE(q);
+  EXPECT_EQ(q->texts, std::vector<std::string>{"cup"});
+  rig.send(4, "find the cup");
+  rig.exec.step();
+  q = rig.out.take();
+  ASSERT_TRUE(q);
+  EXPECT_EQ(q->texts, (std::vector<std::string>{"cup", "kitchen"}));
 }
 
 TEST(DecomposeStage, AsynchronousPathGivesTheSameQuerySetAsSynchronous) {

@@ -1,7 +1,7 @@
 // MissionStage with hand-fed topics: instruction sequence, searching toward the select stage's
 // goal, consensus-gated approach, facing + validation request, FOUND on confirmation, rejection
-// (and candidates near a rejected place ignored), the OneMap baseline (primary-only re-query, no
-// validation), step budget under both protocols, bad input rejected and counted.
+// (and candidates near a rejected place ignored), the OneMap baseline (primary-only query scope,
+// no validation), step budget under both protocols, bad input rejected and counted.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -194,7 +194,10 @@ class MissionFixture {
   }
   std::vector<std::pair<std::uint64_t, std::string>> instructions() {
     std::vector<std::pair<std::uint64_t, std::string>> out;
-    while (auto m = instr.take()) out.emplace_back(m->query_id, m->text);
+    while (auto m = instr.take()) {
+      out.emplace_back(m->query_id, m->text);
+      last_scope = m->scope;
+    }
     return out;
   }
 
@@ -215,6 +218,7 @@ class MissionFixture {
   std::uint64_t seq = 0;
   int last_found = 0;
   bool last_finished = false;
+  QueryScope last_scope = QueryScope::kAll;
 };
 
 nav::NavCandidate candidate(double x, double y, float score,
@@ -339,20 +343,17 @@ TEST(MissionStage, RejectionBlacklistsThePlace) {
 TEST(MissionStage, OneMapBaselineQueriesThePrimaryOnlyAndSkipsValidation) {
   MissionFixture f(twoTargets(MissionMethod::kOneMap));
   auto ins = f.instructions();
-  ASSERT_EQ(ins.size(), 1u);
-  f.publishQuery(1, {"cup", "table"});
-  f.observe(0, 0, 0);
-  ins = f.instructions();
-  ASSERT_EQ(ins.size(), 1u);
-  EXPECT_EQ(ins[0].first, 2u);
-  EXPECT_EQ(ins[0].second, "cup");  // the decomposition's primary target alone
-  EXPECT_EQ(f.lastState(), "waiting");
-  f.publishQuery(2, {"cup"});
-  f.publishMap(2, 1.0, 0.0);
-  f.publishCandidates(2, {candidate(-2.0, 0.0, 1.2)}, 0);
+  ASSERT_EQ(ins.size(), 1u);  // one instruction, decomposed once, with the primary-only scope
+  EXPECT_EQ(ins[0].first, 1u);
+  EXPECT_EQ(ins[0].second, "find the cup on the table");
+  EXPECT_EQ(f.last_scope, QueryScope::kPrimary);
+  f.publishQuery(1, {"cup"});
+  f.publishMap(1, 1.0, 0.0);
+  f.publishCandidates(1, {candidate(-2.0, 0.0, 1.2)}, 0);
   f.observe(0, 0, 0);
   EXPECT_EQ(f.lastState(), "searching");
-  f.publishDetection(2, f.seq + 1, 1.0, 0.0, 0.9);
+  EXPECT_TRUE(f.instructions().empty());  // no second instruction
+  f.publishDetection(1, f.seq + 1, 1.0, 0.0, 0.9);
   f.observe(0, 0, 0);
   EXPECT_EQ(f.lastState(), "approaching");
   f.observe(0.6, 0.0, 0.0);
@@ -360,6 +361,28 @@ TEST(MissionStage, OneMapBaselineQueriesThePrimaryOnlyAndSkipsValidation) {
   EXPECT_EQ(f.lastState(), "found");
   EXPECT_FALSE(f.request.take());  // no validation
   EXPECT_EQ(f.stage.validationsSent(), 0u);
+}
+
+TEST(MissionStage, DivNavAblationsSetTheScopeAndSkipValidation) {
+  MissionStageConfig c = twoTargets();
+  c.query_scope = QueryScope::kStated;
+  c.validation = false;
+  MissionFixture f(c);
+  (void)f.instructions();
+  EXPECT_EQ(f.last_scope, QueryScope::kStated);
+  f.publishQuery(1, {"cup", "table"});
+  f.publishMap(1, 1.0, 0.0);
+  f.publishCandidates(1, {candidate(-2.0, 0.0, 1.2)}, 0);
+  f.observe(0, 0, 0);
+  f.publishDetection(1, f.seq + 1, 1.0, 0.0, 0.9);
+  f.observe(0, 0, 0);
+  f.observe(0.6, 0.0, 0.0);
+  f.observe(0.6, 0.0, 0.0);
+  EXPECT_EQ(f.lastState(), "found");
+  EXPECT_EQ(f.stage.validationsSent(), 0u);
+  MissionFixture full(twoTargets());
+  (void)full.instructions();
+  EXPECT_EQ(full.last_scope, QueryScope::kAll);
 }
 
 TEST(MissionStage, LowDetectorScoreOrLowSCombDoesNotPass) {
@@ -404,13 +427,30 @@ TEST(MissionStage, StepBudgetUnderBothProtocols) {
   }
 }
 
-TEST(MissionStage, NoCandidatesGivesUp) {
-  MissionFixture f(twoTargets());
+// Issue 10, defect 4: no candidate left is not a give-up. The mission asks the map owner to reset
+// C (the count in its status grows) and searches on; a visited search goal is open again.
+TEST(MissionStage, NoCandidatesResetsTheSearchedMapAndSearchesOn) {
+  MissionStageConfig c = twoTargets();
+  c.mission.step_budget = 12;
+  MissionFixture f(c);
   f.publishQuery(1, {"cup", "table"});
   f.publishMap(1, 1.0, 0.0);
   f.publishCandidates(1, {}, -1);
-  for (int i = 0; i < 3; ++i) f.observe(0, 0, 0);
+  std::uint32_t resets = 0;
+  std::string state;
+  for (int i = 0; i < 11; ++i) {
+    f.observe(0, 0, 0);
+    while (auto m = f.status.take()) {
+      resets = m->checked_resets;
+      state = m->state;
+    }
+    EXPECT_EQ(state, "searching") << i;
+  }
+  EXPECT_EQ(resets, 3u);  // after 3, 6 and 9 steps without a candidate
+  EXPECT_EQ(f.stage.machine().checkedResets(), 3);
+  f.observe(0, 0, 0);  // the budget
   EXPECT_EQ(f.lastState(), "terminated_not_found");
+  EXPECT_EQ(f.stage.machine().termination(), nav::TerminationReason::kNoCandidates);
 }
 
 TEST(MissionStage, BadInputIsRejectedAndCounted) {

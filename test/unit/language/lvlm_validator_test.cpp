@@ -127,6 +127,45 @@ TEST(LvlmValidator, SendsTheImageAsADataUrlAndParsesTheAnswer) {
   EXPECT_EQ(body["response_format"]["json_schema"]["name"], "validate");
 }
 
+// Issue 10, defect 1: the prompt carries the constraints the instruction states, never an
+// inferred place (the rules infer "in the kitchen" for a lone cup; a cup elsewhere is a cup).
+TEST(LvlmValidator, ThePromptStatesOnlyTheInstructionsConstraints) {
+  ScriptedServer server;
+  server.pushContent(R"({"primary_present": true, "constraint_holds": true, "reason": "ok"})");
+  server.pushContent(R"({"primary_present": true, "constraint_holds": true, "reason": "ok"})");
+  auto validator = makeValidator(server);
+  Frame frame = makeFrame(64, 48);
+  Decomposition& d = frame.request.decomposition;
+  d.instruction = "find the cup";
+  d.primary = "cup";
+  DecomposedTarget cup;
+  cup.text = "cup";
+  cup.is_primary = true;
+  DecomposedTarget kitchen;
+  kitchen.text = "kitchen";
+  kitchen.kind = TargetKind::kInferred;
+  kitchen.relation = "in";
+  d.targets = {cup, kitchen};
+  d.query_set = {"cup", "kitchen"};
+  frame.request.instruction = "find the cup";
+  ASSERT_TRUE(validator->validate(frame.request).hasValue());
+  auto textOf = [&](std::size_t i) {
+    const json body = json::parse(server.requests().at(i).body);
+    return body["messages"][1]["content"][0]["text"].get<std::string>();
+  };
+  const std::string lone = textOf(0);
+  EXPECT_NE(lone.find("\"stated_constraints\": []"), std::string::npos) << lone;
+  EXPECT_EQ(lone.find("kitchen"), std::string::npos) << lone;
+  // The same cup asked for "in the kitchen": now the instruction states it.
+  d.targets[1].kind = TargetKind::kExplicit;
+  frame.request.instruction = "find the cup in the kitchen";
+  ASSERT_TRUE(validator->validate(frame.request).hasValue());
+  const std::string stated = textOf(1);
+  EXPECT_NE(stated.find(R"("stated_constraints": [{"object":"kitchen","relation":"in"}])"),
+            std::string::npos)
+      << stated;
+}
+
 TEST(LvlmValidator, LargeFramesAreScaledWithTheirBox) {
   ScriptedServer server;
   server.pushContent(R"({"primary_present": true, "constraint_holds": true, "reason": "ok"})");

@@ -113,19 +113,44 @@ TEST(BeliefMap, TilesAllocatedOnFirstTouchOnly) {
   EXPECT_GT(map.memoryBytes(), empty_bytes + 2 * 64 * 3 * sizeof(float));
 }
 
-TEST(BeliefMap, FootprintBonusCoversTwoByTwoMetres) {
+// Issue 10, defect 6a: OneMap's region (px - 10 .. px + 9 around the robot's cell, wherever in
+// the cell the robot stands) and the bonus on the checked precision too (the footprint counts as
+// searched for the first query).
+TEST(BeliefMap, FootprintBonusIsOneMapsRegionOnPrecisionAndChecked) {
   BeliefMapConfig c = smallConfig();
   c.grid = {100, 100, 0.1};
   auto map = std::move(*BeliefMap::create(c));
-  ASSERT_TRUE(map.addPrecisionBonus(0.0, 0.0, 1.0, 10.0f).isOk());
-  const MapCounts counts = map.counts();
+  ASSERT_TRUE(map.addFootprintBonus(0.0, 0.0, 1.0, 10.0f).isOk());  // robot cell (50, 50)
+  MapCounts counts = map.counts();
   EXPECT_EQ(counts.observed, 400);  // 20 x 20 cells of 0.1 m
   EXPECT_EQ(counts.explored, 400);  // 1 / 10 < 0.2
+  EXPECT_EQ(counts.checked, 400);   // and searched
   EXPECT_FLOAT_EQ(map.precision({40, 40}), 10.0f);
+  EXPECT_FLOAT_EQ(map.checkedPrecision({40, 40}), 10.0f);
   EXPECT_FLOAT_EQ(map.precision({59, 59}), 10.0f);
   EXPECT_FLOAT_EQ(map.precision({39, 40}), 0.0f);
   EXPECT_FLOAT_EQ(map.precision({60, 40}), 0.0f);
-  EXPECT_FALSE(map.addPrecisionBonus(NAN, 0.0, 1.0, 10.0f).isOk());
+  // In the upper half of cell (50, 51) (cell centres within 1 m would shift the square by one):
+  // still anchored on the cell, 41 .. 60 in y.
+  auto upper = std::move(*BeliefMap::create(c));
+  ASSERT_TRUE(upper.addFootprintBonus(0.05, 0.18, 1.0, 10.0f).isOk());
+  EXPECT_FLOAT_EQ(upper.precision({40, 41}), 10.0f);
+  EXPECT_FLOAT_EQ(upper.precision({59, 60}), 10.0f);
+  EXPECT_FLOAT_EQ(upper.precision({50, 40}), 0.0f);
+  EXPECT_FLOAT_EQ(upper.precision({50, 61}), 0.0f);
+  EXPECT_EQ(upper.counts().observed, 400);
+  // OneMap's metric_to_px adds 1e-9 before truncating: 0.3 m is cell 53, although 0.3 / 0.1 is
+  // 2.9999999999999996 in doubles.
+  auto edge = std::move(*BeliefMap::create(c));
+  ASSERT_TRUE(edge.addFootprintBonus(0.3, 0.0, 1.0, 10.0f).isOk());
+  EXPECT_FLOAT_EQ(edge.precision({43, 50}), 10.0f);
+  EXPECT_FLOAT_EQ(edge.precision({42, 50}), 0.0f);
+  // At the border: clipped to the grid.
+  auto corner = std::move(*BeliefMap::create(c));
+  ASSERT_TRUE(corner.addFootprintBonus(-4.95, -4.95, 1.0, 10.0f).isOk());  // cell (0, 0)
+  EXPECT_EQ(corner.counts().observed, 100);
+  EXPECT_FALSE(map.addFootprintBonus(NAN, 0.0, 1.0, 10.0f).isOk());
+  EXPECT_FALSE(map.addFootprintBonus(0.0, 0.0, -1.0, 10.0f).isOk());
 }
 
 TEST(BeliefMap, LayerThresholdsAreOneMapsComparisons) {

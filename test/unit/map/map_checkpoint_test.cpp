@@ -84,7 +84,7 @@ TEST(MapCheckpoint, CorruptOrMismatchedFilesLeaveTheMapUnchanged) {
   const std::string path = tempPath("bad");
   ASSERT_TRUE(saveMapCheckpoint(map, path).isOk());
   auto target = filledMap(FeatureStorage::kFloat32);
-  ASSERT_TRUE(target.addPrecisionBonus(0, 0, 0.5, 3.0f).isOk());
+  ASSERT_TRUE(target.addFootprintBonus(0, 0, 0.5, 3.0f).isOk());
   std::vector<float> before;
   target.densePrecision(before);
 

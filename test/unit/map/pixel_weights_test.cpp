@@ -73,6 +73,40 @@ TEST(PixelWeights, InvalidPixelsGetZeroAndLowerTheirNeighbours) {
   }
 }
 
+// Issue 10, defect 6c: +inf (no return) stays in the pooling, as in OneMap's evaluation code. A
+// region of +inf at least a pooling window wide keeps an infinite min-pool; the gradient next to
+// it is inf (or NaN), and every pixel whose max-pool window reaches it gets weight 0. A lone +inf
+// pixel leaves the min-pool finite and its neighbours alone.
+TEST(PixelWeights, NoReturnRegionsZeroTheirNeighboursAsOneMap) {
+  const int w = 60, h = 40;
+  std::vector<float> depth(w * h, 1.0f);  // d = d_opt: weight 1 where the gradient is 0
+  for (int v = 0; v < h; ++v) {
+    for (int u = 40; u < w; ++u) depth[v * w + u] = std::numeric_limits<float>::infinity();
+  }
+  depth[20 * w + 10] = std::numeric_limits<float>::infinity();  // a lone pixel with no return
+  const auto s = weightsOf(depth, w, h);
+  // Min-pool +inf from u = 45 (window 40..50); gradient inf from u = 44; max-pool from u = 39.
+  for (int v : {0, 20, h - 1}) {
+    EXPECT_NEAR(s[v * w + 38], 1.0f, 1e-6) << v;
+    EXPECT_EQ(s[v * w + 39], 0.0f) << v;
+    EXPECT_EQ(s[v * w + 43], 0.0f) << v;
+    EXPECT_EQ(s[v * w + 45], 0.0f) << v;  // no reading
+  }
+  EXPECT_EQ(s[20 * w + 10], 0.0f);
+  EXPECT_NEAR(s[20 * w + 11], 1.0f, 1e-6);
+  EXPECT_NEAR(s[21 * w + 10], 1.0f, 1e-6);
+  for (float v : s) ASSERT_TRUE(std::isfinite(v));
+  // A gradient factor of 0 (no gradient term) still drops those pixels instead of making NaN.
+  IntegrationConfig flat;
+  flat.gradient_factor = 0.0;
+  PixelWeightScratch scratch;
+  std::vector<float> f;
+  computePixelWeights({depth.data(), w, h}, CameraIntrinsics::fromHorizontalFov(w, h, 79.0), flat,
+                      scratch, f);
+  EXPECT_EQ(f[20 * w + 39], 0.0f);
+  for (float v : f) ASSERT_TRUE(std::isfinite(v));
+}
+
 TEST(PixelWeights, OptimisedEqualsReferenceBitwise) {
   const int w = 97, h = 61;  // odd sizes, borders matter
   std::vector<float> depth(w * h);

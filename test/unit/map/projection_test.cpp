@@ -54,6 +54,27 @@ TEST(Projection, BackProjectionAndObstacleBandByHand) {
   EXPECT_NEAR(p.p_W.z(), 0.0, 1e-12);
 }
 
+// Issue 10, defect 6b: the simulation preset marks a hole 0.22 m below the floor, as OneMap's sim
+// config (floor_threshold -1.1 m from a camera 0.88 m up); the Spot preset keeps 0.1 m.
+TEST(Projection, HoleThresholdOfThePresets) {
+  EXPECT_DOUBLE_EQ(IntegrationConfig::simulation().hole_depth_m, 0.22);
+  EXPECT_DOUBLE_EQ(IntegrationConfig::oneMapReleased().hole_depth_m, 0.22);
+  EXPECT_DOUBLE_EQ(IntegrationConfig::realRobot().hole_depth_m, 0.1);
+  // Camera 0.88 m up, level, looking along +x; fy = 100, cy = 40, depth 2 m: z = 0.88 - (v - 40)
+  // / 50.
+  CameraIntrinsics k{100, 100, 50, 40, 100, 200};
+  const Eigen::Matrix4d T = testing::levelCameraPose(0, 0, 0.88, 0.0);
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T.block<3, 1>(0, 3);
+  const IntegrationConfig sim = IntegrationConfig::simulation();
+  ProjectedPixel p = projectPixel(50, 97, 2.0f, k, R, t, sim);  // z = -0.26: a drop, a hole
+  EXPECT_TRUE(p.hole);
+  p = projectPixel(50, 90, 2.0f, k, R, t, sim);  // z = -0.12: below the old 0.1 m, not a hole
+  EXPECT_FALSE(p.hole);
+  EXPECT_FALSE(p.obstacle);
+  EXPECT_TRUE(projectPixel(50, 90, 2.0f, k, R, t, IntegrationConfig::realRobot()).hole);
+}
+
 TEST(Projection, BlurHelpers) {
   EXPECT_EQ(blurHalfWidthCells(0.05, 0.1), 0);  // round-half-even, as Python: OneMap's blur off
   EXPECT_EQ(blurHalfWidthCells(0.25, 0.1), 2);  // 2.5 -> 2 (half to even)

@@ -209,27 +209,56 @@ TEST(MissionStateMachine, ValidationTimeoutIsARejectionAndDoesNotUseTheBudget) {
   EXPECT_TRUE(out.mark_searched);
 }
 
-TEST(MissionStateMachine, TerminatesWhenNoCandidateIsLeft) {
+// Issue 10, defect 4: as OneMap, no candidate left resets the searched map C and the search goes
+// on; only the step budget ends it, and the reason says there was nothing left to search.
+TEST(MissionStateMachine, NoCandidateLeftResetsCAndSearchesOn) {
   MissionConfig cfg;
   cfg.no_candidate_patience = 3;
+  cfg.step_budget = 20;
   Driver d(cfg);
   ASSERT_TRUE(d.sm.begin(2).isOk());
   d.in.candidate_count = 0;
-  EXPECT_EQ(d.step().state, MissionState::kSearching);
-  EXPECT_EQ(d.step().state, MissionState::kSearching);
+  EXPECT_FALSE(d.step().no_goal_reset);
+  EXPECT_FALSE(d.step().no_goal_reset);
   d.in.candidate_count = 1;  // A candidate reappears: the patience restarts.
-  EXPECT_EQ(d.step().state, MissionState::kSearching);
+  EXPECT_FALSE(d.step().no_goal_reset);
   d.in.candidate_count = 0;
-  EXPECT_EQ(d.step().state, MissionState::kSearching);
-  EXPECT_EQ(d.step().state, MissionState::kSearching);
-  const auto out = d.step();
+  EXPECT_FALSE(d.step().no_goal_reset);
+  EXPECT_FALSE(d.step().no_goal_reset);
+  auto out = d.step();
+  EXPECT_EQ(out.state, MissionState::kSearching);
+  EXPECT_TRUE(out.no_goal_reset);
+  EXPECT_EQ(d.sm.checkedResets(), 1);
+  // Still nothing: another reset after the patience, never a give-up before the budget.
+  int resets = 1;
+  for (int k = 7; k <= 20; ++k) {  // steps 7..20; the 20th spends the budget
+    out = d.step();
+    resets += out.no_goal_reset;
+    if (k < 20) {
+      EXPECT_EQ(out.state, MissionState::kSearching) << k;
+    }
+  }
+  EXPECT_EQ(resets, 5);  // steps 6, 9, 12, 15, 18
+  EXPECT_EQ(d.sm.checkedResets(), resets);
   EXPECT_EQ(out.state, MissionState::kTerminatedNotFound);
   EXPECT_EQ(out.termination, TerminationReason::kNoCandidates);
-  // Real-world protocol: the next query is attempted anyway.
+  EXPECT_STREQ(terminationReasonName(out.termination), "no_candidates");
+  // Real-world protocol: the next query is attempted anyway, with its own counts.
   ASSERT_TRUE(d.sm.nextQuery().isOk());
   EXPECT_EQ(d.sm.state(), MissionState::kSearching);
   EXPECT_EQ(d.sm.queryIndex(), 1);
   EXPECT_EQ(d.sm.termination(), TerminationReason::kNone);
+  EXPECT_EQ(d.sm.checkedResets(), 0);
+}
+
+TEST(MissionStateMachine, AnInvalidConfigIsAnErrorAtBegin) {
+  MissionConfig cfg;
+  cfg.step_budget = 0;
+  MissionStateMachine sm(cfg);
+  const Status s = sm.begin(1);
+  EXPECT_FALSE(s.isOk());
+  EXPECT_NE(s.message().find("budget"), std::string::npos) << s.message();
+  EXPECT_EQ(sm.state(), MissionState::kIdle);
 }
 
 TEST(MissionStateMachine, TerminatesWhenTheStepBudgetIsSpent) {
@@ -260,7 +289,26 @@ TEST(MissionStateMachine, BudgetAlsoEndsAnApproach) {
   EXPECT_EQ(d.step().state, MissionState::kApproaching);
   const auto out = d.step();
   EXPECT_EQ(out.state, MissionState::kTerminatedNotFound);
-  EXPECT_EQ(out.termination, TerminationReason::kStepBudget);
+  EXPECT_EQ(out.termination, TerminationReason::kApproachTimeout);  // never reached the object
+}
+
+TEST(MissionStateMachine, ApproachTimeoutsAreCounted) {
+  MissionConfig cfg;
+  cfg.approach_timeout_steps = 4;
+  Driver d(cfg);
+  ASSERT_TRUE(d.sm.begin(1).isOk());
+  d.detections = {det(5, 0, 0.9f, 0.9f)};
+  EXPECT_EQ(d.step().state, MissionState::kApproaching);
+  d.detections.clear();
+  MissionOutput out;
+  for (int k = 0; k < 4; ++k) out = d.step();  // approach steps 1..4: the timeout
+  EXPECT_TRUE(out.mark_searched);
+  EXPECT_EQ(d.sm.approachTimeouts(), 1);
+  d.detections = {det(-5, 0, 0.9f, 0.9f)};
+  EXPECT_EQ(d.step().state, MissionState::kApproaching);
+  d.in.approach_blocked = true;  // blocked is a rejection but not a timeout
+  EXPECT_TRUE(d.step().mark_searched);
+  EXPECT_EQ(d.sm.approachTimeouts(), 1);
 }
 
 TEST(MissionStateMachine, MultiOnProtocolStopsAfterNotFoundAndAbortEndsTheMission) {

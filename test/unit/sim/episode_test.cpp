@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -70,15 +71,23 @@ TEST(Episodes, InstructionsAreUnambiguousAndCoverEveryKind) {
       if (t.kind == InstructionKind::kSimple || t.kind == InstructionKind::kDemand) {
         EXPECT_EQ(same.size(), 1u) << t.instruction;
       }
-      if (t.kind == InstructionKind::kRelation || t.kind == InstructionKind::kNonProximity) {
+      if (t.kind == InstructionKind::kRelation || t.kind == InstructionKind::kNonProximity ||
+          t.kind == InstructionKind::kTwoRelations) {
         int matches = 0;
         for (const Instance* y : same) {
           const auto h = relationHolds(s, *y, t.relation, t.reference);
           ASSERT_TRUE(h.has_value()) << t.instruction;
-          matches += *h;
+          bool both = *h;
+          if (t.kind == InstructionKind::kTwoRelations) {
+            const auto h2 = relationHolds(s, *y, t.relation2, t.reference2);
+            ASSERT_TRUE(h2.has_value()) << t.instruction;
+            both = both && *h2;
+          }
+          matches += both;
         }
         EXPECT_EQ(matches, 1) << t.instruction;
         EXPECT_TRUE(*relationHolds(s, x, t.relation, t.reference)) << t.instruction;
+        EXPECT_EQ(t.relationCount(), t.kind == InstructionKind::kTwoRelations ? 2 : 1);
         interesting_relations += t.kind == InstructionKind::kRelation && same.size() > 1;
       }
       if (t.kind == InstructionKind::kFineGrained) {
@@ -86,13 +95,66 @@ TEST(Episodes, InstructionsAreUnambiguousAndCoverEveryKind) {
       }
     }
   }
-  for (const auto k :
-       {InstructionKind::kSimple, InstructionKind::kAttribute, InstructionKind::kRelation,
-        InstructionKind::kDemand, InstructionKind::kNonProximity, InstructionKind::kFineGrained}) {
-    EXPECT_GT(kinds[k], 0) << instructionKindName(k);
-  }
+  for (const auto k : allInstructionKinds()) EXPECT_GT(kinds[k], 0) << instructionKindName(k);
   // "The remote on the coffee table" while another remote lies on the sofa: the interesting case.
   EXPECT_GT(interesting_relations, 10);
+}
+
+// Issue 10 acceptance: 1,000 generated episodes (200 houses x 5) draw their targets across every
+// kind of the paper's Table II, in random order; the count of each is printed.
+TEST(Episodes, AThousandEpisodesContainEveryKind) {
+  std::map<InstructionKind, int> count;
+  std::map<InstructionKind, int> first_slot;
+  std::map<int, int> relations;
+  std::set<std::string> distinct_texts;
+  int episodes = 0, targets = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    const Scene s = generate(seed);
+    EpisodeConfig c;
+    c.count = 5;
+    auto eps = generateEpisodes(s, c);
+    ASSERT_TRUE(eps.hasValue()) << "house " << seed << ": " << eps.status().toString();
+    for (const auto& ep : *eps) {
+      ++episodes;
+      for (std::size_t i = 0; i < ep.targets.size(); ++i) {
+        const EpisodeTarget& t = ep.targets[i];
+        ++count[t.kind];
+        ++relations[t.relationCount()];
+        if (i == 0) ++first_slot[t.kind];
+        distinct_texts.insert(t.instruction);
+        ++targets;
+      }
+    }
+  }
+  EXPECT_EQ(episodes, 1000);
+  std::printf("%d episodes, %d targets, %zu distinct instructions\n", episodes, targets,
+              distinct_texts.size());
+  for (const auto k : allInstructionKinds()) {
+    std::printf("  %-14s %4d targets (%4d in the first slot)\n", instructionKindName(k), count[k],
+                first_slot[k]);
+    // Every kind, and not rare: the kind is drawn uniformly among those a start can reach.
+    EXPECT_GE(count[k], targets / 20) << instructionKindName(k);
+    EXPECT_GT(first_slot[k], 0) << instructionKindName(k);  // any kind can come first
+  }
+  for (const auto& [n, c] : relations) std::printf("  %d relation(s): %d targets\n", n, c);
+  EXPECT_GT(relations[2], 0);
+  // Phrasings vary: far more distinct texts than a single template per target would give.
+  EXPECT_GT(distinct_texts.size(), static_cast<std::size_t>(targets) / 2);
+}
+
+TEST(Episodes, KindsCanBeRestricted) {
+  const Scene s = generate(3);
+  EpisodeConfig c;
+  c.count = 4;
+  c.kinds = {InstructionKind::kRelation, InstructionKind::kTwoRelations};
+  auto eps = generateEpisodes(s, c);
+  ASSERT_TRUE(eps.hasValue()) << eps.status().toString();
+  for (const auto& ep : *eps) {
+    for (const auto& t : ep.targets) {
+      EXPECT_TRUE(t.kind == InstructionKind::kRelation || t.kind == InstructionKind::kTwoRelations)
+          << t.instruction;
+    }
+  }
 }
 
 TEST(Episodes, JsonRoundTripAndErrors) {

@@ -99,6 +99,39 @@ TEST(SimValidator, AttributesOfThePrimaryTargetArePartOfTheConstraint) {
   EXPECT_TRUE(val->groundTruth(req)->confirmed());
 }
 
+// Issue 10, defect 1: an inferred place steers the search only. "find the remote" gets the
+// inferred "in the kitchen" from the rules; the remote in the living room is still the remote.
+TEST(SimValidator, InferredAndImpliedTargetsAreNotConstraints) {
+  const Scene s = testing::makeTwoRemotesRoom();  // one living room
+  auto val = SimValidator::create(s, SimValidatorConfig{});
+  ASSERT_TRUE(val.hasValue());
+  const auto on_table = remoteImage(6);
+  ValidationRequest req;
+  req.box = {38, 38, 62, 62};
+  req.image.labels = {on_table.data(), 100, 100};
+  req.decomposition = remoteOn("kitchen", "in");
+  EXPECT_FALSE(val->groundTruth(req)->confirmed());  // stated: "the remote in the kitchen"
+  req.decomposition.targets[1].kind = TargetKind::kInferred;
+  auto r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_TRUE(r->confirmed()) << r->reason;
+  EXPECT_NE(r->reason.find("no constraint to check"), std::string::npos) << r->reason;
+  req.decomposition.targets[1].kind = TargetKind::kImplied;
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  // A stated constraint next to an inferred one: the stated one decides.
+  Decomposition d = remoteOn("sofa");
+  DecomposedTarget room;
+  room.text = "kitchen";
+  room.kind = TargetKind::kInferred;
+  room.relation = "in";
+  d.targets.push_back(room);
+  req.decomposition = d;
+  EXPECT_FALSE(val->groundTruth(req)->confirmed());  // on the table, not on the sofa
+  d.targets[1].text = "table";
+  req.decomposition = d;
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+}
+
 TEST(SimValidator, ErrorRatesAsConfigured) {
   const Scene s = testing::makeTwoRemotesRoom();
   SimValidatorConfig c;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "divnav/dataflow/msg_header.hpp"
+#include "divnav/language/decomposition.hpp"
 
 namespace divnav::dataflow {
 
@@ -13,6 +14,8 @@ struct InstructionMsg {
   MsgHeader header;
   std::uint64_t query_id = 0;  ///< +1 per instruction; the QuerySet answering it carries the same.
   std::string text;            ///< Untrusted: the decompose stage sanitises it.
+  /// Which targets of the decomposition go into Q (kPrimary: the OneMap baseline).
+  QueryScope scope = QueryScope::kAll;
 };
 
 }  // namespace divnav::dataflow

@@ -1,6 +1,6 @@
 #pragma once
 /// @file mission_status_msg.hpp
-/// Progress of the multi-object mission (mission -> display, evaluation).
+/// Progress of the multi-object mission (mission -> display, evaluation, update: C resets).
 
 #include <cstdint>
 #include <string>
@@ -20,6 +20,9 @@ struct MissionStatusMsg {
   double distance_to_goal_m = -1.0;  ///< -1: no goal.
   int found = 0;                     ///< Targets reported FOUND so far.
   bool finished = false;             ///< Every target done (found or given up).
+  /// C resets the mission asked for in this query (no goal left: reset the searched map and
+  /// search on, as OneMap); the map owner (update stage) resets C each time it grows.
+  std::uint32_t checked_resets = 0;
 };
 
 }  // namespace divnav::dataflow

@@ -23,7 +23,10 @@
 #include "divnav/dataflow/mission_status_msg.hpp"
 #include "divnav/eval/metrics.hpp"
 #include "divnav/graph/mission_stage.hpp"
+#include "divnav/integrators/integration_config.hpp"
+#include "divnav/language/decomposition.hpp"
 #include "divnav/map/map_config.hpp"
+#include "divnav/query/blend.hpp"
 #include "divnav/sim/episode.hpp"
 #include "divnav/sim/scene.hpp"
 
@@ -33,6 +36,12 @@ struct EpisodeRunConfig {
   graph::MissionMethod method = graph::MissionMethod::kDivNav;
   Protocol protocol = Protocol::kMultiOn;
   BeliefMapConfig map = BeliefMapConfig::simulation();
+  IntegrationConfig integration = IntegrationConfig::simulation();  ///< Blur, pixel weights.
+  // DIV-Nav ablations (the baseline ignores them): Q without the inferred/implied targets
+  // (QueryScope::kStated), FOUND without validation, S_comb's alpha (1: S_int only, 0: max only).
+  QueryScope query_scope = QueryScope::kAll;
+  bool validation = true;
+  float blend_alpha = kDefaultBlendAlpha;
   int image_px = 256;     ///< Square camera image (the paper: 256 x 256, 79 deg).
   int step_budget = 500;  ///< Per target (MissionConfig::step_budget).
   int max_ticks = 0;      ///< Safety cap on lockstep ticks (0: targets x (budget + 200)).
@@ -67,14 +76,18 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
                                    EpisodeTrace* trace = nullptr,
                                    const StatusCallback& on_status = {});
 
-/// Generates the scene of `seed` and its first episode (3 targets). Deterministic.
+/// Generates the scene of `scene_seed` and its episode `index` (0-based) of `config` (count is
+/// raised to index + 1; the episodes of a house depend on config.seed and the scene's seed).
+/// Deterministic.
 struct GeneratedEpisode {
   std::shared_ptr<const sim::Scene> scene;
   sim::Episode episode;
 };
-Expected<GeneratedEpisode> generateEpisode(std::uint64_t seed, int targets = 3);
+Expected<GeneratedEpisode> generateEpisode(std::uint64_t scene_seed, int index = 0,
+                                           sim::EpisodeConfig config = {});
 
-/// The GroundTruthTarget kind string of an instruction kind ("proximity" for kRelation).
+/// The metrics' kind label of an instruction kind ("proximity" for kRelation, "two-relation" for
+/// kTwoRelations).
 const char* kindLabel(sim::InstructionKind kind) noexcept;
 
 }  // namespace divnav::eval

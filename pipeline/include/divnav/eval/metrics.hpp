@@ -15,8 +15,12 @@
 ///              from where the target's search began to the target's success region, p the path
 ///              the agent travelled during that search (MultiON's per-target SPL; targets whose
 ///              l is unknown are left out of the mean).
-/// By instruction kind (simple, attribute, proximity, non-proximity, demand, fine-grained): the
-/// same rates over that kind's attempted targets.
+/// By instruction kind (simple, attribute, proximity, two-relation, non-proximity, demand,
+/// fine-grained) and by the number of spatial relations the instruction states (0, 1, 2): the
+/// same rates over that group's attempted targets (the paper's Table II). TNF split by cause (the
+/// termination: step_budget = budget spent with candidates left, no_candidates = with none left
+/// even after resetting C, approach_timeout = budget spent approaching a detection never reached,
+/// episode_cap = the runner's safety cap).
 
 #include <cstdint>
 #include <map>
@@ -33,14 +37,22 @@ const char* targetOutcomeName(TargetOutcome o) noexcept;
 
 struct TargetResult {
   std::string instruction;
-  std::string kind;  ///< simple, attribute, proximity, non-proximity, demand, fine-grained.
+  std::string kind;   ///< simple, attribute, proximity, two-relation, non-proximity, demand,
+                      ///< fine-grained.
+  int relations = 0;  ///< Spatial relations the instruction states (0, 1, 2).
   TargetOutcome outcome = TargetOutcome::kNotAttempted;
   int steps = 0;                 ///< Agent steps spent on this target.
   double path_length_m = 0.0;    ///< Travelled during this target's search.
   double shortest_m = -1.0;      ///< Geodesic shortest path (-1: unknown / unreachable).
   double found_distance_m = -1;  ///< At FOUND: distance from the agent to the target footprint.
-  std::string termination;       ///< "found", "no_candidates", "step_budget", "episode_cap", "".
-  int validations = 0;           ///< Validation requests during this target.
+  /// "found", "step_budget", "no_candidates", "approach_timeout", "episode_cap", "".
+  std::string termination;
+  int validations = 0;        ///< Validation requests during this target.
+  int rejections = 0;         ///< Places given up (validation rejections, blocked, timed out).
+  int approach_timeouts = 0;  ///< Of those, approaches that hit the approach timeout.
+  int checked_resets = 0;     ///< C resets because no goal was left.
+  std::vector<std::string> query_set;  ///< Q the map was queried with.
+  bool primary_ok = true;              ///< The decomposition's primary names the target's category.
 };
 
 struct EpisodeResult {
@@ -58,6 +70,8 @@ struct KindRow {
   int success = 0;
   int false_positive = 0;
   int not_found = 0;
+  int validations = 0;    ///< Validation requests over the attempted targets.
+  int primary_wrong = 0;  ///< Attempted targets whose decomposed primary is another category.
 };
 
 struct Summary {
@@ -75,7 +89,10 @@ struct Summary {
   double per_object_sr = 0.0;
   double spl = 0.0;
   int spl_targets = 0;
+  int validations = 0;  ///< Validation requests over all attempted targets.
   std::map<std::string, KindRow> by_kind;
+  std::map<int, KindRow> by_relations;    ///< Key: the number of stated relations.
+  std::map<std::string, int> tnf_causes;  ///< Termination of the not-found targets.
 };
 
 /// The metrics of the definitions above (an empty input gives zeros).

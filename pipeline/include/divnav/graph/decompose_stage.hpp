@@ -1,8 +1,9 @@
 #pragma once
 /// @file decompose_stage.hpp
 /// Instruction decomposition (paper III-C, issue 5): InstructionMsg on `instruction` -> QuerySetMsg
-/// on `query_set` with the same query_id: the decomposition's query set Q (primary first), one
-/// unit text embedding per text from a TextEncoder in the patch embeddings' space, and the full
+/// on `query_set` with the same query_id: the decomposition's query set Q (primary first) in the
+/// instruction's QueryScope (kPrimary: the primary alone, for the OneMap baseline), one unit text
+/// embedding per text from a TextEncoder in the patch embeddings' space, and the full
 /// Decomposition (validation needs it).
 ///
 /// Backends: the rule-based decomposer (default, offline) or the LVLM decomposer (OpenAI-compatible

@@ -5,8 +5,9 @@
 /// step per observation: plans with A* to the select stage's goal (or to a detected object),
 /// follows the path with discrete actions, gates detections with the consensus filter on S_comb,
 /// approaches, faces the object, asks for validation, calls FOUND on confirmation, otherwise
-/// rejects the place and keeps searching; gives up on a target when no candidate is left or the
-/// per-target step budget is spent.
+/// rejects the place and keeps searching; when no candidate is left it asks the map owner to
+/// reset the searched map C (MissionStatusMsg::checked_resets) and searches on, as OneMap; gives
+/// up on a target only when the per-target step budget is spent.
 ///
 /// Inputs: query_set, candidates, exploration_layers (N and occupied for planning), combined_map
 /// windows (S_comb, for the consensus threshold), detections, observation (pose and the frame for
@@ -16,10 +17,9 @@
 /// Methods:
 /// - kDivNav: the full query set Q of the decomposition, and LVLM validation before FOUND.
 /// - kOneMap (the paper's baseline, "OneMap provided with the primary target via our
-///   decomposition module"): the instruction is decomposed, then the primary target's text alone
-///   is sent as a second instruction (query_id + 1), so the map is queried with {T_hat} only
-///   (S_comb = S_T_hat); no validation (OneMap has none): FOUND once a detection that passed the
-///   consensus filter has been approached.
+///   decomposition module"): the instruction goes out with QueryScope::kPrimary, so the decompose
+///   stage answers with Q = {T_hat} (S_comb = S_T_hat); no validation (OneMap has none): FOUND
+///   once a detection that passed the consensus filter has been approached.
 ///
 /// Rejected places are not written into the map's searched layer C (the update stage owns it):
 /// the mission keeps them, ignores candidates within the rejection radius and chooses the best
@@ -62,6 +62,11 @@ struct MissionStageConfig {
   BeliefMapConfig map = BeliefMapConfig::simulation();
   std::vector<std::string> instructions;  ///< The episode's targets, in order (1..16).
   MissionMethod method = MissionMethod::kDivNav;
+  /// kDivNav ablations (kOneMap always queries kPrimary and never validates): the query scope of
+  /// the instructions (kStated: without the inferred/implied targets), and validation before
+  /// FOUND (false: FOUND at the approached detection, as the baseline).
+  QueryScope query_scope = QueryScope::kAll;
+  bool validation = true;
   nav::MissionConfig mission;
   nav::PlannerConfig planner;
   nav::FollowerConfig follower;
@@ -151,8 +156,7 @@ class MissionStage final : public dataflow::Stage {
   std::uint64_t rejections_ = 0;
 
   // Per query.
-  bool query_ready_ = false;  ///< The query set of query_id_ arrived (the final one for OneMap).
-  bool requery_pending_ = false;  ///< OneMap: waiting for the full decomposition first.
+  bool query_ready_ = false;  ///< The query set of query_id_ arrived.
   Decomposition decomposition_;
   std::string instruction_;
   bool s_comb_complete_ = false;
@@ -179,6 +183,7 @@ class MissionStage final : public dataflow::Stage {
   /// The detection of the current frame within 0.75 m of the target (nullptr if none).
   const dataflow::DetectionItem* targetDetection(const dataflow::ObservationMsg& obs) const;
   std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
+  std::uint32_t checked_resets_ = 0;    ///< C resets asked for in this query (in the status).
   int look_turns_ = 0;
   std::optional<nav::ValidationVerdict> verdict_;
   bool request_open_ = false;  ///< Validating: the request is still to be sent (after facing).
@@ -199,7 +204,8 @@ class MissionStage final : public dataflow::Stage {
 };
 
 /// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
-/// instructions ("first|second|third", required), method (divnav | onemap), step_budget,
+/// instructions ("first|second|third", required), method (divnav | onemap), query_scope
+/// (all | stated | primary; divnav only), validation (divnav only), step_budget,
 /// continue_after_not_found, consensus_top_percent, look_around_turns.
 Status registerMissionStage(StageRegistry& registry);
 

@@ -2,7 +2,10 @@
 /// @file update_stage.hpp
 /// The uncertainty update (dataflow.md): owns the belief map, fuses every frame's measurements in
 /// order, publishes the changed tiles and the binary layers, resets the searched map C when a new
-/// query starts, and checkpoints the map with its stream position so a restart loses nothing.
+/// query starts and when the mission asks for it within a query (mission_status checked_resets
+/// grew: no goal left, OneMap resets C and searches on), and checkpoints the map with its stream
+/// position so a restart loses nothing (after a reload the first status of the current query only
+/// sets the reset count: C came back from the checkpoint).
 ///
 /// Restart contract: the map on disk records the last fused source_seq. Measurements come over a
 /// durable stream (the integrate side keeps the last N frames for a late reader); after a reload
@@ -16,6 +19,7 @@
 #include "divnav/dataflow/cell_measurements_msg.hpp"
 #include "divnav/dataflow/layers_msg.hpp"
 #include "divnav/dataflow/map_tile_msg.hpp"
+#include "divnav/dataflow/mission_status_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/map/belief_map.hpp"
@@ -60,12 +64,15 @@ class UpdateStage final : public dataflow::Stage {
   ExplorationScratch layers_scratch_;
   dataflow::Subscription<dataflow::CellMeasurementsMsg> measurements_;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
+  dataflow::Subscription<dataflow::MissionStatusMsg> mission_;
   dataflow::Publisher<dataflow::MapTileMsg> tiles_out_;
   dataflow::Publisher<dataflow::LayersMsg> layers_out_;
   std::vector<std::uint64_t> published_version_;  ///< Per tile index; 0 = never published.
   dataflow::MsgHeader last_header_;
   std::uint64_t last_source_seq_ = 0;
   std::uint64_t query_id_ = 0;
+  std::uint32_t checked_resets_ = 0;  ///< Of query_id_, from mission_status.
+  bool adopt_checked_resets_ = false;
   std::uint64_t map_epoch_ = 0;
   std::uint64_t frames_fused_ = 0;
   std::uint64_t replayed_skipped_ = 0;

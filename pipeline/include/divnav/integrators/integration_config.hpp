@@ -38,8 +38,9 @@ struct IntegrationConfig {
   double obstacle_min_height_m = 0.28;
   double obstacle_max_height_m = 1.38;
   /// Points more than this below the floor are a hole (stairs, a drop): the ray's crossing of the
-  /// floor plane is marked as an obstacle. <= 0 disables hole marking.
-  double hole_depth_m = 0.1;
+  /// floor plane is marked as an obstacle. <= 0 disables hole marking. 0.22 m is OneMap's
+  /// simulation config (floor_threshold -1.1 m from a camera 0.88 m above the floor).
+  double hole_depth_m = 0.22;
 
   SparseBackend backend = SparseBackend::kCsr;
 
@@ -47,7 +48,9 @@ struct IntegrationConfig {
   static IntegrationConfig simulation();
   /// OneMap's released simulation config: blur kernel rounds to 1x1, i.e. off.
   static IntegrationConfig oneMapReleased();
-  /// Spot / RealSense D455 values.
+  /// Spot / RealSense D455 values. Holes at 0.1 m below the floor: OneMap's Spot config does not
+  /// mark holes at all (filter_stairs false); kept on purpose as a safety margin
+  /// (docs/conventions).
   static IntegrationConfig realRobot();
   std::string describe() const;
 };

@@ -20,7 +20,7 @@ inline bool isValidDepth(float d, double max_depth_m) noexcept {
 
 /// Scratch images reused across frames (no allocation once sized).
 struct PixelWeightScratch {
-  cv::Mat cleaned;   ///< Depth with no-reading pixels as 0 and +inf as the frame's max valid depth.
+  cv::Mat cleaned;   ///< Depth with NaN/0/negative as 0, +inf kept.
   cv::Mat pooled;    ///< Min-pooled depth.
   cv::Mat gradient;  ///< |grad| of the pooled depth, metric units.
   cv::Mat gradient_pooled;
@@ -28,8 +28,12 @@ struct PixelWeightScratch {
 };
 
 /// Computes s for every pixel into `weights` (size W*H, row-major); invalid pixels get 0.
-/// Depth handling before pooling: NaN, 0 and negative -> 0 (they pull the min-pool to 0, so pixels
-/// next to holes get a high gradient and a low weight, as in OneMap); +inf -> the max valid depth.
+/// Depth handling before pooling, as OneMap's evaluation code (KTH-RPL/OneMap branch eval/s_eval):
+/// NaN, 0 and negative -> 0 (they pull the min-pool to 0, so pixels next to holes get a high
+/// gradient and a low weight); +inf (no return) stays in: where the min-pool is still +inf (a
+/// window with nothing but +inf) the gradient of its neighbours is inf or NaN, and every pixel
+/// whose max-pool window holds such a gradient gets weight 0 (OneMap: score 0 or NaN, dropped).
+/// (OneMap's main branch replaced +inf by the frame's largest depth; its evaluation setup left it.)
 /// Gradient: central differences inside, one-sided at the borders, divided by fx/W and fy/H.
 /// @pre depth and intrinsics validated and of the same size.
 void computePixelWeights(const DepthImageView& depth, const CameraIntrinsics& intrinsics,

@@ -2,7 +2,10 @@
 /// @file decomposition.hpp
 /// The result of decomposing a natural-language instruction (paper section III-C).
 
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace divnav {
@@ -37,5 +40,38 @@ struct Decomposition {
   std::vector<DroppedTarget> dropped;     ///< Targets not in Q, with the reason.
   std::string source;                     ///< "rules" or "lvlm:<model>".
 };
+
+/// Which targets of a decomposition go into the query set Q.
+enum class QueryScope : std::uint8_t {
+  kAll,      ///< DIV-Nav: the primary and every proximity target (explicit, inferred, implied).
+  kStated,   ///< The primary and the proximity targets the instruction states (kind explicit);
+             ///< inferred places and implied objects are left out (ablation).
+  kPrimary,  ///< The primary target alone: the OneMap baseline ("provided with the primary
+             ///< target via our decomposition module", paper IV).
+};
+
+/// "all", "stated", "primary". Thread safe.
+const char* queryScopeName(QueryScope scope) noexcept;
+std::optional<QueryScope> queryScopeFromName(std::string_view name) noexcept;
+
+/// Restricts Q to `scope` (kAll changes nothing); every text that leaves Q is listed in
+/// `dropped` with the reason. `targets` are kept as they are: they are the decomposition, Q is
+/// what the map is queried with. Thread safe.
+void applyQueryScope(Decomposition& decomposition, QueryScope scope);
+
+/// The constraints the instruction states, which validation checks (paper III-E: "the original
+/// spatial constraint"): the non-primary targets of kind explicit with a relation, proximity or
+/// not ("on the table", "not in the kitchen"). Inferred places and implied objects only steer the
+/// search and are never constraints. Pointers into `decomposition.targets`. Thread safe.
+/// (Inline: the simulated validator uses it without linking the language library.)
+inline std::vector<const DecomposedTarget*> statedConstraints(const Decomposition& decomposition) {
+  std::vector<const DecomposedTarget*> out;
+  for (const DecomposedTarget& t : decomposition.targets) {
+    if (!t.is_primary && t.kind == TargetKind::kExplicit && !t.relation.empty()) {
+      out.push_back(&t);
+    }
+  }
+  return out;
+}
 
 }  // namespace divnav

@@ -39,7 +39,9 @@ std::string base64Encode(const unsigned char* data, std::size_t size);
 class LvlmValidator final : public Validator {
  public:
   /// `prompts`: the "validate" PromptSet; the user template may use {{instruction_json}},
-  /// {{primary_json}}, {{query_set_json}}, {{box_json}}.
+  /// {{primary_json}}, {{constraints_json}} (the stated constraints, statedConstraints(): a list
+  /// of {"relation", "object"}; never the inferred or implied targets of the decomposition, which
+  /// only steered the search), {{box_json}}.
   LvlmValidator(std::unique_ptr<LvlmClient> client, PromptSet prompts,
                 LvlmValidatorConfig config = {});
 

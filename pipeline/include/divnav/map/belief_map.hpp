@@ -42,9 +42,12 @@ class BeliefMap {
   /// cell index outside the grid or repeated, or any non-finite / negative value.
   Status integrate(const CellMeasurements& m);
 
-  /// Adds `bonus` precision to every cell whose centre lies in the square of half-edge half_size_m
-  /// around (x_m, y_m): the robot's own footprint counts as seen on the first frame (+10 in 2x2 m).
-  Status addPrecisionBonus(double x_m, double y_m, double half_size_m, float bonus);
+  /// The first frame's footprint bonus, as OneMap (navigator add_data): adds `bonus` to the
+  /// precision AND the checked precision of the cells [px - h, px + h) x [py - h, py + h), with
+  /// h = round(half_size_m / cell) and (px, py) the robot's cell as OneMap's metric_to_px gives it
+  /// (floor(x / cell + n / 2 + 1e-9)): the robot's own 2 x 2 m counts as seen and as searched
+  /// (+10 on 20 x 20 cells at 0.1 m). Cells outside the grid are skipped.
+  Status addFootprintBonus(double x_m, double y_m, double half_size_m, float bonus);
 
   /// c_chk <- 0 everywhere (a new query starts; the searched map C becomes empty).
   void resetChecked();

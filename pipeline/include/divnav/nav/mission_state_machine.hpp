@@ -5,7 +5,9 @@
 ///
 /// States of one query:
 ///   kSearching   --passing detection-->           kApproaching (target = the detection)
-///   kSearching   --no candidate for patience steps, or step budget spent--> kTerminatedNotFound
+///   kSearching   --no candidate for patience steps--> kSearching, no_goal_reset (OneMap: reset
+///                the searched map C and search on)
+///   kSearching   --step budget spent-->           kTerminatedNotFound
 ///   kApproaching --within approach_radius_m-->    kValidating (a validation request is issued)
 ///                (the target may be refined by newer sightings while approaching)
 ///   kApproaching --blocked or approach timeout--> kSearching (place rejected)
@@ -18,7 +20,10 @@
 /// A rejected place is reported once (MissionOutput::mark_searched) so the driver can blacklist it
 /// in the GoalSelector; detections near it are ignored for the rest of the query.
 /// Step budget: steps in kSearching and kApproaching count; steps in kValidating do not (the agent
-/// waits for the validator).
+/// waits for the validator). The budget is the only way a search gives up (as OneMap, whose search
+/// ends at its step limit); the termination reason says where it ran out: searching with
+/// candidates left (kStepBudget), searching with none left even after resetting C
+/// (kNoCandidates), or approaching a detection that was never reached (kApproachTimeout).
 /// C is per query: after begin() / nextQuery(), resetPending() is true until the first step of
 /// the new query, whose output also reports reset_checked. The map owner calls
 /// BeliefMap::resetChecked() and the driver resets its GoalSelector once, before computing the
@@ -48,7 +53,12 @@ enum class MissionState : std::uint8_t {
 
 const char* missionStateName(MissionState state) noexcept;
 
-enum class TerminationReason : std::uint8_t { kNone, kNoCandidates, kStepBudget };
+enum class TerminationReason : std::uint8_t {
+  kNone,
+  kNoCandidates,     ///< Budget spent while searching with no eligible candidate.
+  kStepBudget,       ///< Budget spent while searching with candidates left.
+  kApproachTimeout,  ///< Budget spent while approaching a detection.
+};
 const char* terminationReasonName(TerminationReason reason) noexcept;
 
 /// An object detection projected into the map.
@@ -86,7 +96,10 @@ struct MissionOutput {
   int query_index = -1;
   int steps_in_query = 0;      ///< Budgeted steps so far.
   bool reset_checked = false;  ///< First step of a query: reset C now.
-  bool has_target = false;     ///< Approaching / validating this object.
+  /// No eligible candidate for no_candidate_patience searching steps: reset C now and search on
+  /// (OneMap's reset_checked_map when no navigation goal remains).
+  bool no_goal_reset = false;
+  bool has_target = false;  ///< Approaching / validating this object.
   Waypoint target;
   bool request_validation = false;  ///< Send a validation request now.
   std::uint32_t validation_request_id = 0;
@@ -99,8 +112,10 @@ struct MissionOutput {
 
 struct MissionConfig {
   double approach_radius_m = 0.5;
-  int step_budget = 500;          ///< Budgeted steps per query.
-  int no_candidate_patience = 3;  ///< Consecutive searching steps without candidates.
+  int step_budget = 500;  ///< Budgeted steps per query.
+  /// Consecutive searching steps without an eligible candidate before C is reset (the candidates
+  /// of a reset arrive a tick or two later).
+  int no_candidate_patience = 3;
   int approach_timeout_steps = 150;
   int validation_timeout_steps = 30;
   float min_detector_score = 0.5f;
@@ -116,11 +131,12 @@ struct MissionConfig {
 /// NOT thread safe. Fixed-size state: step() does not allocate.
 class MissionStateMachine {
  public:
-  /// An invalid config is replaced by the defaults: check it with its validate() first.
+  /// The config is checked by begin() (an invalid one is an error there, nothing runs).
   explicit MissionStateMachine(MissionConfig config = {});
   const MissionConfig& config() const noexcept { return config_; }
 
-  /// Starts a mission of query_count queries (query 0 in kSearching). kInvalidArgument if < 1.
+  /// Starts a mission of query_count queries (query 0 in kSearching). kInvalidArgument if < 1 or
+  /// the config is invalid (MissionConfig::validate()'s message).
   Status begin(int query_count);
   /// One agent step. kInvalidArgument for a non-finite pose or a negative candidate count
   /// (nothing changes). In kIdle, kFound, kTerminatedNotFound and kComplete nothing changes.
@@ -137,6 +153,9 @@ class MissionStateMachine {
   int stepsInQuery() const noexcept { return steps_; }
   TerminationReason termination() const noexcept { return termination_; }
   int rejectedCount() const noexcept { return rejected_count_; }
+  /// This query's C resets (no_goal_reset) and approaches given up at approach_timeout_steps.
+  int checkedResets() const noexcept { return checked_resets_; }
+  int approachTimeouts() const noexcept { return approach_timeouts_; }
   /// True from begin() / nextQuery() until the first step() of the new query.
   bool resetPending() const noexcept { return pending_reset_; }
 
@@ -160,6 +179,8 @@ class MissionStateMachine {
   std::array<Waypoint, MissionConfig::kMaxRejected> rejected_{};
   int rejected_count_ = 0;
   int rejected_next_ = 0;
+  int checked_resets_ = 0;
+  int approach_timeouts_ = 0;
 };
 
 }  // namespace divnav::nav

@@ -4,6 +4,10 @@
 /// of targets, each a natural-language instruction with its ground-truth instance. Generation
 /// picks targets that are unambiguous given the instruction (exactly one instance matches) and
 /// reachable from the start (a free cell within success_radius_m of the target's footprint).
+/// Each target's kind is drawn uniformly from the kinds the start can reach (every kind of the
+/// paper's Table II), then a target of that kind; the instruction is written from one of several
+/// templates of its kind, with synonyms of the category, the reference and the room from the
+/// simulator's vocabulary (so the decomposer does not only see one phrasing).
 /// JSON format "divnav-sim-episodes" v1, documented in docs/simulator.md.
 
 #include <cstdint>
@@ -15,6 +19,7 @@
 #include "divnav/core/status.hpp"
 #include "divnav/sim/agent.hpp"
 #include "divnav/sim/scene.hpp"
+#include "divnav/sim/sim_random.hpp"
 
 namespace divnav::sim {
 
@@ -26,7 +31,10 @@ enum class InstructionKind {
   kDemand,        ///< "I need to dry my hands"
   kNonProximity,  ///< "the chair not in the kitchen"
   kFineGrained,   ///< "find the mantel clock"
+  kTwoRelations,  ///< Two proximity relations: "the cup on the table in the kitchen"
 };
+/// Every kind, in enum order.
+const std::vector<InstructionKind>& allInstructionKinds();
 const char* instructionKindName(InstructionKind kind) noexcept;
 std::optional<InstructionKind> instructionKindFromName(std::string_view name);
 
@@ -37,7 +45,13 @@ struct EpisodeTarget {
   std::string category;             ///< The target's category.
   std::string relation;             ///< "on", "in", "not in", ... ("" if none).
   std::string reference;            ///< The related object or room ("" if none).
+  std::string relation2;            ///< kTwoRelations: the second relation ("in").
+  std::string reference2;           ///< kTwoRelations: its room.
+  std::string attribute;            ///< kAttribute: the colour or material word.
   bool ambiguous_category = false;  ///< Other instances of the category exist in the scene.
+
+  /// Spatial relations the instruction states: 0, 1 (relation, non-proximity) or 2.
+  int relationCount() const noexcept { return relation.empty() ? 0 : (relation2.empty() ? 1 : 2); }
 };
 
 struct Episode {
@@ -53,13 +67,21 @@ struct EpisodeConfig {
   int targets_per_episode = 3;
   double success_radius_m = 0.5;  ///< FOUND counts within this distance of the target footprint.
   double grid_m = 0.05;           ///< Reachability grid resolution.
+  /// The kinds targets are drawn from (empty: every kind). A slot with no reachable target of
+  /// these kinds makes the start pose unusable.
+  std::vector<InstructionKind> kinds;
   AgentConfig agent;
 
   Status validate() const;
 };
 
-/// Every unambiguous target the scene offers (all kinds), in a deterministic order.
+/// Every unambiguous target the scene offers (all kinds), in a deterministic order, each with its
+/// canonical instruction ("find the cup on the table").
 std::vector<EpisodeTarget> enumerateTargets(const Scene& scene);
+
+/// The target's instruction in one of its kind's templates, with synonyms (drawn from `rng`).
+/// The target stays the same instance: synonyms name the same category, room words the same room.
+std::string phraseTarget(const EpisodeTarget& target, SimRandom& rng);
 
 /// Generates episodes; deterministic in (scene, config). kUnavailable if the scene has too few
 /// reachable targets for a start pose.

@@ -6,8 +6,8 @@
 /// Relation words: "on"/"on top of" -> on; "in"/"inside" -> a room (target is a room word) or
 /// inside a piece of furniture; "next to"/"beside"/"by" -> next to; "near"/"close to"/"at" -> near
 /// (also true for next to, on, inside, under); "under"/"below"/"beneath" -> under;
-/// "not in"/"not on"/"not near"/"far from" negate. Targets are category words (synonyms and
-/// fine-grained names map to their category) or room words.
+/// "not in"/"not on"/"not near"/"far from" negate; "outside (of)" is "not in". Targets are category
+/// words (synonyms and fine-grained names map to their category) or room words.
 
 #include <optional>
 #include <string_view>

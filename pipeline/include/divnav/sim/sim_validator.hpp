@@ -4,10 +4,12 @@
 ///
 /// Ground truth: (1) primary_present = an instance of the primary target's category covers at least
 /// min_pixels of the label image inside the request box (grown by box_margin on each side);
-/// (2) constraint_holds = for one such instance every target of the decomposition with a relation
-/// (proximity or not: "on", "in", "not in", ...) holds in the scene's recorded relations
-/// (scene_relations.hpp); true when there is no constraint. Constraints the simulator does not
-/// understand are skipped and named in the reason.
+/// (2) constraint_holds = for one such instance its colour/material/size match the primary's
+/// attribute words and every constraint the instruction states (statedConstraints(): explicit
+/// targets with a relation, proximity or not: "on", "in", "not in", ...) holds in the scene's
+/// recorded relations (scene_relations.hpp); true when there is no constraint. Inferred places
+/// and implied objects are not constraints (they only steer the search). Constraints the
+/// simulator does not understand are skipped and named in the reason.
 /// Then noise: a true confirmation is turned into a rejection with false_reject_rate, a rejection
 /// into a confirmation with false_accept_rate (seeded).
 

@@ -73,9 +73,10 @@ const std::vector<std::string>& colourWords();
 const std::vector<std::string>& materialWords();
 const std::vector<std::string>& sizeWords();  ///< "small", "medium", "large"
 
-/// A demand and the category that satisfies it ("I need to dry my hands" -> towel).
+/// A need and the category that meets it ("I need to dry my hands" -> towel), in several
+/// phrasings (texts[0] is the canonical one).
 struct Demand {
-  std::string text;
+  std::vector<std::string> texts;
   std::string category;
 };
 const std::vector<Demand>& demands();
