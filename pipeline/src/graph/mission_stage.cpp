@@ -165,6 +165,7 @@ void MissionStage::startTarget(int index) {
   visited_.clear();
   checked_resets_ = 0;
   look_turns_ = 0;
+  creep_steps_ = 0;
   verdict_.reset();
   request_open_ = false;
   approach_blocked_ = false;
@@ -318,7 +319,10 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
   // A refined object position (newer sighting, a few cm to decimetres) is the same object: the
   // look-around count at an unreachable path end goes on, or it would never run out.
   const bool other_goal = new_goal && (!is_object || moved_m > 0.5);
-  if (other_goal) look_turns_ = 0;
+  if (other_goal) {
+    look_turns_ = 0;
+    creep_steps_ = 0;
+  }
   nav::PlanResult plan;
   if (new_goal || planned_map_seq_ != map_seq_ || !follower_.hasPath()) {
     nav::AStarPlanner& p = planner_;
@@ -361,8 +365,20 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
     const double to_end = nav::distanceM(pose_.x_m, pose_.y_m, end.x_m, end.y_m);
     const double end_to_object = nav::distanceM(end.x_m, end.y_m, goal.x_m, goal.y_m);
     if (to_end <= 0.2) {
-      arrived = end_to_object <= config_.object_reach_m;
+      // Arrived only when the agent itself is within reach (the success radius): the path end
+      // may be within reach while the agent stopped up to 0.2 m short of it, which made FOUNDs
+      // land 0.5-0.7 m from the object.
+      arrived = nav::distanceM(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m) <= config_.object_reach_m;
       if (arrived) return ActionKind::kStop;
+      if (end_to_object <= config_.object_reach_m && creep_steps_ < kMaxCreepSteps) {
+        ++creep_steps_;  // face the object and step towards it (bounded: it may be blocked)
+        const double err = nav::wrapAngleRad(
+            std::atan2(goal.y_m - pose_.y_m, goal.x_m - pose_.x_m) - pose_.yaw_rad);
+        const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
+        if (err > half_turn) return ActionKind::kTurnLeft;
+        if (err < -half_turn) return ActionKind::kTurnRight;
+        return ActionKind::kMoveForward;
+      }
       // As close as the map allows for now: look around so the map can grow towards the object
       // (each new map replans); blocked after a full look-around without a better path end.
       if (++look_turns_ > config_.look_around_turns) {

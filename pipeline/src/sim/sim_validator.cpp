@@ -65,16 +65,20 @@ Expected<ValidationResult> SimValidator::groundTruth(const ValidationRequest& re
                     "\" is not a category the simulator knows";
     return result;
   }
+  // A fine-grained name ("mantel clock") is that object, not any clock.
+  const std::string fine = fineNameOf(primary_text);
   std::vector<const Instance*> candidates;
   for (const auto& [id, count] : pixels) {
     const Instance* inst = scene_->findInstance(id);
-    if (inst != nullptr && inst->category == primary && count >= config_.min_pixels) {
+    if (inst != nullptr && inst->category == primary && count >= config_.min_pixels &&
+        (fine.empty() || inst->attributes.fine_name == fine)) {
       candidates.push_back(inst);
     }
   }
   result.primary_present = !candidates.empty();
   if (!result.primary_present) {
-    result.reason = "simulated validator: no " + primary + " visible in the box";
+    result.reason =
+        "simulated validator: no " + (fine.empty() ? primary : fine) + " visible in the box";
     return result;
   }
   std::string skipped;

@@ -209,6 +209,22 @@ AttributedCategory splitAttributes(std::string_view phrase) {
 
 std::string detectorCategory(std::string_view phrase) { return splitAttributes(phrase).category; }
 
+std::string fineNameOf(std::string_view phrase) {
+  const AttributedCategory parts = splitAttributes(phrase);
+  if (parts.category.empty()) return "";
+  std::vector<std::string> words = tokenizeWords(normalisePhrase(phrase));
+  std::string rest;
+  for (std::size_t i = parts.attributes.size(); i < words.size(); ++i) {
+    rest += (rest.empty() ? "" : " ") + words[i];
+  }
+  const CategoryInfo* info = findCategory(parts.category);
+  if (info == nullptr) return "";
+  for (const std::string& fine : info->fine_names) {
+    if (fine == rest) return fine;
+  }
+  return "";
+}
+
 bool attributesMatch(const std::vector<std::string>& words, const std::string& colour,
                      const std::string& material, const std::string& size) {
   for (const std::string& w : words) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "divnav/sim/vocabulary.hpp"
 #include "sim_test_scenes.hpp"
 
 namespace divnav::sim {
@@ -130,6 +131,43 @@ TEST(SimValidator, InferredAndImpliedTargetsAreNotConstraints) {
   d.targets[1].text = "table";
   req.decomposition = d;
   EXPECT_TRUE(val->groundTruth(req)->confirmed());
+}
+
+// A fine-grained name is that object: "the mantel clock" is not confirmed on another clock.
+TEST(SimValidator, AFineGrainedNameIsThatObject) {
+  Scene s = testing::makeEmptyRoom();
+  const auto mantel =
+      testing::addBox(s, "clock", InstanceKind::kObject, {1, 1, 0}, {1.2, 1.1, 0.2});
+  const auto plain = testing::addBox(s, "clock", InstanceKind::kObject, {3, 1, 0}, {3.2, 1.1, 0.2});
+  s.instances[mantel - 1].attributes.fine_name = "mantel clock";
+  s.instances[mantel - 1].attributes.colour = "white";
+  auto val = SimValidator::create(s, SimValidatorConfig{});
+  ASSERT_TRUE(val.hasValue());
+  const auto img_mantel = remoteImage(mantel), img_plain = remoteImage(plain);
+  ValidationRequest req;
+  req.box = {38, 38, 62, 62};
+  Decomposition d;
+  d.primary = "mantel clock";
+  DecomposedTarget t;
+  t.text = "mantel clock";
+  t.is_primary = true;
+  d.targets = {t};
+  req.decomposition = d;
+  req.image.labels = {img_mantel.data(), 100, 100};
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  req.image.labels = {img_plain.data(), 100, 100};
+  auto r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_FALSE(r->primary_present) << r->reason;
+  req.decomposition.primary = "clock";  // any clock is a clock
+  req.decomposition.targets[0].text = "clock";
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  req.decomposition.primary = "white mantel clock";  // attributes in front of the fine name
+  req.image.labels = {img_mantel.data(), 100, 100};
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  EXPECT_EQ(fineNameOf("the white mantel clock"), "mantel clock");
+  EXPECT_EQ(fineNameOf("clock"), "");
+  EXPECT_EQ(fineNameOf("cookbook"), "cookbook");
 }
 
 TEST(SimValidator, ErrorRatesAsConfigured) {

@@ -73,9 +73,10 @@ struct MissionStageConfig {
   double consensus_top_percent = 5.0;  ///< The paper (OneMap: 1).
   /// Snap radius for plans to a detected object (objects stand on or in occupied cells).
   double object_snap_radius_m = 1.2;
-  /// Approaching: reaching the end of the path to the object counts as arrival when it is within
-  /// this distance of the object (the success radius; a larger value made FOUNDs land 0.5-1 m
-  /// away, which the evaluation counts as false positives). The approached position is refined
+  /// Approaching: arrival when the agent is within this distance of the object (the success
+  /// radius; a larger value made FOUNDs land 0.5-1 m away, which the evaluation counts as false
+  /// positives). At a path end within reach the agent steps on towards the object (at most
+  /// kMaxCreepSteps) until it is within reach itself. The approached position is refined
   /// by every newer sighting; a path end further away is a partial path (the map has not opened
   /// a way yet): look around there, replan, and give up after look_around_turns.
   double object_reach_m = 0.5;
@@ -185,6 +186,9 @@ class MissionStage final : public dataflow::Stage {
   std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
   std::uint32_t checked_resets_ = 0;    ///< C resets asked for in this query (in the status).
   int look_turns_ = 0;
+  /// Steps taken from a path end within reach of the object towards it (agent not yet within).
+  static constexpr int kMaxCreepSteps = 6;
+  int creep_steps_ = 0;
   std::optional<nav::ValidationVerdict> verdict_;
   bool request_open_ = false;  ///< Validating: the request is still to be sent (after facing).
   std::uint32_t request_id_ = 0;

@@ -2,7 +2,8 @@
 /// @file sim_validator.hpp
 /// SIMULATION ONLY. A simulated validator standing in for the LVLM (paper section III-E, step V).
 ///
-/// Ground truth: (1) primary_present = an instance of the primary target's category covers at least
+/// Ground truth: (1) primary_present = an instance of the primary target's category (with the
+/// fine-grained name, when the primary is one: "mantel clock" is not any clock) covers at least
 /// min_pixels of the label image inside the request box (grown by box_margin on each side);
 /// (2) constraint_holds = for one such instance its colour/material/size match the primary's
 /// attribute words and every constraint the instruction states (statedConstraints(): explicit

@@ -62,6 +62,9 @@ struct AttributedCategory {
   std::vector<std::string> attributes;  ///< Colour, material and size words, in phrase order.
 };
 AttributedCategory splitAttributes(std::string_view phrase);
+/// The fine-grained name a phrase names, with or without leading attribute words ("mantel clock",
+/// "white mantel clock" -> "mantel clock"); "" for a category name, a synonym or an unknown phrase.
+std::string fineNameOf(std::string_view phrase);
 /// True if every attribute word names the instance's colour, material or size.
 bool attributesMatch(const std::vector<std::string>& words, const std::string& colour,
                      const std::string& material, const std::string& size);
