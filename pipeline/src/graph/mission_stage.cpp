@@ -230,8 +230,7 @@ void MissionStage::drainInputs() {
       layers_ = std::move(l);
       ++map_seq_;
       consensus_dirty_ = true;
-      const auto& L = layers_->layers;
-      if (Status b = planner_.setMap(g, L.navigable, L.occupied); !b) {
+      if (Status b = setPlannerMap(); !b) {
         reject("exploration layers (planner)", b);
       } else {
         have_map_ = true;
@@ -252,7 +251,52 @@ void MissionStage::drainInputs() {
   }
 }
 
+Status MissionStage::setPlannerMap() {
+  const GridGeometry& g = config_.map.grid;
+  const auto& L = layers_->layers;
+  if (artificial_obstacles_.empty()) return planner_.setMap(g, L.navigable, L.occupied);
+  // Cells the agent was stuck in front of are obstacles (dilated by the navigable kernel's
+  // half-width, as the update stage dilates the occupied layer).
+  navigable_.assign(L.navigable.begin(), L.navigable.end());
+  occupied_.assign(L.occupied.begin(), L.occupied.end());
+  const int r = navigableKernelCells(config_.map.agent_radius_m, g.cell_size_m) / 2;
+  for (const CellIndex& c : artificial_obstacles_) {
+    occupied_[static_cast<std::size_t>(g.linear(c))] = 1;
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) {
+        const CellIndex d{c.ix + dx, c.iy + dy};
+        if (g.contains(d)) navigable_[static_cast<std::size_t>(g.linear(d))] = 0;
+      }
+    }
+  }
+  return planner_.setMap(g, navigable_, occupied_);
+}
+
+void MissionStage::noteStuck() {
+  // OneMap (navigator add_data): the same cell and heading for more than 5 steps while following
+  // a path means something the map does not show blocks the way: mark the cell ahead as an
+  // obstacle and plan around it. Here: forward actions that did not move the agent.
+  const bool same = std::abs(pose_.x_m - last_pose_.x_m) < 0.01 &&
+                    std::abs(pose_.y_m - last_pose_.y_m) < 0.01 &&
+                    std::abs(nav::wrapAngleRad(pose_.yaw_rad - last_pose_.yaw_rad)) < 1e-3;
+  stuck_steps_ = same && last_action_ == ActionKind::kMoveForward ? stuck_steps_ + 1 : 0;
+  last_pose_ = pose_;
+  if (stuck_steps_ <= 5 || !layers_) return;
+  stuck_steps_ = 0;
+  const GridGeometry& g = config_.map.grid;
+  // Two cells ahead: the dilation then blocks the way forward, not the agent's own cell.
+  const double ahead_m = 2.0 * g.cell_size_m;
+  const auto cell = g.cellAt(pose_.x_m + ahead_m * std::cos(pose_.yaw_rad),
+                             pose_.y_m + ahead_m * std::sin(pose_.yaw_rad));
+  if (!cell || artificial_obstacles_.size() >= kMaxArtificialObstacles) return;
+  artificial_obstacles_.push_back(*cell);
+  spdlog::info("{}: stuck at ({:.2f}, {:.2f}): obstacle added ahead ({} so far)", name(), pose_.x_m,
+               pose_.y_m, artificial_obstacles_.size());
+  if (setPlannerMap()) ++map_seq_;  // replan on the changed map
+}
+
 void MissionStage::publishAction(ActionKind kind, const MsgHeader& h) {
+  last_action_ = kind;
   Loan<ActionMsg> a = action_out_.loan();
   if (!a) {
     lost("action (pool exhausted)", 1);
@@ -312,6 +356,7 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
                                   bool& blocked, bool& arrived) {
   blocked = false;
   arrived = false;
+  noteStuck();
   const double moved_m =
       planned_goal_ ? nav::distanceM(goal.x_m, goal.y_m, planned_goal_->x_m, planned_goal_->y_m)
                     : std::numeric_limits<double>::infinity();

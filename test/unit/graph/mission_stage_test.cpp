@@ -385,6 +385,34 @@ TEST(MissionStage, DivNavAblationsSetTheScopeAndSkipValidation) {
   EXPECT_EQ(full.last_scope, QueryScope::kAll);
 }
 
+// As OneMap: forward actions that do not move the agent (something the map does not show is in
+// the way) make the cell ahead an obstacle after more than 5 steps, and the path goes around it.
+TEST(MissionStage, StuckInFrontOfAnUnmappedObstaclePlansAroundIt) {
+  MissionFixture f(twoTargets());
+  f.publishQuery(1, {"cup", "table"});
+  f.publishMap(1, 1.0, 0.0);
+  f.publishCandidates(1, {candidate(2.0, 0.0, 1.2)}, 0);
+  auto through = [](const PathMsg& p) {
+    for (const auto& w : p.waypoints) {
+      if (w.x_m > 0.1 && w.x_m < 0.4 && w.y_m > -0.1 && w.y_m < 0.2) return true;
+    }
+    return false;
+  };
+  f.observe(0, 0, 0);
+  auto p = f.path.take();
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(through(*p));  // straight ahead at first
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(f.actions(), std::vector<ActionKind>{ActionKind::kMoveForward}) << i;
+    f.observe(0, 0, 0);  // did not move
+  }
+  p = f.path.take();
+  ASSERT_TRUE(p);
+  EXPECT_FALSE(p->waypoints.empty());
+  EXPECT_FALSE(through(*p));  // around the cell that blocked the agent
+  EXPECT_NEAR(p->goal.x_m, 2.0, 1e-9);
+}
+
 TEST(MissionStage, LowDetectorScoreOrLowSCombDoesNotPass) {
   MissionFixture f(twoTargets());
   f.publishQuery(1, {"cup", "table"});

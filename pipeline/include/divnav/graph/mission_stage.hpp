@@ -124,6 +124,11 @@ class MissionStage final : public dataflow::Stage {
   void sendValidation(const dataflow::ObservationMsg& obs);
   dataflow::ActionKind followTo(const nav::Waypoint& goal, bool is_object,
                                 const dataflow::MsgHeader& h, bool& blocked, bool& arrived);
+  /// The planner's map: the layers' N and occupied plus the artificial obstacles.
+  Status setPlannerMap();
+  /// Counts forward actions that did not move the agent; after more than 5 (OneMap) the cell
+  /// ahead becomes an artificial obstacle for the rest of the episode and the path is replanned.
+  void noteStuck();
 
   MissionStageConfig config_;
   nav::MissionStateMachine machine_;
@@ -197,6 +202,14 @@ class MissionStage final : public dataflow::Stage {
   bool arrived_ = false;
   nav::Pose2D pose_;
   nav::Waypoint target_;
+
+  // Stuck handling (per episode: the obstacles are physical).
+  static constexpr std::size_t kMaxArtificialObstacles = 256;
+  std::vector<CellIndex> artificial_obstacles_;
+  std::vector<std::uint8_t> navigable_, occupied_;  ///< The planner's map with them.
+  nav::Pose2D last_pose_;
+  dataflow::ActionKind last_action_ = dataflow::ActionKind::kStop;
+  int stuck_steps_ = 0;
 
   // Planning state.
   std::optional<nav::Waypoint> planned_goal_;
