@@ -10,6 +10,7 @@
 
 #include "divnav/eval/episode_runner.hpp"
 #include "sim_test_scenes.hpp"
+#include "small_room_run.hpp"
 
 namespace divnav::eval {
 namespace {
@@ -53,18 +54,7 @@ EpisodeResult run(graph::MissionMethod method, const Room& room, std::uint64_t n
   target.reference = "sofa";
   target.ambiguous_category = true;
   ep.targets = {target};
-  EpisodeRunConfig c;
-  c.method = method;
-  c.protocol = Protocol::kRealWorld;
-  c.map.grid.size_x = 128;
-  c.map.grid.size_y = 128;
-  c.map.feature_dim = 64;
-  c.image_px = 256;
-  c.step_budget = 150;
-  c.validator_false_reject = 0.0;  // a noise-free validator: the test is about the method
-  c.validator_false_accept = 0.0;
-  c.noise_seed = noise_seed;  // detector and encoder noise
-  auto r = runEpisode(room.scene, ep, c);
+  auto r = runEpisode(room.scene, ep, testing::smallRoomRun(method, noise_seed, 150));
   EXPECT_TRUE(r.hasValue()) << r.status().toString();
   return r ? *r : EpisodeResult{};
 }

@@ -12,6 +12,7 @@
 
 #include "divnav/eval/episode_runner.hpp"
 #include "sim_test_scenes.hpp"
+#include "small_room_run.hpp"
 
 namespace divnav::eval {
 namespace {
@@ -38,21 +39,6 @@ Bedroom makeBedroom() {
   return b;
 }
 
-EpisodeRunConfig smallRun(graph::MissionMethod method, std::uint64_t noise_seed, int budget) {
-  EpisodeRunConfig c;
-  c.method = method;
-  c.protocol = Protocol::kRealWorld;
-  c.map.grid.size_x = 128;
-  c.map.grid.size_y = 128;
-  c.map.feature_dim = 64;
-  c.image_px = 256;
-  c.step_budget = budget;
-  c.validator_false_reject = 0.0;  // a noise-free validator: the test is about the constraint
-  c.validator_false_accept = 0.0;
-  c.noise_seed = noise_seed;
-  return c;
-}
-
 sim::Episode findTheCup(const Bedroom& b) {
   sim::Episode ep;
   ep.start = {1.5, 2.0, 0.0};  // facing east, the nightstand 3 m ahead
@@ -71,8 +57,8 @@ TEST(StatedConstraints, CupInTheBedroomIsValidatedAndFound) {
   int found = 0;
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     EpisodeTrace trace;
-    auto r = runEpisode(b.scene, findTheCup(b), smallRun(graph::MissionMethod::kDivNav, seed, 200),
-                        &trace);
+    auto r = runEpisode(b.scene, findTheCup(b),
+                        testing::smallRoomRun(graph::MissionMethod::kDivNav, seed, 200), &trace);
     ASSERT_TRUE(r.hasValue()) << r.status().toString();
     const TargetResult& t = r->targets.at(0);
     std::printf("noise seed %d: %s after %d steps, %d validations, %d rejections (%s)\n",
@@ -94,7 +80,7 @@ TEST(OneMapBaseline, QueriesTheMapWithThePrimaryTargetAlone) {
   const Bedroom b = makeBedroom();
   for (const auto method : {graph::MissionMethod::kOneMap, graph::MissionMethod::kDivNav}) {
     EpisodeTrace trace;
-    auto r = runEpisode(b.scene, findTheCup(b), smallRun(method, 1, 60), &trace);
+    auto r = runEpisode(b.scene, findTheCup(b), testing::smallRoomRun(method, 1, 60), &trace);
     ASSERT_TRUE(r.hasValue()) << r.status().toString();
     const auto& t = trace.targets.at(0);
     const std::size_t cells = 128 * 128;
