@@ -352,6 +352,15 @@ void MissionStage::publishPath(const MsgHeader& h, const std::optional<nav::Wayp
   path_out_.publish(std::move(m));
 }
 
+std::optional<ActionKind> MissionStage::turnToFace(const nav::Waypoint& p) const {
+  const double err =
+      nav::wrapAngleRad(std::atan2(p.y_m - pose_.y_m, p.x_m - pose_.x_m) - pose_.yaw_rad);
+  const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
+  if (err > half_turn) return ActionKind::kTurnLeft;
+  if (err < -half_turn) return ActionKind::kTurnRight;
+  return std::nullopt;
+}
+
 ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, const MsgHeader& h,
                                   bool& blocked, bool& arrived) {
   blocked = false;
@@ -417,12 +426,7 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
       if (arrived) return ActionKind::kStop;
       if (end_to_object <= config_.object_reach_m && creep_steps_ < kMaxCreepSteps) {
         ++creep_steps_;  // face the object and step towards it (bounded: it may be blocked)
-        const double err = nav::wrapAngleRad(
-            std::atan2(goal.y_m - pose_.y_m, goal.x_m - pose_.x_m) - pose_.yaw_rad);
-        const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
-        if (err > half_turn) return ActionKind::kTurnLeft;
-        if (err < -half_turn) return ActionKind::kTurnRight;
-        return ActionKind::kMoveForward;
+        return turnToFace(goal).value_or(ActionKind::kMoveForward);
       }
       // As close as the map allows for now: look around so the map can grow towards the object
       // (each new map replans); blocked after a full look-around without a better path end.
@@ -447,22 +451,12 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
   }
   if (is_object && !waypoints_.empty()) {
     // Within the follower's tolerance of the path end but not yet at it: creep to the end.
-    const nav::Waypoint& end = waypoints_.back();
-    const double err =
-        nav::wrapAngleRad(std::atan2(end.y_m - pose_.y_m, end.x_m - pose_.x_m) - pose_.yaw_rad);
-    const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
-    if (err > half_turn) return ActionKind::kTurnLeft;
-    if (err < -half_turn) return ActionKind::kTurnRight;
-    return ActionKind::kMoveForward;
+    return turnToFace(waypoints_.back()).value_or(ActionKind::kMoveForward);
   }
   // A search goal reached: face the goal point first (a cluster's peak may lie on the furniture
   // beside the path end), then look around, then move on.
   if (look_turns_ == 0 && nav::distanceM(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m) > 0.25) {
-    const double err =
-        nav::wrapAngleRad(std::atan2(goal.y_m - pose_.y_m, goal.x_m - pose_.x_m) - pose_.yaw_rad);
-    const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
-    if (err > half_turn) return ActionKind::kTurnLeft;
-    if (err < -half_turn) return ActionKind::kTurnRight;
+    if (auto turn = turnToFace(goal)) return *turn;
   }
   if (++look_turns_ >= config_.look_around_turns) {
     visited_.push_back(goal);

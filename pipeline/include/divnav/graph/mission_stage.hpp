@@ -124,6 +124,8 @@ class MissionStage final : public dataflow::Stage {
   void sendValidation(const dataflow::ObservationMsg& obs);
   dataflow::ActionKind followTo(const nav::Waypoint& goal, bool is_object,
                                 const dataflow::MsgHeader& h, bool& blocked, bool& arrived);
+  /// The turn towards p, or nothing when p is within half a turn step of the heading.
+  std::optional<dataflow::ActionKind> turnToFace(const nav::Waypoint& p) const;
   /// The planner's map: the layers' N and occupied plus the artificial obstacles.
   Status setPlannerMap();
   /// Counts forward actions that did not move the agent; after more than 5 (OneMap) the cell
