@@ -73,7 +73,9 @@ function(divnav_test name)
     endif()
     set(labels ${ARG_LABELS})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  # A test that hangs fails after 10 minutes (the slowest takes ~30 s, a few times that under
+  # ASan) instead of holding the suite until CI's limit, and ctest names it.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}" TIMEOUT 600)
   if("tsan" IN_LIST labels)
     set_property(GLOBAL APPEND PROPERTY DIVNAV_TSAN_TESTS ${name})
   endif()

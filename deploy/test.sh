@@ -2,7 +2,7 @@
 # Sets up a fresh Debian 12 machine and runs the whole test suite:
 #   1. deploy/setup.sh (apt packages)
 #   2. format check (clang-format)
-#   3. RelWithDebInfo build, warnings as errors, full ctest
+#   3. Release build, warnings as errors, full ctest
 #   4. ASan+UBSan build (gcc), full ctest
 #   5. TSan build (clang) of the concurrency tests only (ctest label "tsan", target tsan_tests)
 # Usage: deploy/test.sh [--quick]   (--quick: step 3 only)
@@ -33,13 +33,17 @@ run_suite() {  # name, build target, ctest args..., then -- cmake args
   (cd "build-$name" && ctest --output-on-failure -j "$jobs" "${ctest_args[@]}")
 }
 
-run_suite release all -- -DCMAKE_BUILD_TYPE=RelWithDebInfo
+# Release (-O3) without debug info and the sanitizer builds with line tables only (-g1): debug
+# info is about a third of the compile time, and a sanitizer report needs only file:line.
+run_suite release all -- -DCMAKE_BUILD_TYPE=Release
 if ((quick)); then exit 0; fi
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  run_suite asan all -LE nosan -- -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
-  -DCMAKE_C_FLAGS_DEBUG="-O1 -g" -DDIVNAV_SANITIZE=address,undefined \
+  run_suite asan all -LE nosan -- -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
+  -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DDIVNAV_SANITIZE=address,undefined \
   -DDIVNAV_BUILD_BENCH=OFF
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-  run_suite tsan tsan_tests -L tsan -- -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDIVNAV_SANITIZE=thread \
+  run_suite tsan tsan_tests -L tsan -- -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DCMAKE_C_FLAGS_DEBUG="-O1 -gline-tables-only" \
+  -DDIVNAV_SANITIZE=thread \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDIVNAV_BUILD_BENCH=OFF
 echo "== all suites passed"

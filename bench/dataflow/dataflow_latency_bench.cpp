@@ -19,8 +19,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <regex>
@@ -70,6 +72,35 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
+/// CPU seconds (user + system) and peak resident set (MiB) of a process (0: this one), from
+/// /proc; zeros if it is gone.
+struct ProcUsage {
+  double cpu_s = 0.0;
+  double peak_rss_mib = 0.0;
+};
+ProcUsage procUsage(pid_t pid) {
+  const std::string base = pid == 0 ? std::string("/proc/self") : "/proc/" + std::to_string(pid);
+  ProcUsage u;
+  const std::string text = readFile(base + "/stat");
+  const auto close = text.rfind(')');
+  if (close != std::string::npos) {
+    std::istringstream in(text.substr(close + 2));
+    std::string field;
+    std::vector<std::string> f;
+    while (in >> field) f.push_back(field);
+    // After the command: state is field 3, utime 14 and stime 15 (1-based, man proc).
+    if (f.size() > 13) {
+      const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+      u.cpu_s = (std::stod(f[11]) + std::stod(f[12])) / tick;
+    }
+  }
+  std::ifstream status(base + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) u.peak_rss_mib = std::stod(line.substr(6)) / 1024.0;
+  }
+  return u;
+}
+
 std::vector<std::string> stageYaml(const Config& c, const fs::path& /*dir*/) {
   const std::string map = "map: {preset: sim, size_x: " + std::to_string(c.size) +
                           ", size_y: " + std::to_string(c.size) +
@@ -104,6 +135,7 @@ struct Endpoint {
   std::vector<std::uint8_t> seen;
   std::vector<std::uint8_t> seen_candidates;
   std::atomic<std::uint64_t> last_seq{0};
+  double feed_cpu_s = 0.0;  ///< CPU the feeding thread spent making frames (not the graph's)
 
   void connect(Bus& bus, int frames) {
     obs = *bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
@@ -241,9 +273,16 @@ void feed(Endpoint& e, const Config& c) {
   const auto now = std::chrono::steady_clock::now().time_since_epoch();
   auto next = std::chrono::steady_clock::time_point((now / period + 1) * period) -
               std::chrono::microseconds(static_cast<std::int64_t>(c.lead_ms * 1e3));
+  auto thread_cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
   for (int k = 0; k < c.frames; ++k) {
     std::this_thread::sleep_until(next);
+    const double t0 = thread_cpu();
     e.publishFrame(c, k);
+    e.feed_cpu_s += thread_cpu() - t0;
     next += period;
   }
   // Let the last frame come out (five stages: at most ~5 periods).
@@ -281,12 +320,18 @@ int runInProcess(const Config& c, const fs::path& dir) {
     if (!s->start()) return 1;
     threads.push_back(std::make_unique<StageThread>(*s, clock));
   }
+  const ProcUsage before = procUsage(0);
   feed(e, c);
+  const ProcUsage after = procUsage(0);
   for (auto& t : threads) t->stopAndJoin();
   e.stopCollector();
   std::vector<runtime::HealthRow> rows;
   for (auto& s : stages) rows.push_back({"inproc", s->name(), s->health().snapshot()});
   std::printf("%s", runtime::formatHealthTable(rows).c_str());
+  std::printf(
+      "inproc      cpu %.1f ms per frame (the stages: this process less making the frames), "
+      "peak RSS %.0f MiB\n",
+      (after.cpu_s - before.cpu_s - e.feed_cpu_s) * 1e3 / c.frames, after.peak_rss_mib);
   report("inproc", c, e);
   return 0;
 }
@@ -365,9 +410,21 @@ int runDds(const Config& c, const fs::path& dir, bool multi, std::map<std::strin
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   std::this_thread::sleep_for(std::chrono::seconds(1));  // inner hops discover too
+  std::vector<ProcUsage> child_before;
+  for (auto& [pid, log] : r.children) child_before.push_back(procUsage(pid));
   feed(e, c);
   (*bridges)->stop(200);
   e.stopCollector();
+  double cpu = 0.0, rss = 0.0;
+  for (std::size_t i = 0; i < r.children.size(); ++i) {
+    const ProcUsage u = procUsage(r.children[i].first);
+    cpu += u.cpu_s - child_before[i].cpu_s;
+    rss += u.peak_rss_mib;
+  }
+  std::printf(
+      "%-10s  cpu %.1f ms per frame (the stage processes), peak RSS %.0f MiB summed over "
+      "%zu processes\n",
+      multi ? "multi" : "all-in-one", cpu * 1e3 / c.frames, rss, r.children.size());
   for (auto& [pid, log] : r.children) {
     kill(pid, SIGTERM);
     int st = 0;

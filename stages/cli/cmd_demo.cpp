@@ -76,7 +76,7 @@ int runDemo(const DemoOptions& o) {
     g.scene = std::make_shared<const sim::Scene>(std::move(*scene));
     gen = std::move(g);
   } else {
-    gen = eval::generateEpisode(o.seed, 3);
+    gen = eval::generateEpisode(o.seed);
   }
   if (!gen) {
     spdlog::error("demo: {}", gen.status().toString());

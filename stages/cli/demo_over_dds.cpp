@@ -147,6 +147,11 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
   for (int i = 0; i < 5; ++i) {
     YAML::Node s = stage(core[i], 3 + i);
     if (std::string(core[i]) != "blend") s["map"] = YAML::Clone(map);
+    if (std::string(core[i]) == "integrate") {
+      s["blur_radius_m"] = rc.integration.blur_radius_m;
+      s["blur_depth_factor"] = rc.integration.depth_factor;
+    }
+    if (std::string(core[i]) == "blend") s["alpha"] = rc.blend_alpha;
     stages.push_back(s);
   }
   {
@@ -156,6 +161,8 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
     for (const auto& t : gen.episode.targets) joined += (joined.empty() ? "" : "|") + t.instruction;
     s["instructions"] = joined;
     s["method"] = graph::missionMethodName(rc.method);
+    s["query_scope"] = queryScopeName(rc.query_scope);
+    s["validation"] = rc.validation;
     s["step_budget"] = rc.step_budget;
     s["continue_after_not_found"] = rc.protocol == eval::Protocol::kRealWorld;
     stages.push_back(s);

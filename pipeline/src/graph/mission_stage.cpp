@@ -150,6 +150,7 @@ void MissionStage::sendInstruction(const std::string& text) {
   }
   m->query_id = query_id_;
   m->text = text;
+  m->scope = config_.method == MissionMethod::kOneMap ? QueryScope::kPrimary : config_.query_scope;
   instruction_out_.publish(std::move(m));
 }
 
@@ -157,14 +158,15 @@ void MissionStage::startTarget(int index) {
   target_index_ = index;
   instruction_ = config_.instructions[static_cast<std::size_t>(index)];
   query_ready_ = false;
-  requery_pending_ = config_.method == MissionMethod::kOneMap;
   s_comb_complete_ = false;
   consensus_dirty_ = false;
   candidates_ = {};
   detections_ = {};
   rejected_.clear();
   visited_.clear();
+  checked_resets_ = 0;
   look_turns_ = 0;
+  creep_steps_ = 0;
   verdict_.reset();
   request_open_ = false;
   awaiting_verdict_ = false;
@@ -203,18 +205,8 @@ void MissionStage::drainInputs() {
     if (!valid) {
       reject("query set", valid);
     } else if (q->query_id == query_id_ && !query_ready_) {
-      if (requery_pending_) {
-        // OneMap baseline: only the primary target goes to the map.
-        requery_pending_ = false;
-        decomposition_ = q->decomposition;
-        const std::string primary = q->texts.front();
-        spdlog::info("{}: onemap baseline: primary target \"{}\" of \"{}\"", name(), primary,
-                     instruction_);
-        sendInstruction(primary);
-      } else {
-        if (config_.method == MissionMethod::kDivNav) decomposition_ = q->decomposition;
-        query_ready_ = true;
-      }
+      decomposition_ = q->decomposition;
+      query_ready_ = true;
     }
   }
   // S_comb windows of the current query (from its first full window on).
@@ -247,8 +239,7 @@ void MissionStage::drainInputs() {
       layers_ = std::move(l);
       ++map_seq_;
       consensus_dirty_ = true;
-      const auto& L = layers_->layers;
-      if (Status b = planner_.setMap(g, L.navigable, L.occupied); !b) {
+      if (Status b = setPlannerMap(); !b) {
         reject("exploration layers (planner)", b);
       } else {
         have_map_ = true;
@@ -270,7 +261,52 @@ void MissionStage::drainInputs() {
   }
 }
 
+Status MissionStage::setPlannerMap() {
+  const GridGeometry& g = config_.map.grid;
+  const auto& L = layers_->layers;
+  if (artificial_obstacles_.empty()) return planner_.setMap(g, L.navigable, L.occupied);
+  // Cells the agent was stuck in front of are obstacles (dilated by the navigable kernel's
+  // half-width, as the update stage dilates the occupied layer).
+  navigable_.assign(L.navigable.begin(), L.navigable.end());
+  occupied_.assign(L.occupied.begin(), L.occupied.end());
+  const int r = navigableKernelCells(config_.map.agent_radius_m, g.cell_size_m) / 2;
+  for (const CellIndex& c : artificial_obstacles_) {
+    occupied_[static_cast<std::size_t>(g.linear(c))] = 1;
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) {
+        const CellIndex d{c.ix + dx, c.iy + dy};
+        if (g.contains(d)) navigable_[static_cast<std::size_t>(g.linear(d))] = 0;
+      }
+    }
+  }
+  return planner_.setMap(g, navigable_, occupied_);
+}
+
+void MissionStage::noteStuck() {
+  // OneMap (navigator add_data): the same cell and heading for more than 5 steps while following
+  // a path means something the map does not show blocks the way: mark the cell ahead as an
+  // obstacle and plan around it. Here: forward actions that did not move the agent.
+  const bool same = std::abs(pose_.x_m - last_pose_.x_m) < 0.01 &&
+                    std::abs(pose_.y_m - last_pose_.y_m) < 0.01 &&
+                    std::abs(nav::wrapAngleRad(pose_.yaw_rad - last_pose_.yaw_rad)) < 1e-3;
+  stuck_steps_ = same && last_action_ == ActionKind::kMoveForward ? stuck_steps_ + 1 : 0;
+  last_pose_ = pose_;
+  if (stuck_steps_ <= 5 || !layers_) return;
+  stuck_steps_ = 0;
+  const GridGeometry& g = config_.map.grid;
+  // Two cells ahead: the dilation then blocks the way forward, not the agent's own cell.
+  const double ahead_m = 2.0 * g.cell_size_m;
+  const auto cell = g.cellAt(pose_.x_m + ahead_m * std::cos(pose_.yaw_rad),
+                             pose_.y_m + ahead_m * std::sin(pose_.yaw_rad));
+  if (!cell || artificial_obstacles_.size() >= kMaxArtificialObstacles) return;
+  artificial_obstacles_.push_back(*cell);
+  spdlog::info("{}: stuck at ({:.2f}, {:.2f}): obstacle added ahead ({} so far)", name(), pose_.x_m,
+               pose_.y_m, artificial_obstacles_.size());
+  if (setPlannerMap()) ++map_seq_;  // replan on the changed map
+}
+
 void MissionStage::publishAction(ActionKind kind, const MsgHeader& h) {
+  last_action_ = kind;
   Loan<ActionMsg> a = action_out_.loan();
   if (!a) {
     lost("action (pool exhausted)", 1);
@@ -278,6 +314,7 @@ void MissionStage::publishAction(ActionKind kind, const MsgHeader& h) {
   }
   a->header = h;
   a->header.query_epoch = query_id_;  // the query in force for the frame this action leads to
+  a->header.search_epoch = checked_resets_;  // and the search within it (C resets)
   a->action_id = ++action_id_;
   a->kind = kind;
   action_out_.publish(std::move(a));
@@ -299,6 +336,7 @@ void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, d
   m->distance_to_goal_m = distance;
   m->found = found_;
   m->finished = finished_;
+  m->checked_resets = checked_resets_;
   status_out_.publish(std::move(m));
 }
 
@@ -326,10 +364,20 @@ void MissionStage::publishPath(const MsgHeader& h, const std::optional<nav::Wayp
   path_out_.publish(std::move(m));
 }
 
+std::optional<ActionKind> MissionStage::turnToFace(const nav::Waypoint& p) const {
+  const double err =
+      nav::wrapAngleRad(std::atan2(p.y_m - pose_.y_m, p.x_m - pose_.x_m) - pose_.yaw_rad);
+  const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
+  if (err > half_turn) return ActionKind::kTurnLeft;
+  if (err < -half_turn) return ActionKind::kTurnRight;
+  return std::nullopt;
+}
+
 ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, const MsgHeader& h,
                                   bool& blocked, bool& arrived) {
   blocked = false;
   arrived = false;
+  noteStuck();
   const double moved_m =
       planned_goal_ ? nav::distanceM(goal.x_m, goal.y_m, planned_goal_->x_m, planned_goal_->y_m)
                     : std::numeric_limits<double>::infinity();
@@ -337,7 +385,10 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
   // A refined object position (newer sighting, a few cm to decimetres) is the same object: the
   // look-around count at an unreachable path end goes on, or it would never run out.
   const bool other_goal = new_goal && (!is_object || moved_m > 0.5);
-  if (other_goal) look_turns_ = 0;
+  if (other_goal) {
+    look_turns_ = 0;
+    creep_steps_ = 0;
+  }
   nav::PlanResult plan;
   if (new_goal || planned_map_seq_ != map_seq_ || !follower_.hasPath()) {
     nav::AStarPlanner& p = planner_;
@@ -385,8 +436,15 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
     const double to_end = nav::distanceM(pose_.x_m, pose_.y_m, end.x_m, end.y_m);
     const double end_to_object = nav::distanceM(end.x_m, end.y_m, goal.x_m, goal.y_m);
     if (to_end <= 0.2) {
-      arrived = end_to_object <= config_.object_reach_m;
+      // Arrived only when the agent itself is within reach (the success radius): the path end
+      // may be within reach while the agent stopped up to 0.2 m short of it, which made FOUNDs
+      // land 0.5-0.7 m from the object.
+      arrived = nav::distanceM(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m) <= config_.object_reach_m;
       if (arrived) return ActionKind::kStop;
+      if (end_to_object <= config_.object_reach_m && creep_steps_ < kMaxCreepSteps) {
+        ++creep_steps_;  // face the object and step towards it (bounded: it may be blocked)
+        return turnToFace(goal).value_or(ActionKind::kMoveForward);
+      }
       // As close as the map allows for now: look around so the map can grow towards the object
       // (each new map replans); blocked after a full look-around without a better path end.
       if (++look_turns_ > config_.look_around_turns) {
@@ -410,22 +468,12 @@ ActionKind MissionStage::followTo(const nav::Waypoint& goal, bool is_object, con
   }
   if (is_object && !waypoints_.empty()) {
     // Within the follower's tolerance of the path end but not yet at it: creep to the end.
-    const nav::Waypoint& end = waypoints_.back();
-    const double err =
-        nav::wrapAngleRad(std::atan2(end.y_m - pose_.y_m, end.x_m - pose_.x_m) - pose_.yaw_rad);
-    const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
-    if (err > half_turn) return ActionKind::kTurnLeft;
-    if (err < -half_turn) return ActionKind::kTurnRight;
-    return ActionKind::kMoveForward;
+    return turnToFace(waypoints_.back()).value_or(ActionKind::kMoveForward);
   }
   // A search goal reached: face the goal point first (a cluster's peak may lie on the furniture
   // beside the path end), then look around, then move on.
   if (look_turns_ == 0 && nav::distanceM(pose_.x_m, pose_.y_m, goal.x_m, goal.y_m) > 0.25) {
-    const double err =
-        nav::wrapAngleRad(std::atan2(goal.y_m - pose_.y_m, goal.x_m - pose_.x_m) - pose_.yaw_rad);
-    const double half_turn = 0.5 * config_.follower.turn_step_deg * M_PI / 180.0;
-    if (err > half_turn) return ActionKind::kTurnLeft;
-    if (err < -half_turn) return ActionKind::kTurnRight;
+    if (auto turn = turnToFace(goal)) return *turn;
   }
   if (++look_turns_ >= config_.look_around_turns) {
     visited_.push_back(goal);
@@ -626,6 +674,15 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
   } else {
     held_.frame.reset();
   }
+  if (out->no_goal_reset) {
+    // No goal left (OneMap): the map owner resets C when the status shows the count grow, and
+    // the search goals reached so far are open again. Rejected places stay rejected.
+    ++checked_resets_;
+    visited_.clear();
+    planned_goal_.reset();
+    spdlog::info("{}: \"{}\": no candidate left, searched map C reset ({})", name(), instruction_,
+                 checked_resets_);
+  }
   if (out->mark_searched) {
     rejected_.push_back({out->searched_place, std::max(out->searched_radius_m, 0.5)});
     ++rejections_;
@@ -633,7 +690,7 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
   }
   if (out->request_validation) {
     request_id_ = out->validation_request_id;
-    if (config_.method == MissionMethod::kOneMap) {
+    if (config_.method == MissionMethod::kOneMap || !config_.validation) {
       verdict_ = nav::ValidationVerdict{request_id_, true};  // no validation: FOUND on consensus
     } else {
       request_open_ = true;
@@ -794,9 +851,11 @@ Status registerMissionStage(StageRegistry& registry) {
     auto map = parseMapConfig(*map_node, f.where());
     if (!map) return map.status();
     cfg.map = *map;
-    std::string instructions, method = "divnav";
+    std::string instructions, method = "divnav", scope = "all";
     if (Status s = f.get("instructions", instructions); !s) return s;
     if (Status s = f.get("method", method); !s) return s;
+    if (Status s = f.get("query_scope", scope); !s) return s;
+    if (Status s = f.get("validation", cfg.validation); !s) return s;
     if (Status s = f.get("step_budget", cfg.mission.step_budget); !s) return s;
     if (Status s = f.get("continue_after_not_found", cfg.mission.continue_after_not_found); !s) {
       return s;
@@ -817,6 +876,13 @@ Status registerMissionStage(StageRegistry& registry) {
                     f.where() + ": method must be divnav or onemap, not '" + method + "'");
     }
     cfg.method = *m;
+    auto q = queryScopeFromName(scope);
+    if (!q) {
+      return Status(
+          ErrorCode::kInvalidArgument,
+          f.where() + ": query_scope must be all, stated or primary, not '" + scope + "'");
+    }
+    cfg.query_scope = *q;
     if (Status s = cfg.validate(); !s) {
       return Status(s.code(), f.where() + ": " + s.message());
     }

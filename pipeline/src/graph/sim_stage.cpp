@@ -260,7 +260,12 @@ void SimStage::applyAction(const ActionMsg& a) {
   }
   ++actions_applied_;
   last_action_id_ = a.action_id;
-  query_epoch_ = std::max(query_epoch_, a.header.query_epoch);
+  if (a.header.query_epoch > query_epoch_) {
+    query_epoch_ = a.header.query_epoch;
+    search_epoch_ = a.header.search_epoch;
+  } else if (a.header.query_epoch == query_epoch_) {
+    search_epoch_ = std::max(search_epoch_, a.header.search_epoch);
+  }
   path_length_m_ += outcome.moved_m;
   if (outcome.collided) ++collisions_;
 }
@@ -322,6 +327,7 @@ void SimStage::publish(const TickContext& ctx) {
   header.source_seq = frame_;
   header.source_stamp_ns = ctx.now_ns;
   header.query_epoch = std::max(query_epoch_, config_.first_query_epoch);
+  header.search_epoch = header.query_epoch == query_epoch_ ? search_epoch_ : 0;
   obs->header = header;
   obs->frame_id = "sim_camera";
   obs->width_px = frame_scratch_.width_px;

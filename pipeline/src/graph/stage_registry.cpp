@@ -234,6 +234,15 @@ StagePtr makeIntegrate(const YAML::Node& n) {
   } else if (!integration.empty()) {
     return bad(f.where(), "integration '" + integration + "' is not sim or robot");
   }
+  // The blur, over the preset's (the evaluation's blur study changes it).
+  for (Status s : {f.get("blur_radius_m", cfg.integration.blur_radius_m),
+                   f.get("blur_depth_factor", cfg.integration.depth_factor)}) {
+    if (!s) return s;
+  }
+  if (!(cfg.integration.blur_radius_m >= 0.0 && cfg.integration.blur_radius_m <= 5.0) ||
+      !(cfg.integration.depth_factor >= 0.0 && cfg.integration.depth_factor <= 1.0)) {
+    return bad(f.where(), "blur_radius_m must be in [0, 5] and blur_depth_factor in [0, 1]");
+  }
   if (Status s = f.finish(); !s) return s;
   return std::unique_ptr<dataflow::Stage>(std::make_unique<IntegrateStage>(name, cfg));
 }

@@ -67,6 +67,7 @@ Status UpdateStage::start() {
   map_epoch_ = meta.map_epoch;
   query_id_ = meta.query_id;
   batch_id_ = meta.batch_id;
+  adopt_checked_resets_ = true;  // C came back as it was: the next frame gives the count
   last_header_.source_seq = last_source_seq_;
   writer_->start();
   std::fill(published_version_.begin(), published_version_.end(), 0);
@@ -84,6 +85,8 @@ void UpdateStage::tick(const TickContext& ctx) {
     if (q.query_id <= query_id_) return;
     map_.resetChecked();  // a new query: the searched map C starts empty
     query_id_ = q.query_id;
+    checked_resets_ = 0;
+    adopt_checked_resets_ = false;
     layers_dirty_ = true;
   };
   inbox_.collect(queries_);
@@ -124,12 +127,13 @@ void UpdateStage::tick(const TickContext& ctx) {
              Status(ErrorCode::kSizeMismatch, "made for another grid"));
       continue;
     }
+    applySearchEpoch(m->header);  // before the frame: it is the first of the new search
     if (Status s = map_.integrate(m->cells); !s) {
       reject("measurements " + std::to_string(seq), s);
       continue;
     }
     if (frames_fused_ == 0 && last_source_seq_ == 0 && config_.footprint_bonus > 0.0f) {
-      (void)map_.addPrecisionBonus(m->cells.camera_x_m, m->cells.camera_y_m,
+      (void)map_.addFootprintBonus(m->cells.camera_x_m, m->cells.camera_y_m,
                                    config_.footprint_half_size_m, config_.footprint_bonus);
     }
     ++frames_fused_;
@@ -150,6 +154,20 @@ void UpdateStage::tick(const TickContext& ctx) {
   publishChangedTiles(progressed);
   if (layers_dirty_) publishLayers();
   if (writer_ && batch_id_ != batch_before) (void)writer_->markBatch(mark());
+}
+
+void UpdateStage::applySearchEpoch(const MsgHeader& h) {
+  if (h.query_epoch != query_id_) return;
+  if (adopt_checked_resets_) {  // after a reload C is as checkpointed: take the count
+    checked_resets_ = h.search_epoch;
+    adopt_checked_resets_ = false;
+  } else if (h.search_epoch > checked_resets_) {
+    // The mission found no goal left and reset the search (OneMap): C starts empty again, with
+    // this frame, as in lockstep; the count rides on the frame (mission action -> sim -> frame).
+    map_.resetChecked();
+    checked_resets_ = h.search_epoch;
+    layers_dirty_ = true;
+  }
 }
 
 void UpdateStage::publishChangedTiles(bool progressed) {

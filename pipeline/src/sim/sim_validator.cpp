@@ -65,30 +65,36 @@ Expected<ValidationResult> SimValidator::groundTruth(const ValidationRequest& re
                     "\" is not a category the simulator knows";
     return result;
   }
+  // A fine-grained name ("mantel clock") is that object, not any clock.
+  const std::string fine = fineNameOf(primary_text);
   std::vector<const Instance*> candidates;
   for (const auto& [id, count] : pixels) {
     const Instance* inst = scene_->findInstance(id);
-    if (inst != nullptr && inst->category == primary && count >= config_.min_pixels) {
+    if (inst != nullptr && inst->category == primary && count >= config_.min_pixels &&
+        (fine.empty() || inst->attributes.fine_name == fine)) {
       candidates.push_back(inst);
     }
   }
   result.primary_present = !candidates.empty();
   if (!result.primary_present) {
-    result.reason = "simulated validator: no " + primary + " visible in the box";
+    result.reason =
+        "simulated validator: no " + (fine.empty() ? primary : fine) + " visible in the box";
     return result;
   }
   std::string skipped;
   bool any_constraint = !parts.attributes.empty();
   const Instance* satisfying = nullptr;
+  // Only what the instruction states is checked: an inferred place ("cup" -> in the kitchen)
+  // or an implied object only steered the search.
+  const std::vector<const DecomposedTarget*> constraints = statedConstraints(request.decomposition);
   for (const Instance* inst : candidates) {
     const Attributes& a = inst->attributes;
     bool all = attributesMatch(parts.attributes, a.colour, a.material, a.size);
-    for (const DecomposedTarget& t : request.decomposition.targets) {
-      if (t.is_primary || t.relation.empty()) continue;
-      const auto holds = relationHolds(*scene_, *inst, t.relation, t.text);
+    for (const DecomposedTarget* t : constraints) {
+      const auto holds = relationHolds(*scene_, *inst, t->relation, t->text);
       if (!holds) {
-        if (skipped.find(t.text) == std::string::npos)
-          skipped += " '" + t.relation + " " + t.text + "'";
+        if (skipped.find(t->text) == std::string::npos)
+          skipped += " '" + t->relation + " " + t->text + "'";
         continue;
       }
       any_constraint = true;

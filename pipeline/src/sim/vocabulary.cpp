@@ -209,6 +209,22 @@ AttributedCategory splitAttributes(std::string_view phrase) {
 
 std::string detectorCategory(std::string_view phrase) { return splitAttributes(phrase).category; }
 
+std::string fineNameOf(std::string_view phrase) {
+  const AttributedCategory parts = splitAttributes(phrase);
+  if (parts.category.empty()) return "";
+  std::vector<std::string> words = tokenizeWords(normalisePhrase(phrase));
+  std::string rest;
+  for (std::size_t i = parts.attributes.size(); i < words.size(); ++i) {
+    rest += (rest.empty() ? "" : " ") + words[i];
+  }
+  const CategoryInfo* info = findCategory(parts.category);
+  if (info == nullptr) return "";
+  for (const std::string& fine : info->fine_names) {
+    if (fine == rest) return fine;
+  }
+  return "";
+}
+
 bool attributesMatch(const std::vector<std::string>& words, const std::string& colour,
                      const std::string& material, const std::string& size) {
   for (const std::string& w : words) {
@@ -245,21 +261,44 @@ const std::vector<std::string>& sizeWords() {
 
 const std::vector<Demand>& demands() {
   static const std::vector<Demand> list = {
-      {"I need to dry my hands", "towel"},
-      {"I want to watch something on TV", "remote"},
-      {"I am thirsty and want a hot drink", "cup"},
-      {"I need to brush my teeth", "toothbrush"},
-      {"the kitchen is on fire!", "fire extinguisher"},
-      {"I want to read a story before sleeping", "book"},
-      {"I have to answer an email", "laptop"},
-      {"it is raining outside and I must go out", "umbrella"},
-      {"I want to take a nap", "bed"},
-      {"I need to wash my hands with something", "soap"},
-      {"my child wants something to cuddle", "teddy bear"},
-      {"I have to throw away this wrapper", "trash can"},
-      {"I am hungry for a piece of fruit", "apple"},
-      {"I need to call my mother", "phone"},
-      {"it is too dark to read here", "lamp"},
+      {{"I need to dry my hands", "my hands are wet, I need something to dry them",
+        "I just got out of the shower and need to dry myself"},
+       "towel"},
+      {{"I want to watch something on TV", "I want to change the TV channel",
+        "the TV is too loud, I need to turn it down"},
+       "remote"},
+      {{"I am thirsty and want a hot drink", "I would like a cup of tea",
+        "I want to drink some coffee"},
+       "cup"},
+      {{"I need to brush my teeth", "my teeth need brushing", "I want to clean my teeth"},
+       "toothbrush"},
+      {{"the kitchen is on fire!", "help, there is a fire!", "something is burning, help!"},
+       "fire extinguisher"},
+      {{"I want to read a story before sleeping", "I would like something to read",
+        "I feel like reading a novel"},
+       "book"},
+      {{"I have to answer an email", "I need to check my emails",
+        "I have to write a report for work"},
+       "laptop"},
+      {{"it is raining and I have to go out", "it's pouring and I have to leave",
+        "I need to stay dry in the rain"},
+       "umbrella"},
+      {{"I want to take a nap", "I am tired and want to lie down", "I need some sleep"}, "bed"},
+      {{"my hands are greasy and need a good scrub", "I need something to lather my hands with",
+        "these hands are filthy, I have to scrub them"},
+       "soap"},
+      {{"my child wants something to cuddle", "the baby needs a soft toy",
+        "my kid can't sleep without a cuddly toy"},
+       "teddy bear"},
+      {{"I have to throw away this wrapper", "where can I put this rubbish?",
+        "I need to get rid of some garbage"},
+       "trash can"},
+      {{"I am hungry for a piece of fruit", "I would like a healthy snack",
+        "I want to eat some fruit"},
+       "apple"},
+      {{"I need to call my mother", "I want to text a friend", "I have to make a call"}, "phone"},
+      {{"it is too dark to read here", "I need more light to read", "this room is too dark"},
+       "lamp"},
   };
   return list;
 }

@@ -34,6 +34,7 @@
 #include "divnav/dds/writer.hpp"
 #include "divnav/integrators/feature_integrator.hpp"
 #include "divnav/map/belief_map.hpp"
+#include "divnav/map/map_checkpoint.hpp"
 #include "divnav/query/similarity_engine.hpp"
 #include "graph_sequence.hpp"
 #include "synthetic_frames.hpp"
@@ -392,6 +393,11 @@ TEST(DataflowDds, KilledAndRestartedUpdateProcessReproducesTheNoFaultMap) {
   ASSERT_TRUE(waitMatched(feeder, 10000)) << run.logs();
   feeder.publishQuery();
   for (int k = 0; k < 4; ++k) ASSERT_TRUE(sendPaced(feeder, k)) << "frame " << k << run.logs();
+  // The checkpoint writer runs off the tick: on a loaded machine it may not have committed one
+  // yet, and the restart would then start empty (correct, but not the reload this is about).
+  const std::string ckpt = (run.dir() / "map.ckpt").string();
+  ASSERT_TRUE(waitUntil([&] { return CheckpointStore::exists(ckpt); }, 10000))
+      << "no checkpoint committed" << run.logs();
   run.kill("update", SIGKILL);  // no stop(), no final checkpoint
   // Two frames while the update process is down: integrate still publishes them (durable).
   for (int k = 4; k < 6; ++k) {

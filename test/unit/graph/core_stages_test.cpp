@@ -211,5 +211,52 @@ TEST(UpdateStage, CrashAndRestartReproducesTheNoFaultMap) {
   EXPECT_NE(a, b);
 }
 
+// Issue 10, defect 4: the mission found no goal left and resets the search within the query, as
+// OneMap does; the count rides on the frames (header.search_epoch: mission action -> sim ->
+// frame), so C is reset before the first frame with a larger count of the current query, once.
+TEST(UpdateStage, ResetsTheSearchedMapWhenTheFramesSearchEpochGrows) {
+  const auto stream = measurementStream(8);
+  UpdateHarness h("");
+  UpdateHarness plain("");  // the same frames, never reset
+  for (UpdateHarness* u : {&h, &plain}) {
+    auto qpub = *u->bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "t");
+    Loan<QuerySetMsg> q = qpub.loan();
+    must(q).query_id = 1;
+    qpub.publish(std::move(q));
+  }
+  auto checkedSum = [](UpdateHarness& u) {
+    std::vector<float> c;
+    u.stage->map().denseCheckedPrecision(c);
+    double sum = 0.0;
+    for (float v : c) sum += v;
+    return sum;
+  };
+  auto feed = [&](int k, std::uint64_t query, std::uint32_t search) {
+    CellMeasurementsMsg m = stream[k];
+    m.header.query_epoch = query;
+    m.header.search_epoch = search;
+    h.feed(m);
+    m.header.search_epoch = 0;
+    plain.feed(m);
+  };
+  for (int k = 0; k < 3; ++k) feed(k, 1, 0);
+  const double before = checkedSum(h);
+  ASSERT_GT(before, 0);
+  EXPECT_EQ(before, checkedSum(plain));
+  feed(3, 1, 1);  // the first frame after the reset: C holds that frame only
+  const double after_reset = checkedSum(h);
+  EXPECT_GT(after_reset, 0);
+  EXPECT_LT(after_reset, checkedSum(plain));
+  EXPECT_GT(h.stage->map().counts().explored, 0);  // E stays
+  EXPECT_EQ(h.stage->map().counts().explored, plain.stage->map().counts().explored);
+  feed(4, 1, 1);  // the same count: already done, C grows again
+  const double grown = checkedSum(h);
+  EXPECT_GT(grown, after_reset);
+  feed(5, 2, 7);  // a frame of another query (its set not here): not this query's count
+  EXPECT_GE(checkedSum(h), grown);
+  feed(6, 1, 2);  // the next reset
+  EXPECT_LT(checkedSum(h), grown);
+}
+
 }  // namespace
 }  // namespace divnav::graph

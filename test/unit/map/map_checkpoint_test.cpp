@@ -160,7 +160,7 @@ TEST(MapCheckpoint, CorruptOrMismatchedFilesLeaveTheMapUnchanged) {
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(saveAll(map, dir, {}).isOk());
   auto target = filledMap(FeatureStorage::kFloat32);
-  ASSERT_TRUE(target.addPrecisionBonus(0, 0, 0.5, 3.0f).isOk());
+  ASSERT_TRUE(target.addFootprintBonus(0, 0, 0.5, 3.0f).isOk());
   std::vector<float> before;
   target.densePrecision(before);
 

@@ -31,22 +31,30 @@ TEST(WakeSignal, EveryEventOfAProducerThreadIsSeenWithItsData) {
   std::atomic<int> acked{0};
   int value = 0;
   constexpr int kEvents = 2000;
+  // Read before the producer starts: read after, it may already include event 1, and the wait
+  // for a change would wait for an event that only comes after the ack (this hung once).
+  std::uint32_t seen = w.current();
   std::thread producer([&] {
     for (int i = 1; i <= kEvents; ++i) {
-      while (acked.load(std::memory_order_acquire) != i - 1) std::this_thread::yield();
+      while (acked.load(std::memory_order_acquire) < i - 1) std::this_thread::yield();
       value = i;
       w.notify();
     }
   });
-  std::uint32_t seen = w.current();
+  int missed = 0;
   for (int i = 1; i <= kEvents; ++i) {
-    while (!w.waitChangedUntilNs(seen, monotonicNowNs() + 3'600'000'000'000LL, nullptr)) {
+    // Ten seconds: only a lost event (a bug) runs out, and then the test fails, not hangs.
+    if (!w.waitChangedUntilNs(seen, monotonicNowNs() + 10'000'000'000LL, nullptr)) {
+      missed = i;
+      acked.store(kEvents, std::memory_order_release);  // let the producer finish
+      break;
     }
     seen = w.current();
-    ASSERT_EQ(value, i);
+    EXPECT_EQ(value, i);
     acked.store(i, std::memory_order_release);
   }
   producer.join();
+  EXPECT_EQ(missed, 0) << "event " << missed << " was never seen";
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "divnav/sim/vocabulary.hpp"
 #include "sim_test_scenes.hpp"
 
 namespace divnav::sim {
@@ -97,6 +98,76 @@ TEST(SimValidator, AttributesOfThePrimaryTargetArePartOfTheConstraint) {
   req.decomposition = remoteOn("table");
   req.decomposition.primary = "blue remote";
   EXPECT_TRUE(val->groundTruth(req)->confirmed());
+}
+
+// Issue 10, defect 1: an inferred place steers the search only. "find the remote" gets the
+// inferred "in the kitchen" from the rules; the remote in the living room is still the remote.
+TEST(SimValidator, InferredAndImpliedTargetsAreNotConstraints) {
+  const Scene s = testing::makeTwoRemotesRoom();  // one living room
+  auto val = SimValidator::create(s, SimValidatorConfig{});
+  ASSERT_TRUE(val.hasValue());
+  const auto on_table = remoteImage(6);
+  ValidationRequest req;
+  req.box = {38, 38, 62, 62};
+  req.image.labels = {on_table.data(), 100, 100};
+  req.decomposition = remoteOn("kitchen", "in");
+  EXPECT_FALSE(val->groundTruth(req)->confirmed());  // stated: "the remote in the kitchen"
+  req.decomposition.targets[1].kind = TargetKind::kInferred;
+  auto r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_TRUE(r->confirmed()) << r->reason;
+  EXPECT_NE(r->reason.find("no constraint to check"), std::string::npos) << r->reason;
+  req.decomposition.targets[1].kind = TargetKind::kImplied;
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  // A stated constraint next to an inferred one: the stated one decides.
+  Decomposition d = remoteOn("sofa");
+  DecomposedTarget room;
+  room.text = "kitchen";
+  room.kind = TargetKind::kInferred;
+  room.relation = "in";
+  d.targets.push_back(room);
+  req.decomposition = d;
+  EXPECT_FALSE(val->groundTruth(req)->confirmed());  // on the table, not on the sofa
+  d.targets[1].text = "table";
+  req.decomposition = d;
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+}
+
+// A fine-grained name is that object: "the mantel clock" is not confirmed on another clock.
+TEST(SimValidator, AFineGrainedNameIsThatObject) {
+  Scene s = testing::makeEmptyRoom();
+  const auto mantel =
+      testing::addBox(s, "clock", InstanceKind::kObject, {1, 1, 0}, {1.2, 1.1, 0.2});
+  const auto plain = testing::addBox(s, "clock", InstanceKind::kObject, {3, 1, 0}, {3.2, 1.1, 0.2});
+  s.instances[mantel - 1].attributes.fine_name = "mantel clock";
+  s.instances[mantel - 1].attributes.colour = "white";
+  auto val = SimValidator::create(s, SimValidatorConfig{});
+  ASSERT_TRUE(val.hasValue());
+  const auto img_mantel = remoteImage(mantel), img_plain = remoteImage(plain);
+  ValidationRequest req;
+  req.box = {38, 38, 62, 62};
+  Decomposition d;
+  d.primary = "mantel clock";
+  DecomposedTarget t;
+  t.text = "mantel clock";
+  t.is_primary = true;
+  d.targets = {t};
+  req.decomposition = d;
+  req.image.labels = {img_mantel.data(), 100, 100};
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  req.image.labels = {img_plain.data(), 100, 100};
+  auto r = val->groundTruth(req);
+  ASSERT_TRUE(r.hasValue());
+  EXPECT_FALSE(r->primary_present) << r->reason;
+  req.decomposition.primary = "clock";  // any clock is a clock
+  req.decomposition.targets[0].text = "clock";
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  req.decomposition.primary = "white mantel clock";  // attributes in front of the fine name
+  req.image.labels = {img_mantel.data(), 100, 100};
+  EXPECT_TRUE(val->groundTruth(req)->confirmed());
+  EXPECT_EQ(fineNameOf("the white mantel clock"), "mantel clock");
+  EXPECT_EQ(fineNameOf("clock"), "");
+  EXPECT_EQ(fineNameOf("cookbook"), "cookbook");
 }
 
 TEST(SimValidator, ErrorRatesAsConfigured) {

@@ -19,6 +19,10 @@ struct MsgHeader {
   /// Stages released by input that use the query set wait for that query before they process
   /// the frame, so every stage sees a frame with the same query as in lockstep.
   std::uint64_t query_epoch = 0;
+  /// Within query_epoch: how many times the mission had reset the search (no goal left, the
+  /// searched map C starts empty again, as OneMap) when it decided that action. The map owner
+  /// resets C before it fuses the first frame with a larger count.
+  std::uint32_t search_epoch = 0;
 };
 
 using runtime::monotonicNowNs;  ///< CLOCK_MONOTONIC ns (runtime/clock.hpp).

@@ -5,8 +5,9 @@
 /// step per observation: plans with A* to the select stage's goal (or to a detected object),
 /// follows the path with discrete actions, gates detections with the consensus filter on S_comb,
 /// approaches, faces the object, asks for validation, calls FOUND on confirmation, otherwise
-/// rejects the place and keeps searching; gives up on a target when no candidate is left or the
-/// per-target step budget is spent.
+/// rejects the place and keeps searching; when no candidate is left it asks the map owner to
+/// reset the searched map C (MissionStatusMsg::checked_resets) and searches on, as OneMap; gives
+/// up on a target only when the per-target step budget is spent.
 ///
 /// Inputs: query_set, candidates, exploration_layers (N and occupied for planning), combined_map
 /// windows (S_comb, for the consensus threshold), detections, observation (pose and the frame for
@@ -16,10 +17,9 @@
 /// Methods:
 /// - kDivNav: the full query set Q of the decomposition, and LVLM validation before FOUND.
 /// - kOneMap (the paper's baseline, "OneMap provided with the primary target via our
-///   decomposition module"): the instruction is decomposed, then the primary target's text alone
-///   is sent as a second instruction (query_id + 1), so the map is queried with {T_hat} only
-///   (S_comb = S_T_hat); no validation (OneMap has none): FOUND once a detection that passed the
-///   consensus filter has been approached.
+///   decomposition module"): the instruction goes out with QueryScope::kPrimary, so the decompose
+///   stage answers with Q = {T_hat} (S_comb = S_T_hat); no validation (OneMap has none): FOUND
+///   once a detection that passed the consensus filter has been approached.
 ///
 /// Rejected places are not written into the map's searched layer C (the update stage owns it):
 /// the mission keeps them, ignores candidates within the rejection radius and chooses the best
@@ -62,15 +62,21 @@ struct MissionStageConfig {
   BeliefMapConfig map = BeliefMapConfig::simulation();
   std::vector<std::string> instructions;  ///< The episode's targets, in order (1..16).
   MissionMethod method = MissionMethod::kDivNav;
+  /// kDivNav ablations (kOneMap always queries kPrimary and never validates): the query scope of
+  /// the instructions (kStated: without the inferred/implied targets), and validation before
+  /// FOUND (false: FOUND at the approached detection, as the baseline).
+  QueryScope query_scope = QueryScope::kAll;
+  bool validation = true;
   nav::MissionConfig mission;
   nav::PlannerConfig planner;
   nav::FollowerConfig follower;
   double consensus_top_percent = 5.0;  ///< The paper (OneMap: 1).
   /// Snap radius for plans to a detected object (objects stand on or in occupied cells).
   double object_snap_radius_m = 1.2;
-  /// Approaching: reaching the end of the path to the object counts as arrival when it is within
-  /// this distance of the object (the success radius; a larger value made FOUNDs land 0.5-1 m
-  /// away, which the evaluation counts as false positives). The approached position is refined
+  /// Approaching: arrival when the agent is within this distance of the object (the success
+  /// radius; a larger value made FOUNDs land 0.5-1 m away, which the evaluation counts as false
+  /// positives). At a path end within reach the agent steps on towards the object (at most
+  /// kMaxCreepSteps) until it is within reach itself. The approached position is refined
   /// by every newer sighting; a path end further away is a partial path (the map has not opened
   /// a way yet): look around there, replan, and give up after look_around_turns.
   double object_reach_m = 0.5;
@@ -120,6 +126,13 @@ class MissionStage final : public dataflow::Stage {
   void sendValidation(const dataflow::ObservationMsg& obs);
   dataflow::ActionKind followTo(const nav::Waypoint& goal, bool is_object,
                                 const dataflow::MsgHeader& h, bool& blocked, bool& arrived);
+  /// The turn towards p, or nothing when p is within half a turn step of the heading.
+  std::optional<dataflow::ActionKind> turnToFace(const nav::Waypoint& p) const;
+  /// The planner's map: the layers' N and occupied plus the artificial obstacles.
+  Status setPlannerMap();
+  /// Counts forward actions that did not move the agent; after more than 5 (OneMap) the cell
+  /// ahead becomes an artificial obstacle for the rest of the episode and the path is replanned.
+  void noteStuck();
 
   MissionStageConfig config_;
   nav::MissionStateMachine machine_;
@@ -153,8 +166,7 @@ class MissionStage final : public dataflow::Stage {
   std::uint64_t rejections_ = 0;
 
   // Per query.
-  bool query_ready_ = false;  ///< The query set of query_id_ arrived (the final one for OneMap).
-  bool requery_pending_ = false;  ///< OneMap: waiting for the full decomposition first.
+  bool query_ready_ = false;  ///< The query set of query_id_ arrived.
   Decomposition decomposition_;
   std::string instruction_;
   bool s_comb_complete_ = false;
@@ -177,7 +189,11 @@ class MissionStage final : public dataflow::Stage {
   /// The detection of the current frame within 0.75 m of the target (nullptr if none).
   const dataflow::DetectionItem* targetDetection(const dataflow::ObservationMsg& obs) const;
   std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
+  std::uint32_t checked_resets_ = 0;    ///< C resets asked for in this query (in the status).
   int look_turns_ = 0;
+  /// Steps taken from a path end within reach of the object towards it (agent not yet within).
+  static constexpr int kMaxCreepSteps = 6;
+  int creep_steps_ = 0;
   std::optional<nav::ValidationVerdict> verdict_;
   bool request_open_ = false;      ///< Validating: the request is still to be sent (after facing).
   bool awaiting_verdict_ = false;  ///< A request was sent and its verdict has not arrived.
@@ -196,6 +212,14 @@ class MissionStage final : public dataflow::Stage {
   nav::Pose2D pose_;
   nav::Waypoint target_;
 
+  // Stuck handling (per episode: the obstacles are physical).
+  static constexpr std::size_t kMaxArtificialObstacles = 256;
+  std::vector<CellIndex> artificial_obstacles_;
+  std::vector<std::uint8_t> navigable_, occupied_;  ///< The planner's map with them.
+  nav::Pose2D last_pose_;
+  dataflow::ActionKind last_action_ = dataflow::ActionKind::kStop;
+  int stuck_steps_ = 0;
+
   // Planning state.
   std::optional<nav::Waypoint> planned_goal_;
   bool planned_is_object_ = false;
@@ -206,7 +230,8 @@ class MissionStage final : public dataflow::Stage {
 };
 
 /// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
-/// instructions ("first|second|third", required), method (divnav | onemap), step_budget,
+/// instructions ("first|second|third", required), method (divnav | onemap), query_scope
+/// (all | stated | primary; divnav only), validation (divnav only), step_budget,
 /// continue_after_not_found, consensus_top_percent, look_around_turns.
 ///
 /// Released by input (wall clock), an observation waits up to max_wait_ms (stage_registry.hpp)

@@ -158,6 +158,7 @@ class SimStage final : public dataflow::Stage {
   std::uint64_t lost_actions_seen_ = 0;
   std::int64_t last_frame_ns_ = 0;  ///< step_on_action: when the current frame was published
   std::uint64_t query_epoch_ = 0;   ///< header.query_epoch of the next frame
+  std::uint32_t search_epoch_ = 0;  ///< header.search_epoch of the next frame (of query_epoch_)
   std::uint64_t late_steps_ = 0;
 };
 

@@ -2,7 +2,11 @@
 /// @file update_stage.hpp
 /// The uncertainty update (dataflow.md): owns the belief map, fuses every frame's measurements in
 /// order, publishes the changed tiles and the binary layers, resets the searched map C when a new
-/// query starts, and checkpoints the map with its stream position so a restart loses nothing.
+/// query starts and when the mission asks for it within a query (a frame's header.search_epoch
+/// grew: no goal was left, OneMap resets C and searches on; the count travels mission action ->
+/// sim -> frame, so the reset lands on the same frame in lockstep and over DDS), and checkpoints
+/// the map with its stream position so a restart loses nothing (after a reload the first fused
+/// frame of the current query only sets the count: C came back from the checkpoint).
 ///
 /// Restart contract: the map on disk records the last fused source_seq. Measurements come over a
 /// durable stream (the integrate side keeps the last N frames for a late reader); after a reload
@@ -64,6 +68,8 @@ class UpdateStage final : public dataflow::Stage {
   /// Publishes the tiles changed since the last batch as one batch; an empty batch (a marker)
   /// when `progressed` but no tile changed.
   void publishChangedTiles(bool progressed);
+  /// Resets C when the frame's search_epoch (of the current query) is above the count seen.
+  void applySearchEpoch(const dataflow::MsgHeader& h);
   void publishLayers();
   CheckpointMark mark() const noexcept;
 
@@ -79,6 +85,8 @@ class UpdateStage final : public dataflow::Stage {
   dataflow::MsgHeader last_header_;
   std::uint64_t last_source_seq_ = 0;
   std::uint64_t query_id_ = 0;
+  std::uint32_t checked_resets_ = 0;  ///< Of query_id_: the frames' header.search_epoch.
+  bool adopt_checked_resets_ = false;
   std::uint64_t map_epoch_ = 0;
   std::uint64_t frames_fused_ = 0;
   std::uint64_t replayed_skipped_ = 0;
