@@ -336,16 +336,7 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
 
   // --- evaluation, as eval::runEpisode does it -------------------------------------------------
   eval::GeodesicField field(scene, sim::AgentConfig{}, 0.1);
-  eval::EpisodeResult result;
-  result.episode_id = episode.id;
-  result.scene_seed = scene.seed;
-  result.method = graph::missionMethodName(rc.method);
-  result.targets.resize(static_cast<std::size_t>(n_targets));
-  for (int i = 0; i < n_targets; ++i) {
-    auto& r = result.targets[static_cast<std::size_t>(i)];
-    r.instruction = episode.targets[static_cast<std::size_t>(i)].instruction;
-    r.kind = eval::kindLabel(episode.targets[static_cast<std::size_t>(i)].kind);
-  }
+  eval::EpisodeResult result = eval::newEpisodeResult(scene, episode, rc.method);
   eval::EpisodeTrace local_trace;
   eval::EpisodeTrace& tr = trace ? *trace : local_trace;
   tr.targets.assign(static_cast<std::size_t>(n_targets), {});
@@ -464,7 +455,9 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
       if (st->state == "found") {
         markFound(idx);
       } else if (st->state == "terminated_not_found") {
-        finishTarget(idx, eval::TargetOutcome::kNotFound, "terminated_not_found");
+        finishTarget(
+            idx, eval::TargetOutcome::kNotFound,
+            st->termination.empty() ? std::string("terminated_not_found") : st->termination);
       }
       if (!r.termination.empty() && finished_frame == 0) {
         bool all = true;

@@ -27,6 +27,22 @@ namespace divnav::eval {
 
 using namespace dataflow;
 
+EpisodeResult newEpisodeResult(const sim::Scene& scene, const sim::Episode& episode,
+                               graph::MissionMethod method) {
+  EpisodeResult result;
+  result.episode_id = episode.id;
+  result.scene_seed = scene.seed;
+  result.method = graph::missionMethodName(method);
+  result.targets.resize(episode.targets.size());
+  for (std::size_t i = 0; i < episode.targets.size(); ++i) {
+    auto& r = result.targets[i];
+    r.instruction = episode.targets[i].instruction;
+    r.kind = kindLabel(episode.targets[i].kind);
+    r.relations = episode.targets[i].relationCount();
+  }
+  return result;
+}
+
 const char* kindLabel(sim::InstructionKind kind) noexcept {
   switch (kind) {
     case sim::InstructionKind::kSimple:
@@ -174,17 +190,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   // --- evaluation state
   // ---------------------------------------------------------------------------
   GeodesicField field(*scene, sc.agent, 0.1);
-  EpisodeResult result;
-  result.episode_id = episode.id;
-  result.scene_seed = scene->seed;
-  result.method = graph::missionMethodName(cfg.method);
-  result.targets.resize(static_cast<std::size_t>(n_targets));
-  for (int i = 0; i < n_targets; ++i) {
-    auto& r = result.targets[static_cast<std::size_t>(i)];
-    r.instruction = episode.targets[static_cast<std::size_t>(i)].instruction;
-    r.kind = kindLabel(episode.targets[static_cast<std::size_t>(i)].kind);
-    r.relations = episode.targets[static_cast<std::size_t>(i)].relationCount();
-  }
+  EpisodeResult result = newEpisodeResult(*scene, episode, cfg.method);
   if (trace) {
     trace->targets.assign(static_cast<std::size_t>(n_targets), {});
     for (int i = 0; i < n_targets; ++i) {
@@ -281,9 +287,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
           if (gt) t.found_pose = {gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad};
         }
       } else if (st->state == "terminated_not_found") {
-        finishTarget(idx, TargetOutcome::kNotFound,
-                     nav::terminationReasonName(mission.machine().termination()),
-                     static_cast<int>(st->step));
+        finishTarget(idx, TargetOutcome::kNotFound, st->termination, static_cast<int>(st->step));
       }
     }
     if (mission.finished()) break;

@@ -337,6 +337,9 @@ void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, d
   m->found = found_;
   m->finished = finished_;
   m->checked_resets = checked_resets_;
+  m->termination = state == nav::missionStateName(nav::MissionState::kTerminatedNotFound)
+                       ? termination_
+                       : std::string();
   status_out_.publish(std::move(m));
 }
 
@@ -732,6 +735,7 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
                    pose_.x_m, pose_.y_m, machine_.stepsInQuery());
       break;
     case nav::MissionState::kTerminatedNotFound:
+      termination_ = nav::terminationReasonName(out->termination);
       spdlog::info("{}: gave up on \"{}\" ({}) after {} steps", name(), instruction_,
                    nav::terminationReasonName(out->termination), machine_.stepsInQuery());
       if (config_.mission.continue_after_not_found) {

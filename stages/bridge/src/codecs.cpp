@@ -957,6 +957,7 @@ Status MissionStatusCodec::encode(const Msg& m, const SampleWriter<Idl>& write) 
   s_.found = m.found;
   s_.finished = m.finished;
   s_.checked_resets = m.checked_resets;
+  if (Status s = putStr(s_.termination, m.termination, "mission.termination"); !s) return s;
   return write(s_);
 }
 
@@ -976,6 +977,7 @@ Expected<bool> MissionStatusCodec::decode(const Idl& s, Msg& out) {
   out.found = s.found;
   out.finished = s.finished;
   out.checked_resets = s.checked_resets;
+  out.termination = getStr(s.termination);
   return true;
 }
 

@@ -289,9 +289,13 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   ms.state = "EXPLORE";
   ms.target_count = 3;
   ms.checked_resets = 2;
+  ms.termination = "no_candidates";
+  ms.header.search_epoch = 4;
   const MissionStatusMsg rms = roundTrip<MissionStatusCodec>(ms);
   EXPECT_EQ(rms.state, "EXPLORE");
   EXPECT_EQ(rms.checked_resets, 2u);
+  EXPECT_EQ(rms.termination, "no_candidates");
+  EXPECT_EQ(rms.header.search_epoch, 4u);
 
   GroundTruthMsg g;
   g.targets.push_back(GroundTruthTarget{"the cup", "simple", 9, {1, 2, 3}});

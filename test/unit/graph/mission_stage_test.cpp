@@ -184,12 +184,16 @@ class MissionFixture {
       s = m->state;
       last_found = m->found;
       last_finished = m->finished;
+      last_termination = m->termination;
     }
     return s;
   }
   std::vector<ActionKind> actions() {
     std::vector<ActionKind> out;
-    while (auto a = action.take()) out.push_back(a->kind);
+    while (auto a = action.take()) {
+      out.push_back(a->kind);
+      last_search_epoch = a->header.search_epoch;
+    }
     return out;
   }
   std::vector<std::pair<std::uint64_t, std::string>> instructions() {
@@ -218,6 +222,8 @@ class MissionFixture {
   std::uint64_t seq = 0;
   int last_found = 0;
   bool last_finished = false;
+  std::string last_termination;
+  std::uint32_t last_search_epoch = 0;
   QueryScope last_scope = QueryScope::kAll;
 };
 
@@ -471,14 +477,19 @@ TEST(MissionStage, NoCandidatesResetsTheSearchedMapAndSearchesOn) {
     while (auto m = f.status.take()) {
       resets = m->checked_resets;
       state = m->state;
+      EXPECT_EQ(m->termination, "");
     }
     EXPECT_EQ(state, "searching") << i;
+    (void)f.actions();
+    // The request rides on the actions (and from there on the frames): the same count.
+    EXPECT_EQ(f.last_search_epoch, resets) << i;
   }
   EXPECT_EQ(resets, 3u);  // after 3, 6 and 9 steps without a candidate
   EXPECT_EQ(f.stage.machine().checkedResets(), 3);
   f.observe(0, 0, 0);  // the budget
   EXPECT_EQ(f.lastState(), "terminated_not_found");
   EXPECT_EQ(f.stage.machine().termination(), nav::TerminationReason::kNoCandidates);
+  EXPECT_EQ(f.last_termination, "no_candidates");  // the status says why
 }
 
 TEST(MissionStage, BadInputIsRejectedAndCounted) {

@@ -39,9 +39,12 @@ struct SimRig {
     exec.add(*stage);
     EXPECT_TRUE(exec.start().isOk());
   }
-  void send(ActionKind kind, double v = 0, double w = 0, double dt = 0) {
+  void send(ActionKind kind, double v = 0, double w = 0, double dt = 0, std::uint64_t query = 0,
+            std::uint32_t search = 0) {
     Loan<ActionMsg> a = actions.loan();
     ASSERT_TRUE(a);
+    a->header.query_epoch = query;
+    a->header.search_epoch = search;
     a->action_id = ++action_id;
     a->kind = kind;
     a->linear_mps = v;
@@ -126,6 +129,30 @@ TEST(SimStage, HeadersCountFramesAndCarrySimulatedTime) {
     EXPECT_EQ(o->frame_id, "sim_camera");
     EXPECT_FALSE(o->labels.empty());
   }
+}
+
+// The query and the search in force travel mission action -> frame header, so every stage sees a
+// frame with the same query and the same search (C reset count) as in lockstep.
+TEST(SimStage, FramesCarryTheQueryAndSearchOfTheLastAction) {
+  SimRig rig(roomStage({3.0, 1.0, 0.0}));
+  auto next = [&] {
+    rig.exec.step();
+    auto o = rig.observations.take();
+    EXPECT_TRUE(o);
+    using Epochs = std::pair<std::uint64_t, std::uint32_t>;
+    return o ? Epochs{o->header.query_epoch, o->header.search_epoch} : Epochs{0, 0};
+  };
+  EXPECT_EQ(next(), (std::pair<std::uint64_t, std::uint32_t>{0, 0}));
+  rig.send(ActionKind::kTurnLeft, 0, 0, 0, 1, 0);
+  EXPECT_EQ(next(), (std::pair<std::uint64_t, std::uint32_t>{1, 0}));
+  rig.send(ActionKind::kTurnLeft, 0, 0, 0, 1, 2);
+  EXPECT_EQ(next(), (std::pair<std::uint64_t, std::uint32_t>{1, 2}));
+  rig.send(ActionKind::kTurnLeft, 0, 0, 0, 1, 1);  // an older count does not go back
+  EXPECT_EQ(next(), (std::pair<std::uint64_t, std::uint32_t>{1, 2}));
+  rig.send(ActionKind::kTurnLeft, 0, 0, 0, 2, 0);  // a new query starts its searches at 0
+  EXPECT_EQ(next(), (std::pair<std::uint64_t, std::uint32_t>{2, 0}));
+  rig.send(ActionKind::kTurnLeft, 0, 0, 0, 1, 5);  // a late action of the old query: ignored
+  EXPECT_EQ(next(), (std::pair<std::uint64_t, std::uint32_t>{2, 0}));
 }
 
 TEST(SimStage, ActionsMoveTheAgentAndWallsStopIt) {

@@ -20,9 +20,12 @@ struct MissionStatusMsg {
   double distance_to_goal_m = -1.0;  ///< -1: no goal.
   int found = 0;                     ///< Targets reported FOUND so far.
   bool finished = false;             ///< Every target done (found or given up).
-  /// C resets the mission asked for in this query (no goal left: reset the searched map and
-  /// search on, as OneMap); the map owner (update stage) resets C each time it grows.
+  /// Searches restarted in this query (no goal left: the searched map C reset, as OneMap). The
+  /// request itself travels with the frames (MsgHeader::search_epoch); this is for display.
   std::uint32_t checked_resets = 0;
+  /// state "terminated_not_found": why (nav::terminationReasonName: step_budget, no_candidates,
+  /// approach_timeout); empty otherwise. The evaluation's TNF causes come from here.
+  std::string termination;
 };
 
 }  // namespace divnav::dataflow

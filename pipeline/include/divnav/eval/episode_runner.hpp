@@ -90,6 +90,12 @@ struct GeneratedEpisode {
 Expected<GeneratedEpisode> generateEpisode(std::uint64_t scene_seed, int index = 0,
                                            sim::EpisodeConfig config = {});
 
+/// An episode's result before it runs: ids, method and, per target, its instruction, kind label
+/// and relation count, every outcome kNotAttempted. Both runners (lockstep, and the one over DDS
+/// in stages/cli) start from it, so both score the same fields.
+EpisodeResult newEpisodeResult(const sim::Scene& scene, const sim::Episode& episode,
+                               graph::MissionMethod method);
+
 /// The metrics' kind label of an instruction kind ("proximity" for kRelation, "two-relation" for
 /// kTwoRelations).
 const char* kindLabel(sim::InstructionKind kind) noexcept;

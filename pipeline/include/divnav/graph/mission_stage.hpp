@@ -190,6 +190,7 @@ class MissionStage final : public dataflow::Stage {
   const dataflow::DetectionItem* targetDetection(const dataflow::ObservationMsg& obs) const;
   std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
   std::uint32_t checked_resets_ = 0;    ///< C resets asked for in this query (in the status).
+  std::string termination_;  ///< Why the last target was given up (the status carries it).
   int look_turns_ = 0;
   /// Steps taken from a path end within reach of the object towards it (agent not yet within).
   static constexpr int kMaxCreepSteps = 6;
