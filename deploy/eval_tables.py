@@ -5,6 +5,8 @@ Usage:
   deploy/eval_tables.py main LABEL=FILE.json ...       Table I metrics, SPL, validations, TNF causes
   deploy/eval_tables.py kinds LABEL=FILE.json ...      Table II: by kind and by number of relations
   deploy/eval_tables.py mix FILE.json                  the kind mix of the generated targets
+  deploy/eval_tables.py side LABEL=FILE.json ...       Table II side by side: a row per kind and
+                                                       per number of relations, SR / FP / TNF per run
 Only the standard library is used.
 """
 import json
@@ -70,6 +72,31 @@ def kinds_table(runs):
                   f"| {rate(r['not_found'], r['attempted'])} |")
 
 
+def side_table(runs):
+    head = " | ".join(f"{label}: att. / SR / FP / TNF" for label, _ in runs)
+    print(f"| kind | {head} |")
+    print("|---" * (len(runs) + 1) + "|")
+
+    def cells(r):
+        return (f"{r['attempted']} / {rate(r['success'], r['attempted'])} / "
+                f"{rate(r['false_positive'], r['attempted'])} / {rate(r['not_found'], r['attempted'])}")
+
+    kinds = []
+    for _, j in runs:
+        for k in j["summary"]["by_kind"]:
+            if k not in kinds:
+                kinds.append(k)
+    for k in [k for k in KIND_ORDER if k in kinds] + sorted(set(kinds) - set(KIND_ORDER)):
+        row = [cells(j["summary"]["by_kind"][k]) if k in j["summary"]["by_kind"] else "-"
+               for _, j in runs]
+        print(f"| {k} | " + " | ".join(row) + " |")
+    rels = sorted({n for _, j in runs for n in j["summary"].get("by_relations", {})}, key=int)
+    for n in rels:
+        row = [cells(j["summary"]["by_relations"][n]) if n in j["summary"]["by_relations"]
+               else "-" for _, j in runs]
+        print(f"| {n} relation{'s' if n != '1' else ''} | " + " | ".join(row) + " |")
+
+
 def mix_table(runs):
     for label, j in runs:
         mix = j.get("kind_mix", {})
@@ -81,6 +108,7 @@ def mix_table(runs):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3 or sys.argv[1] not in ("main", "kinds", "mix"):
+    if len(sys.argv) < 3 or sys.argv[1] not in ("main", "kinds", "mix", "side"):
         sys.exit(__doc__)
-    {"main": main_table, "kinds": kinds_table, "mix": mix_table}[sys.argv[1]](load(sys.argv[2:]))
+    {"main": main_table, "kinds": kinds_table, "mix": mix_table,
+     "side": side_table}[sys.argv[1]](load(sys.argv[2:]))

@@ -5,10 +5,22 @@
 #include <cstring>
 #include <span>
 #include <string>
+#include <type_traits>
 
 namespace divnav::bridge {
 
 namespace {
+
+/// The bits of an enum field of a received sample, read without loading the enum type: a sample
+/// from the wire may hold any 32-bit value, and loading one outside the enumerators' range as the
+/// (C) enum type is undefined behaviour (UBSan: "not a valid value for type").
+template <typename E>
+std::uint32_t enumBits(const E& field) noexcept {
+  static_assert(std::is_enum_v<E> && sizeof(E) == sizeof(std::uint32_t));
+  std::uint32_t raw = 0;
+  std::memcpy(&raw, &field, sizeof raw);
+  return raw;
+}
 
 using namespace dataflow;
 
@@ -181,13 +193,13 @@ Status fromDecomposition(const divnav_msg_Decomposition& in, Decomposition& out)
   out.targets.resize(targets.size());
   for (std::size_t i = 0; i < targets.size(); ++i) {
     const divnav_msg_DecomposedTarget& t = targets[i];
-    if (t.kind > divnav_msg_TARGET_IMPLIED) {
+    if (enumBits(t.kind) > divnav_msg_TARGET_IMPLIED) {
       return err(ErrorCode::kOutOfRange, "decomposition: target kind out of range");
     }
     DecomposedTarget& o = out.targets[i];
     o.text = getStr(t.phrase);
     o.relation = getStr(t.relation);
-    o.kind = static_cast<TargetKind>(static_cast<int>(t.kind));
+    o.kind = static_cast<TargetKind>(enumBits(t.kind));
     o.is_primary = t.is_primary;
     o.proximity = t.proximity;
     const auto attrs = seqView(t.attributes);
@@ -468,8 +480,8 @@ Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
     return sizeErr("map tile: layer sizes disagree");
   }
   const std::uint64_t nf = static_cast<std::uint64_t>(n) * s.feature_dim;
-  const bool half = s.feature_encoding == divnav_msg_FEATURE_F16;
-  if (s.feature_encoding != divnav_msg_FEATURE_F32 && !half) {
+  const bool half = enumBits(s.feature_encoding) == divnav_msg_FEATURE_F16;
+  if (enumBits(s.feature_encoding) != divnav_msg_FEATURE_F32 && !half) {
     return err(ErrorCode::kOutOfRange, "map tile: unknown feature encoding");
   }
   if (half ? (s.features_f16._length != nf || s.features_f32._length != 0)
@@ -528,7 +540,7 @@ Status LayersCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
 
 Expected<bool> LayersCodec::decode(const Idl& s, Msg& out) {
   if (Status st = checkGrid(s.grid, true); !st) return st;
-  if (s.packing != divnav_msg_PACK_BYTES) {
+  if (enumBits(s.packing) != divnav_msg_PACK_BYTES) {
     return err(ErrorCode::kInvalidArgument, "exploration layers: only PACK_BYTES is supported");
   }
   const std::uint64_t n = static_cast<std::uint64_t>(s.grid.rows) * s.grid.cols;
@@ -715,15 +727,15 @@ Expected<bool> CandidatesCodec::decode(const Idl& s, Msg& out) {
   out.items.resize(items.size());
   for (std::size_t i = 0; i < items.size(); ++i) {
     const divnav_msg_Candidate& c = items[i];
-    if (c.kind > divnav_msg_CANDIDATE_CLUSTER) {
+    if (enumBits(c.kind) > divnav_msg_CANDIDATE_CLUSTER) {
       return err(ErrorCode::kOutOfRange, "candidates: unknown kind");
     }
     if (!std::isfinite(c.x_W_m) || !std::isfinite(c.y_W_m) || !std::isfinite(c.score)) {
       return err(ErrorCode::kNonFinite, "candidates: non-finite position or score");
     }
     nav::NavCandidate& o = out.items[i];
-    o.source = c.kind == divnav_msg_CANDIDATE_CLUSTER ? nav::CandidateSource::kCluster
-                                                      : nav::CandidateSource::kFrontier;
+    o.source = enumBits(c.kind) == divnav_msg_CANDIDATE_CLUSTER ? nav::CandidateSource::kCluster
+                                                                : nav::CandidateSource::kFrontier;
     o.x_m = c.x_W_m;
     o.y_m = c.y_W_m;
     o.cell = CellIndex{static_cast<int>(c.col), static_cast<int>(c.row)};
@@ -746,7 +758,8 @@ Status ActionCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
 }
 
 Expected<bool> ActionCodec::decode(const Idl& s, Msg& out) {
-  if (s.kind > divnav_msg_ACTION_VELOCITY) return err(ErrorCode::kOutOfRange, "action: kind");
+  if (enumBits(s.kind) > divnav_msg_ACTION_VELOCITY)
+    return err(ErrorCode::kOutOfRange, "action: kind");
   for (Status st : {finiteScalar(s.linear_mps, "action.linear_mps"),
                     finiteScalar(s.angular_radps, "action.angular_radps"),
                     finiteScalar(s.duration_s, "action.duration_s")}) {
@@ -755,7 +768,7 @@ Expected<bool> ActionCodec::decode(const Idl& s, Msg& out) {
   if (s.duration_s < 0.0) return err(ErrorCode::kOutOfRange, "action: negative duration");
   fromHeader(s.header, out.header);
   out.action_id = s.action_id;
-  out.kind = static_cast<ActionKind>(static_cast<int>(s.kind));
+  out.kind = static_cast<ActionKind>(enumBits(s.kind));
   out.linear_mps = s.linear_mps;
   out.angular_radps = s.angular_radps;
   out.duration_s = s.duration_s;
@@ -821,13 +834,13 @@ Status InstructionCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
 }
 
 Expected<bool> InstructionCodec::decode(const Idl& s, Msg& out) {
-  if (s.scope > divnav_msg_QUERY_PRIMARY) {
+  if (enumBits(s.scope) > divnav_msg_QUERY_PRIMARY) {
     return err(ErrorCode::kOutOfRange, "instruction: query scope out of range");
   }
   fromHeader(s.header, out.header);
   out.query_id = s.query_id;
   out.text = getStr(s.text);  // untrusted: the decompose stage sanitises it
-  out.scope = static_cast<QueryScope>(static_cast<int>(s.scope));
+  out.scope = static_cast<QueryScope>(enumBits(s.scope));
   return true;
 }
 

@@ -26,7 +26,8 @@ TEST(Realtime, ParsesTheRtMapAndRejectsBadValues) {
 }
 
 TEST(Realtime, EverySettingIsReportedAppliedOrNotPermittedNeverFatal) {
-  // Affinity to the CPUs the process already has, and the malloc settings, are always possible;
+  // Affinity to the CPUs the process already has, and the malloc settings (except under a
+  // sanitizer, whose runtime owns malloc), are always possible;
   // SCHED_FIFO depends on privileges: either outcome is reported, neither stops the process.
   cpu_set_t mine;
   ASSERT_EQ(sched_getaffinity(0, sizeof(mine), &mine), 0);
@@ -42,7 +43,12 @@ TEST(Realtime, EverySettingIsReportedAppliedOrNotPermittedNeverFatal) {
   const RealtimeReport r = applyRealtime(o);
   ASSERT_EQ(r.lines.size(), 3u);
   EXPECT_EQ(r.applied + r.refused, 3);
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  // The sanitizer runtimes own malloc and refuse mallopt: reported, not fatal.
+  EXPECT_NE(r.lines[0].find("malloc_keep: not permitted"), std::string::npos) << r.lines[0];
+#else
   EXPECT_NE(r.lines[0].find("malloc_keep: applied"), std::string::npos) << r.lines[0];
+#endif
   EXPECT_NE(r.lines[1].find("cpus: applied"), std::string::npos) << r.lines[1];
   EXPECT_NE(r.lines[2].find("SCHED_FIFO priority 1"), std::string::npos) << r.lines[2];
   (void)sched_setscheduler(0, policy_before, &before);  // leave the test process as it was
