@@ -320,7 +320,8 @@ void MissionStage::publishAction(ActionKind kind, const MsgHeader& h) {
   action_out_.publish(std::move(a));
 }
 
-void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, double distance) {
+void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, double distance,
+                                 const char* termination) {
   Loan<MissionStatusMsg> m = status_out_.loan();
   if (!m) {
     lost("mission status (pool exhausted)", 1);
@@ -337,9 +338,7 @@ void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, d
   m->found = found_;
   m->finished = finished_;
   m->checked_resets = checked_resets_;
-  m->termination = state == nav::missionStateName(nav::MissionState::kTerminatedNotFound)
-                       ? termination_
-                       : std::string();
+  m->termination = termination;
   status_out_.publish(std::move(m));
 }
 
@@ -735,7 +734,6 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
                    pose_.x_m, pose_.y_m, machine_.stepsInQuery());
       break;
     case nav::MissionState::kTerminatedNotFound:
-      termination_ = nav::terminationReasonName(out->termination);
       spdlog::info("{}: gave up on \"{}\" ({}) after {} steps", name(), instruction_,
                    nav::terminationReasonName(out->termination), machine_.stepsInQuery());
       if (config_.mission.continue_after_not_found) {
@@ -783,7 +781,10 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
       break;
   }
   publishAction(action, h);
-  publishStatus(h, state, distance);
+  publishStatus(h, state, distance,
+                out->state == nav::MissionState::kTerminatedNotFound
+                    ? nav::terminationReasonName(out->termination)
+                    : "");
 }
 
 bool MissionStage::inputsReadyFor(const MsgHeader& frame) const noexcept {

@@ -118,7 +118,9 @@ class MissionStage final : public dataflow::Stage {
   void sendInstruction(const std::string& text);
   void startTarget(int index);
   void publishAction(dataflow::ActionKind kind, const dataflow::MsgHeader& h);
-  void publishStatus(const dataflow::MsgHeader& h, const std::string& state, double distance);
+  /// `termination`: why the target was given up (state terminated_not_found), else empty.
+  void publishStatus(const dataflow::MsgHeader& h, const std::string& state, double distance,
+                     const char* termination = "");
   void publishPath(const dataflow::MsgHeader& h, const std::optional<nav::Waypoint>& goal,
                    bool is_object, const nav::PlanResult* plan);
   bool nearRejected(double x_m, double y_m) const noexcept;
@@ -190,7 +192,6 @@ class MissionStage final : public dataflow::Stage {
   const dataflow::DetectionItem* targetDetection(const dataflow::ObservationMsg& obs) const;
   std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
   std::uint32_t checked_resets_ = 0;    ///< C resets asked for in this query (in the status).
-  std::string termination_;  ///< Why the last target was given up (the status carries it).
   int look_turns_ = 0;
   /// Steps taken from a path end within reach of the object towards it (agent not yet within).
   static constexpr int kMaxCreepSteps = 6;
