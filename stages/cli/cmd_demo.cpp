@@ -97,13 +97,14 @@ int runDemo(const DemoOptions& o) {
   rc.image_px = o.image_px;
   rc.map.feature_dim = o.feature_dim;
   eval::EpisodeTrace trace;
-  std::string last_state;
+  nav::MissionState last_state = nav::MissionState::kIdle;
   int last_target = -1;
   auto on_status = [&](const dataflow::MissionStatusMsg& s) {
     const bool change = s.state != last_state || s.target_index != last_target;
     if (change || s.step % 25 == 0 || o.every_step) {
       std::printf("  [target %d/%d] step %4llu  %-21s distance %s  \"%s\"\n", s.target_index + 1,
-                  s.target_count, static_cast<unsigned long long>(s.step), s.state.c_str(),
+                  s.target_count, static_cast<unsigned long long>(s.step),
+                  nav::missionStateName(s.state),
                   s.distance_to_goal_m >= 0 ? fmt::format("{:5.2f} m", s.distance_to_goal_m).c_str()
                                             : "    -  ",
                   s.instruction.c_str());

@@ -33,10 +33,9 @@
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage_thread.hpp"
 #include "divnav/dataflow/topics.hpp"
-#include "divnav/dataflow/validation_msgs.hpp"
 #include "divnav/dds/health_monitor.hpp"
 #include "divnav/dds/participant.hpp"
-#include "divnav/eval/geodesic.hpp"
+#include "divnav/eval/episode_scorer.hpp"
 #include "divnav/graph/mission_stage.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/shutdown.hpp"
@@ -302,14 +301,12 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   Subscription<ObservationMsg> obs_in;
   Subscription<QuerySetMsg> qs_in;
   Subscription<MapWindowMsg> sim_in, comb_in;
-  Subscription<ValidationRequestMsg> val_in;
   for (Status s : {bus.subscribe(status_in, topics::kMissionStatus, Delivery::kQueue),
                    bus.subscribe(gt_in, topics::kGroundTruth, Delivery::kLatest),
                    bus.subscribe(obs_in, topics::kObservation, Delivery::kLatest),
                    bus.subscribe(qs_in, topics::kQuerySet, Delivery::kLatest),
                    bus.subscribe(sim_in, topics::kSimilarity, Delivery::kQueue),
-                   bus.subscribe(comb_in, topics::kCombined, Delivery::kQueue),
-                   bus.subscribe(val_in, topics::kValidationRequest, Delivery::kQueue)}) {
+                   bus.subscribe(comb_in, topics::kCombined, Delivery::kQueue)}) {
     if (!s) return s;
   }
   bridge::BridgeOptions bo;
@@ -334,71 +331,25 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
         inf.processes, domain, tag.c_str(), o.period_ms, layout_path.c_str(), inf.log_path.c_str());
   std::fflush(stdout);
 
-  // --- evaluation, as eval::runEpisode does it -------------------------------------------------
-  eval::GeodesicField field(scene, sim::AgentConfig{}, 0.1);
-  eval::EpisodeResult result = eval::newEpisodeResult(scene, episode, rc.method);
+  // --- evaluation: the one scoring of both runners (eval/episode_scorer.hpp) -------------------
   eval::EpisodeTrace local_trace;
   eval::EpisodeTrace& tr = trace ? *trace : local_trace;
-  tr.targets.assign(static_cast<std::size_t>(n_targets), {});
-  for (int i = 0; i < n_targets; ++i) {
-    tr.targets[static_cast<std::size_t>(i)].instruction =
-        episode.targets[static_cast<std::size_t>(i)].instruction;
-  }
-  // Dense S_i / S_comb and the query texts per query id (windows of a new query never overwrite
-  // the maps of the previous one).
+  // Dense S_i / S_comb per query id (windows of a new query never overwrite the maps of the
+  // previous one).
   std::map<std::uint64_t, std::vector<float>> s_i, s_comb;
-  std::map<std::uint64_t, std::vector<std::string>> texts;
-  std::map<int, std::uint64_t> query_of_target;
-  std::vector<int> last_step(static_cast<std::size_t>(n_targets), 0);
-  MessageRef<GroundTruthMsg> gt;
-  MessageRef<ObservationMsg> obs;
-  int current = -1;
-  int found_seen = 0;
-  double start_path = 0.0;
-  std::uint64_t validations = 0, validations_at_start = 0;
+  eval::EpisodeScorer scorer(scene, episode, rc, sim::AgentConfig{}, &tr,
+                             [&](int index, std::uint64_t query_id, const eval::TargetResult& r) {
+                               auto& t = tr.targets[static_cast<std::size_t>(index)];
+                               t.s_comb = s_comb[query_id];
+                               t.s_i = s_i[query_id];
+                               t.query_texts = r.query_set;
+                             });
   bool finished = false;
-  std::uint64_t finished_frame = 0;
-
-  auto finishTarget = [&](int index, eval::TargetOutcome outcome, const std::string& why) {
-    auto& r = result.targets[static_cast<std::size_t>(index)];
-    r.outcome = outcome;
-    r.termination = why;
-    r.steps = last_step[static_cast<std::size_t>(index)];
-    r.path_length_m = gt ? gt->path_length_m - start_path : 0.0;
-    r.validations = static_cast<int>(validations - validations_at_start);
-    auto& t = tr.targets[static_cast<std::size_t>(index)];
-    const auto q = query_of_target.find(index);
-    if (q != query_of_target.end()) {
-      t.s_comb = s_comb[q->second];
-      t.s_i = s_i[q->second];
-      t.query_texts = texts[q->second];
-    }
-  };
-  auto markFound = [&](int idx) {
-    const auto& target = episode.targets[static_cast<std::size_t>(idx)];
-    const double d = gt ? eval::GeodesicField::footprintDistance(scene, target.instance_id,
-                                                                 gt->agent_x_m, gt->agent_y_m)
-                        : -1.0;
-    result.targets[static_cast<std::size_t>(idx)].found_distance_m = d;
-    const bool ok = d >= 0.0 && d <= rc.success_radius_m;
-    finishTarget(idx, ok ? eval::TargetOutcome::kSuccess : eval::TargetOutcome::kFalsePositive,
-                 "found");
-    auto& t = tr.targets[static_cast<std::size_t>(idx)];
-    t.found = true;
-    if (obs) {
-      t.frame_width = obs->width_px;
-      t.frame_height = obs->height_px;
-      t.found_rgb = obs->rgb;
-    }
-    if (gt) t.found_pose = {gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad};
-    ++found_seen;
-  };
 
   const double limit_s = o.time_limit_s > 0
                              ? o.time_limit_s
                              : n_targets * (rc.step_budget + 100) * o.period_ms / 1000.0 + 60.0;
   inf.end_reason = "time limit";
-  std::uint64_t last_gt_seq = ~0ULL;
   for (;;) {
     if (runtime::shutdownRequested()) {
       inf.end_reason = "interrupted";
@@ -411,63 +362,16 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
       launcher = -1;
       break;
     }
-    if (auto g = gt_in.take()) {
-      gt = std::move(g);
-      if (gt->header.seq != last_gt_seq) {
-        last_gt_seq = gt->header.seq;
-        tr.trajectory.push_back({gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad});
-      }
-    }
-    if (auto ob = obs_in.take()) obs = std::move(ob);
+    scorer.onGroundTruth(gt_in.take());
+    scorer.onObservation(obs_in.take());
     health->poll();
-    if (auto q = qs_in.take()) texts[q->query_id] = q->texts;
+    if (auto q = qs_in.take()) scorer.onQuerySet(*q);
     while (auto w = sim_in.take()) applyWindow(*w, s_i[w->query_id]);
     while (auto w = comb_in.take()) applyWindow(*w, s_comb[w->query_id]);
-    while (auto v = val_in.take()) ++validations;
     while (auto st = status_in.take()) {
       if (on_status) on_status(*st);
       if (st->finished) finished = true;
-      const int idx = st->target_index;
-      if (idx < 0 || idx >= n_targets) continue;
-      if (st->state != "complete") query_of_target[idx] = st->query_id;
-      last_step[static_cast<std::size_t>(idx)] =
-          std::max(last_step[static_cast<std::size_t>(idx)], static_cast<int>(st->step));
-      if (idx != current && st->state != "complete") {
-        // A previous target whose end we did not see (a state sample overwritten).
-        if (current >= 0 && result.targets[static_cast<std::size_t>(current)].termination.empty()) {
-          if (st->found > found_seen) {
-            markFound(current);
-          } else {
-            finishTarget(current, eval::TargetOutcome::kNotFound, "terminated_not_found");
-          }
-        }
-        current = idx;
-        start_path = gt ? gt->path_length_m : 0.0;
-        validations_at_start = validations;
-        if (gt) {
-          result.targets[static_cast<std::size_t>(idx)].shortest_m = field.shortestToInstance(
-              gt->agent_x_m, gt->agent_y_m,
-              episode.targets[static_cast<std::size_t>(idx)].instance_id, rc.success_radius_m);
-        }
-      }
-      auto& r = result.targets[static_cast<std::size_t>(idx)];
-      if (!r.termination.empty()) continue;
-      if (st->state == "found") {
-        markFound(idx);
-      } else if (st->state == "terminated_not_found") {
-        finishTarget(
-            idx, eval::TargetOutcome::kNotFound,
-            st->termination.empty() ? std::string("terminated_not_found") : st->termination);
-      }
-      if (!r.termination.empty() && finished_frame == 0) {
-        bool all = true;
-        for (const auto& t : result.targets) all = all && !t.termination.empty();
-        // As eval::runEpisode counts steps: the frames until the one the last target ended on.
-        if (all || (rc.protocol == eval::Protocol::kMultiOn &&
-                    r.outcome != eval::TargetOutcome::kSuccess)) {
-          finished_frame = st->header.source_seq;
-        }
-      }
+      scorer.onStatus(*st);
     }
     if (finished) {
       inf.end_reason = "mission finished";
@@ -475,12 +379,10 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  if (current >= 0 && result.targets[static_cast<std::size_t>(current)].termination.empty()) {
-    finishTarget(current, eval::TargetOutcome::kNotFound,
-                 inf.end_reason == "mission finished" ? "terminated_not_found"
-                 : inf.end_reason == "interrupted"    ? "interrupted"
-                                                      : "episode_cap");
-  }
+  scorer.endRunning(inf.end_reason == "mission finished" ? "terminated_not_found"
+                    : inf.end_reason == "interrupted"    ? "interrupted"
+                                                         : "episode_cap");
+  eval::EpisodeResult result = std::move(scorer.result());
   if (!o.quiet)
     std::printf("demo: %s after %.1f s; stopping the processes\n", inf.end_reason.c_str(),
                 std::chrono::duration<double>(Clock::now() - t0).count());
@@ -491,8 +393,9 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   health->poll();
   tr.health = health->rows();
   (*bridges)->stop(200);
-  if (finished_frame > 0) {
-    result.total_steps = static_cast<int>(finished_frame) - 1;
+  if (scorer.endFrame() > 0) {
+    // As eval::runEpisode counts steps: the frames until the one the last target ended on.
+    result.total_steps = static_cast<int>(scorer.endFrame()) - 1;
   } else {
     for (const auto& r : result.targets) result.total_steps += r.steps;
   }

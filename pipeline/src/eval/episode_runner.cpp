@@ -7,7 +7,7 @@
 #include "divnav/dataflow/ground_truth_msg.hpp"
 #include "divnav/dataflow/lockstep_executor.hpp"
 #include "divnav/dataflow/topics.hpp"
-#include "divnav/eval/geodesic.hpp"
+#include "divnav/eval/episode_scorer.hpp"
 #include "divnav/graph/blend_stage.hpp"
 #include "divnav/graph/decompose_stage.hpp"
 #include "divnav/graph/detect_stage.hpp"
@@ -21,7 +21,6 @@
 #include "divnav/runtime/clock.hpp"
 #include "divnav/sim/scene_generator.hpp"
 #include "divnav/sim/sim_random.hpp"
-#include "divnav/sim/vocabulary.hpp"
 
 namespace divnav::eval {
 
@@ -187,121 +186,39 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   for (Stage* s : stages) exec.add(*s);
   if (Status s = exec.start(); !s) return s;
 
-  // --- evaluation state
-  // ---------------------------------------------------------------------------
-  GeodesicField field(*scene, sc.agent, 0.1);
-  EpisodeResult result = newEpisodeResult(*scene, episode, cfg.method);
-  if (trace) {
-    trace->targets.assign(static_cast<std::size_t>(n_targets), {});
-    for (int i = 0; i < n_targets; ++i) {
-      trace->targets[static_cast<std::size_t>(i)].instruction =
-          episode.targets[static_cast<std::size_t>(i)].instruction;
-    }
-  }
-  int current = -1;  // target whose search is running
-  double start_path = 0.0;
-  std::uint64_t validations_at_start = 0;
-  bool stop = false;
+  // --- evaluation: the one scoring of both runners (episode_scorer.hpp) -------------------------
+  EpisodeScorer scorer(*scene, episode, cfg, sc.agent, trace,
+                       [&](int index, std::uint64_t, const TargetResult& r) {
+                         if (!trace) return;
+                         auto& t = trace->targets[static_cast<std::size_t>(index)];
+                         t.s_comb = mission.combined();
+                         t.query_texts = r.query_set;
+                         const auto& engine = (*query)->engine();
+                         t.s_i.clear();
+                         for (int q = 0; q < engine.queryCount(); ++q) {
+                           const auto& m = engine.similarity(q);
+                           t.s_i.insert(t.s_i.end(), m.begin(), m.end());
+                         }
+                       });
   const int max_ticks =
       cfg.max_ticks > 0 ? cfg.max_ticks : n_targets * (cfg.step_budget + 200) + 50;
-  MessageRef<GroundTruthMsg> gt;
-  MessageRef<ObservationMsg> obs;
-  std::vector<std::string> texts;
-  std::string primary;  // of the latest query set
-  std::uint64_t rejections_at_start = 0;
-
-  auto snapshotMaps = [&](int index) {
-    if (!trace || index < 0) return;
-    auto& t = trace->targets[static_cast<std::size_t>(index)];
-    t.s_comb = mission.combined();
-    t.query_texts = texts;
-    const auto& engine = (*query)->engine();
-    t.s_i.clear();
-    for (int q = 0; q < engine.queryCount(); ++q) {
-      const auto& m = engine.similarity(q);
-      t.s_i.insert(t.s_i.end(), m.begin(), m.end());
-    }
-  };
-  auto finishTarget = [&](int index, TargetOutcome outcome, const std::string& why, int steps) {
-    auto& r = result.targets[static_cast<std::size_t>(index)];
-    r.outcome = outcome;
-    r.termination = why;
-    r.steps = steps;
-    r.path_length_m = gt ? gt->path_length_m - start_path : 0.0;
-    r.validations = static_cast<int>(mission.validationsSent() - validations_at_start);
-    r.rejections = static_cast<int>(mission.rejections() - rejections_at_start);
-    r.approach_timeouts = mission.machine().approachTimeouts();
-    r.checked_resets = mission.machine().checkedResets();
-    r.query_set = texts;
-    // Did the decomposition name the target? (the simulator's vocabulary: ground truth side)
-    r.primary_ok =
-        sim::detectorCategory(primary) == episode.targets[static_cast<std::size_t>(index)].category;
-    snapshotMaps(index);
-    if (cfg.protocol == Protocol::kMultiOn && outcome != TargetOutcome::kSuccess) stop = true;
-  };
-
-  for (int tick = 0; tick < max_ticks && !stop; ++tick) {
+  int total_steps = 0;
+  for (int tick = 0; tick < max_ticks && !scorer.stopped(); ++tick) {
     exec.step();
-    if (auto g = gt_in->take()) gt = std::move(g);
-    if (auto o = obs_in->take()) obs = std::move(o);
-    if (auto q = qs_in->take()) {
-      texts = q->texts;
-      primary = q->decomposition.primary;
-    }
-    if (trace && gt) trace->trajectory.push_back({gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad});
+    scorer.onGroundTruth(gt_in->take());
+    scorer.onObservation(obs_in->take());
+    if (auto q = qs_in->take()) scorer.onQuerySet(*q);
     while (auto st = status_in->take()) {
       if (on_status) on_status(*st);
-      const int idx = st->target_index;
-      if (idx < 0 || idx >= n_targets) continue;
-      if (idx != current && st->state != "complete") {
-        current = idx;
-        start_path = gt ? gt->path_length_m : 0.0;
-        validations_at_start = mission.validationsSent();
-        rejections_at_start = mission.rejections();
-        auto& r = result.targets[static_cast<std::size_t>(idx)];
-        const auto& target = episode.targets[static_cast<std::size_t>(idx)];
-        if (gt) {
-          r.shortest_m = field.shortestToInstance(gt->agent_x_m, gt->agent_y_m, target.instance_id,
-                                                  cfg.success_radius_m);
-        }
-      }
-      auto& r = result.targets[static_cast<std::size_t>(idx)];
-      if (r.outcome != TargetOutcome::kNotAttempted || !r.termination.empty()) continue;
-      if (st->state == "found") {
-        const auto& target = episode.targets[static_cast<std::size_t>(idx)];
-        const double d = gt ? GeodesicField::footprintDistance(*scene, target.instance_id,
-                                                               gt->agent_x_m, gt->agent_y_m)
-                            : -1.0;
-        r.found_distance_m = d;
-        const bool ok = d >= 0.0 && d <= cfg.success_radius_m;
-        finishTarget(idx, ok ? TargetOutcome::kSuccess : TargetOutcome::kFalsePositive, "found",
-                     static_cast<int>(st->step));
-        if (trace) {
-          auto& t = trace->targets[static_cast<std::size_t>(idx)];
-          t.found = true;
-          if (obs) {
-            t.frame_width = obs->width_px;
-            t.frame_height = obs->height_px;
-            t.found_rgb = obs->rgb;
-          }
-          if (gt) t.found_pose = {gt->agent_x_m, gt->agent_y_m, gt->agent_yaw_rad};
-        }
-      } else if (st->state == "terminated_not_found") {
-        finishTarget(idx, TargetOutcome::kNotFound, st->termination, static_cast<int>(st->step));
-      }
+      scorer.onStatus(*st);
     }
-    if (mission.finished()) break;
-    bool all_done = true;
-    for (const auto& r : result.targets) all_done = all_done && !r.termination.empty();
-    if (all_done) break;
-    result.total_steps = tick + 1;
+    if (mission.finished() || scorer.allEnded()) break;
+    total_steps = tick + 1;
   }
   // A target still running when the tick cap hit: not found (episode cap).
-  if (current >= 0 && result.targets[static_cast<std::size_t>(current)].termination.empty() &&
-      !stop) {
-    finishTarget(current, TargetOutcome::kNotFound, "episode_cap",
-                 mission.machine().stepsInQuery());
-  }
+  scorer.endRunning("episode_cap", mission.machine().stepsInQuery());
+  EpisodeResult result = std::move(scorer.result());
+  result.total_steps = total_steps;
   exec.stop();
   if (trace) {
     trace->health.clear();

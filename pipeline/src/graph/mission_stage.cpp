@@ -320,8 +320,8 @@ void MissionStage::publishAction(ActionKind kind, const MsgHeader& h) {
   action_out_.publish(std::move(a));
 }
 
-void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, double distance,
-                                 const char* termination) {
+void MissionStage::publishStatus(const MsgHeader& h, nav::MissionState state, double distance,
+                                 nav::TerminationReason termination) {
   Loan<MissionStatusMsg> m = status_out_.loan();
   if (!m) {
     lost("mission status (pool exhausted)", 1);
@@ -338,6 +338,9 @@ void MissionStage::publishStatus(const MsgHeader& h, const std::string& state, d
   m->found = found_;
   m->finished = finished_;
   m->checked_resets = checked_resets_;
+  m->validations = validations_sent_;
+  m->rejections = rejections_;
+  m->approach_timeouts = static_cast<std::uint32_t>(machine_.approachTimeouts());
   m->termination = termination;
   status_out_.publish(std::move(m));
 }
@@ -354,9 +357,9 @@ void MissionStage::publishPath(const MsgHeader& h, const std::optional<nav::Wayp
   m->waypoints.clear();
   m->cost = 0.0;
   m->length_m = 0.0;
-  m->plan_error = "none";
+  m->plan_error = nav::PlanError::kNone;
   if (plan != nullptr) {
-    m->plan_error = nav::planErrorName(plan->error);
+    m->plan_error = plan->error;
     if (plan->ok()) {
       m->waypoints = waypoints_;
       m->cost = path_.cost;
@@ -578,7 +581,7 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
   ++global_step_;
   if (finished_) {
     publishAction(ActionKind::kStop, h);
-    publishStatus(h, nav::missionStateName(nav::MissionState::kComplete), -1.0);
+    publishStatus(h, nav::MissionState::kComplete, -1.0);
     return;
   }
   if (next_pending_) {
@@ -586,7 +589,7 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
     if (Status s = machine_.nextQuery(); !s || machine_.state() == nav::MissionState::kComplete) {
       finished_ = true;
       publishAction(ActionKind::kStop, h);
-      publishStatus(h, nav::missionStateName(nav::MissionState::kComplete), -1.0);
+      publishStatus(h, nav::MissionState::kComplete, -1.0);
       return;
     }
     startTarget(machine_.queryIndex());
@@ -594,7 +597,7 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
   if (!query_ready_ || !candidates_ || !have_map_ || !s_comb_complete_) {
     // Waiting for the decomposition and the first map products of this query: look around.
     publishAction(query_ready_ ? ActionKind::kTurnLeft : ActionKind::kStop, h);
-    publishStatus(h, "waiting", -1.0);
+    publishStatus(h, nav::MissionState::kWaiting, -1.0);
     return;
   }
   if (consensus_dirty_ && layers_) {
@@ -724,7 +727,6 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
 
   double distance = -1.0;
   ActionKind action = ActionKind::kStop;
-  std::string state = nav::missionStateName(out->state);
   switch (out->state) {
     case nav::MissionState::kFound:
       ++found_;
@@ -781,10 +783,10 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
       break;
   }
   publishAction(action, h);
-  publishStatus(h, state, distance,
+  publishStatus(h, out->state, distance,
                 out->state == nav::MissionState::kTerminatedNotFound
-                    ? nav::terminationReasonName(out->termination)
-                    : "");
+                    ? out->termination
+                    : nav::TerminationReason::kNone);
 }
 
 bool MissionStage::inputsReadyFor(const MsgHeader& frame) const noexcept {
@@ -839,7 +841,7 @@ void MissionStage::tick(const TickContext& ctx) {
           name(), obs->header.source_seq, stale_steps_);
     }
     publishAction(ActionKind::kStop, obs->header);
-    publishStatus(obs->header, "waiting", -1.0);
+    publishStatus(obs->header, nav::MissionState::kWaiting, -1.0);
     return;
   }
   onObservation(obs);

@@ -911,6 +911,19 @@ Expected<bool> ValidationResultCodec::decode(const Idl& s, Msg& out) {
 
 // ---- mission ----------------------------------------------------------------------------------
 
+// The IDL enums list the C++ enumerators in their order (the codecs cast between them).
+static_assert(divnav_msg_PLAN_OK == static_cast<int>(nav::PlanError::kNone) &&
+              divnav_msg_PLAN_NO_PATH == static_cast<int>(nav::PlanError::kNoPath) &&
+              divnav_msg_PLAN_TIMEOUT == static_cast<int>(nav::PlanError::kTimeout));
+static_assert(divnav_msg_MISSION_IDLE == static_cast<int>(nav::MissionState::kIdle) &&
+              divnav_msg_MISSION_FOUND == static_cast<int>(nav::MissionState::kFound) &&
+              divnav_msg_MISSION_WAITING == static_cast<int>(nav::MissionState::kWaiting));
+static_assert(divnav_msg_TERMINATION_NONE == static_cast<int>(nav::TerminationReason::kNone) &&
+              divnav_msg_TERMINATION_STEP_BUDGET ==
+                  static_cast<int>(nav::TerminationReason::kStepBudget) &&
+              divnav_msg_TERMINATION_APPROACH_TIMEOUT ==
+                  static_cast<int>(nav::TerminationReason::kApproachTimeout));
+
 // ---- path -------------------------------------------------------------------------------------
 
 Status PathCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
@@ -929,7 +942,7 @@ Status PathCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   lendVec(s_.points, points_);
   s_.cost = m.cost;
   s_.length_m = m.length_m;
-  if (Status s = putStr(s_.plan_error, m.plan_error, "path.plan_error"); !s) return s;
+  s_.plan_error = static_cast<divnav_msg_PlanError>(m.plan_error);
   return write(s_);
 }
 
@@ -938,6 +951,9 @@ Expected<bool> PathCodec::decode(const Idl& s, Msg& out) {
   if (!std::isfinite(s.goal_W.x_W_m) || !std::isfinite(s.goal_W.y_W_m) || !std::isfinite(s.cost) ||
       !std::isfinite(s.length_m) || s.cost < 0.0 || s.length_m < 0.0) {
     return err(ErrorCode::kNonFinite, "path: non-finite or negative goal, cost or length");
+  }
+  if (enumBits(s.plan_error) > divnav_msg_PLAN_TIMEOUT) {
+    return err(ErrorCode::kOutOfRange, "path: plan_error out of range");
   }
   for (const divnav_msg_PathPoint& p : points) {
     if (!std::isfinite(p.x_W_m) || !std::isfinite(p.y_W_m)) {
@@ -954,7 +970,7 @@ Expected<bool> PathCodec::decode(const Idl& s, Msg& out) {
     out.waypoints[i] = {points[i].x_W_m, points[i].y_W_m};
   out.cost = s.cost;
   out.length_m = s.length_m;
-  out.plan_error = getStr(s.plan_error);
+  out.plan_error = static_cast<nav::PlanError>(enumBits(s.plan_error));
   return true;
 }
 
@@ -964,13 +980,16 @@ Status MissionStatusCodec::encode(const Msg& m, const SampleWriter<Idl>& write) 
   s_.target_index = m.target_index;
   s_.target_count = m.target_count;
   if (Status s = putStr(s_.instruction, m.instruction, "mission.instruction"); !s) return s;
-  if (Status s = putStr(s_.state, m.state, "mission.state"); !s) return s;
+  s_.state = static_cast<divnav_msg_MissionState>(m.state);
   s_.step = m.step;
   s_.distance_to_goal_m = m.distance_to_goal_m;
   s_.found = m.found;
   s_.finished = m.finished;
   s_.checked_resets = m.checked_resets;
-  if (Status s = putStr(s_.termination, m.termination, "mission.termination"); !s) return s;
+  s_.validations = m.validations;
+  s_.rejections = m.rejections;
+  s_.approach_timeouts = m.approach_timeouts;
+  s_.termination = static_cast<divnav_msg_TerminationReason>(m.termination);
   return write(s_);
 }
 
@@ -978,19 +997,26 @@ Expected<bool> MissionStatusCodec::decode(const Idl& s, Msg& out) {
   if (s.target_count < 0 || s.target_index < 0 || s.found < 0) {
     return err(ErrorCode::kOutOfRange, "mission status: negative count");
   }
+  if (enumBits(s.state) > divnav_msg_MISSION_WAITING ||
+      enumBits(s.termination) > divnav_msg_TERMINATION_APPROACH_TIMEOUT) {
+    return err(ErrorCode::kOutOfRange, "mission status: state or termination out of range");
+  }
   if (Status st = finiteScalar(s.distance_to_goal_m, "mission.distance_to_goal_m"); !st) return st;
   fromHeader(s.header, out.header);
   out.query_id = s.query_id;
   out.target_index = s.target_index;
   out.target_count = s.target_count;
   out.instruction = getStr(s.instruction);
-  out.state = getStr(s.state);
+  out.state = static_cast<nav::MissionState>(enumBits(s.state));
   out.step = s.step;
   out.distance_to_goal_m = s.distance_to_goal_m;
   out.found = s.found;
   out.finished = s.finished;
   out.checked_resets = s.checked_resets;
-  out.termination = getStr(s.termination);
+  out.validations = s.validations;
+  out.rejections = s.rejections;
+  out.approach_timeouts = s.approach_timeouts;
+  out.termination = static_cast<nav::TerminationReason>(enumBits(s.termination));
   return true;
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "divnav/bridge/codecs.hpp"
@@ -235,7 +236,7 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   path.waypoints = {{0.0, 0.0}, {0.1, 0.1}, {0.2, 0.1}};
   path.cost = 0.4;
   path.length_m = 0.34;
-  path.plan_error = "none";
+  path.plan_error = nav::PlanError::kGoalOccupied;
   const PathMsg rp = roundTrip<PathCodec>(path);
   EXPECT_TRUE(rp.has_goal);
   EXPECT_TRUE(rp.goal_is_object);
@@ -243,7 +244,7 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   ASSERT_EQ(rp.waypoints.size(), 3u);
   EXPECT_EQ(rp.waypoints[2].x_m, 0.2);
   EXPECT_EQ(rp.cost, 0.4);
-  EXPECT_EQ(rp.plan_error, "none");
+  EXPECT_EQ(rp.plan_error, nav::PlanError::kGoalOccupied);
   path.waypoints[1].x_m = std::nan("");  // a NaN waypoint is refused
   PathCodec pc;
   PathMsg pout;
@@ -286,16 +287,22 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   EXPECT_EQ(roundTrip<ValidationResultCodec>(v).latency_ns, 77);
 
   MissionStatusMsg ms;
-  ms.state = "EXPLORE";
+  ms.state = nav::MissionState::kTerminatedNotFound;
   ms.target_count = 3;
   ms.checked_resets = 2;
-  ms.termination = "no_candidates";
+  ms.termination = nav::TerminationReason::kNoCandidates;
   ms.header.search_epoch = 4;
+  ms.validations = 9;
+  ms.rejections = 5;
+  ms.approach_timeouts = 2;
   const MissionStatusMsg rms = roundTrip<MissionStatusCodec>(ms);
-  EXPECT_EQ(rms.state, "EXPLORE");
+  EXPECT_EQ(rms.state, nav::MissionState::kTerminatedNotFound);
   EXPECT_EQ(rms.checked_resets, 2u);
-  EXPECT_EQ(rms.termination, "no_candidates");
+  EXPECT_EQ(rms.termination, nav::TerminationReason::kNoCandidates);
   EXPECT_EQ(rms.header.search_epoch, 4u);
+  EXPECT_EQ(rms.validations, 9u);
+  EXPECT_EQ(rms.rejections, 5u);
+  EXPECT_EQ(rms.approach_timeouts, 2u);
 
   GroundTruthMsg g;
   g.targets.push_back(GroundTruthTarget{"the cup", "simple", 9, {1, 2, 3}});
@@ -311,6 +318,46 @@ TEST(Codecs, SmallMessagesRoundTrip) {
   bad_scope.scope = static_cast<divnav_msg_QueryScope>(7);
   InstructionMsg rx;
   EXPECT_FALSE(ic.decode(bad_scope, rx).hasValue());
+}
+
+TEST(Codecs, EnumsFromTheWireOutsideTheirRangeAreRefusedAndChangeNothing) {
+  // Every state and reason survives the trip as itself (the IDL lists them in the C++ order).
+  for (int v = 0; v <= static_cast<int>(nav::MissionState::kWaiting); ++v) {
+    MissionStatusMsg ms;
+    ms.state = static_cast<nav::MissionState>(v);
+    ms.termination = static_cast<nav::TerminationReason>(v % 4);
+    const MissionStatusMsg r = roundTrip<MissionStatusCodec>(ms);
+    EXPECT_EQ(r.state, ms.state) << nav::missionStateName(ms.state);
+    EXPECT_EQ(r.termination, ms.termination);
+  }
+  for (int v = 0; v <= static_cast<int>(nav::PlanError::kTimeout); ++v) {
+    PathMsg p;
+    p.plan_error = static_cast<nav::PlanError>(v);
+    EXPECT_EQ(roundTrip<PathCodec>(p).plan_error, p.plan_error);
+  }
+  MissionStatusMsg before;
+  before.state = nav::MissionState::kSearching;
+  before.step = 12;
+  MissionStatusMsg out = before;
+  MissionStatusCodec mc;
+  divnav_msg_MissionStatus bad_state{};
+  std::uint32_t raw = divnav_msg_MISSION_WAITING + 1;
+  std::memcpy(&bad_state.state, &raw, sizeof raw);
+  EXPECT_EQ(mc.decode(bad_state, out).status().code(), ErrorCode::kOutOfRange);
+  divnav_msg_MissionStatus bad_reason{};
+  raw = 0xFFFFFFFFu;
+  std::memcpy(&bad_reason.termination, &raw, sizeof raw);
+  EXPECT_EQ(mc.decode(bad_reason, out).status().code(), ErrorCode::kOutOfRange);
+  EXPECT_EQ(out.state, before.state);
+  EXPECT_EQ(out.step, before.step);
+  PathCodec pc;
+  divnav_msg_Path bad_plan{};
+  raw = divnav_msg_PLAN_TIMEOUT + 1;
+  std::memcpy(&bad_plan.plan_error, &raw, sizeof raw);
+  PathMsg pout;
+  pout.plan_error = nav::PlanError::kNoPath;
+  EXPECT_EQ(pc.decode(bad_plan, pout).status().code(), ErrorCode::kOutOfRange);
+  EXPECT_EQ(pout.plan_error, nav::PlanError::kNoPath);
 }
 
 }  // namespace

@@ -181,10 +181,10 @@ class MissionFixture {
   std::string lastState() {
     std::string s;
     while (auto m = status.take()) {
-      s = m->state;
+      s = nav::missionStateName(m->state);
       last_found = m->found;
       last_finished = m->finished;
-      last_termination = m->termination;
+      last_termination = nav::terminationReasonName(m->termination);
     }
     return s;
   }
@@ -476,8 +476,8 @@ TEST(MissionStage, NoCandidatesResetsTheSearchedMapAndSearchesOn) {
     f.observe(0, 0, 0);
     while (auto m = f.status.take()) {
       resets = m->checked_resets;
-      state = m->state;
-      EXPECT_EQ(m->termination, "");
+      state = nav::missionStateName(m->state);
+      EXPECT_EQ(m->termination, nav::TerminationReason::kNone);
     }
     EXPECT_EQ(state, "searching") << i;
     (void)f.actions();

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "divnav/dataflow/msg_header.hpp"
+#include "divnav/nav/mission_state.hpp"
 
 namespace divnav::dataflow {
 
@@ -15,7 +16,7 @@ struct MissionStatusMsg {
   int target_index = 0;  ///< 0-based index into the episode's targets.
   int target_count = 0;
   std::string instruction;
-  std::string state;  ///< The mission state machine's state name.
+  nav::MissionState state = nav::MissionState::kIdle;
   std::uint64_t step = 0;
   double distance_to_goal_m = -1.0;  ///< -1: no goal.
   int found = 0;                     ///< Targets reported FOUND so far.
@@ -23,9 +24,14 @@ struct MissionStatusMsg {
   /// Searches restarted in this query (no goal left: the searched map C reset, as OneMap). The
   /// request itself travels with the frames (MsgHeader::search_epoch); this is for display.
   std::uint32_t checked_resets = 0;
-  /// state "terminated_not_found": why (nav::terminationReasonName: step_budget, no_candidates,
-  /// approach_timeout); empty otherwise. The evaluation's TNF causes come from here.
-  std::string termination;
+  /// Validation requests sent and places rejected since the mission began (the evaluation counts
+  /// a target's share from them), and approaches that timed out in this query.
+  std::uint64_t validations = 0;
+  std::uint64_t rejections = 0;
+  std::uint32_t approach_timeouts = 0;
+  /// state kTerminatedNotFound: why the search gave up (step budget, no candidates, approach
+  /// timeout); kNone otherwise. The evaluation's TNF causes come from here.
+  nav::TerminationReason termination = nav::TerminationReason::kNone;
 };
 
 }  // namespace divnav::dataflow

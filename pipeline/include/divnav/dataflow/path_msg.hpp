@@ -4,10 +4,10 @@
 /// waypoints from the robot to the current goal, and what the goal is.
 
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "divnav/dataflow/msg_header.hpp"
+#include "divnav/nav/plan_error.hpp"
 #include "divnav/nav/pose_2d.hpp"
 
 namespace divnav::dataflow {
@@ -21,7 +21,7 @@ struct PathMsg {
   std::vector<nav::Waypoint> waypoints;  ///< Start first; empty when planning failed.
   double cost = 0.0;
   double length_m = 0.0;
-  std::string plan_error;  ///< "none" or the nav::PlanError name.
+  nav::PlanError plan_error = nav::PlanError::kNone;  ///< kNone when a path was found.
 };
 
 }  // namespace divnav::dataflow

@@ -118,9 +118,9 @@ class MissionStage final : public dataflow::Stage {
   void sendInstruction(const std::string& text);
   void startTarget(int index);
   void publishAction(dataflow::ActionKind kind, const dataflow::MsgHeader& h);
-  /// `termination`: why the target was given up (state terminated_not_found), else empty.
-  void publishStatus(const dataflow::MsgHeader& h, const std::string& state, double distance,
-                     const char* termination = "");
+  /// `termination`: why the target was given up (state kTerminatedNotFound), else kNone.
+  void publishStatus(const dataflow::MsgHeader& h, nav::MissionState state, double distance,
+                     nav::TerminationReason termination = nav::TerminationReason::kNone);
   void publishPath(const dataflow::MsgHeader& h, const std::optional<nav::Waypoint>& goal,
                    bool is_object, const nav::PlanResult* plan);
   bool nearRejected(double x_m, double y_m) const noexcept;

@@ -37,29 +37,10 @@
 
 #include "divnav/core/status.hpp"
 #include "divnav/map/grid_geometry.hpp"
+#include "divnav/nav/mission_state.hpp"
 #include "divnav/nav/pose_2d.hpp"
 
 namespace divnav::nav {
-
-enum class MissionState : std::uint8_t {
-  kIdle,  ///< Before begin().
-  kSearching,
-  kApproaching,
-  kValidating,
-  kFound,
-  kTerminatedNotFound,
-  kComplete,  ///< After the last query.
-};
-
-const char* missionStateName(MissionState state) noexcept;
-
-enum class TerminationReason : std::uint8_t {
-  kNone,
-  kNoCandidates,     ///< Budget spent while searching with no eligible candidate.
-  kStepBudget,       ///< Budget spent while searching with candidates left.
-  kApproachTimeout,  ///< Budget spent while approaching a detection.
-};
-const char* terminationReasonName(TerminationReason reason) noexcept;
 
 /// An object detection projected into the map.
 struct MapDetection {
