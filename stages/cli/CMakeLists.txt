@@ -1,4 +1,4 @@
-# The `divnav` command line: every *.cpp here is one subcommand (plus main.cpp).
+# The `divnav` command line: each cmd_*.cpp is one subcommand; the other files are their shared parts.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(divnav ${cli_sources})
 target_link_libraries(divnav PRIVATE divnav_options CLI11::CLI11 spdlog::spdlog)

@@ -23,6 +23,7 @@
 #include "demo_pictures.hpp"
 #include "divnav/eval/episode_runner.hpp"
 #include "health_json.hpp"
+#include "run_options.hpp"
 
 namespace {
 
@@ -32,23 +33,19 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   std::string out_dir = "demo-out";
   bool in_process = false;
-  std::string method = "divnav";
-  int step_budget = 500;
-  int image_px = 256;
-  int feature_dim = 768;
-  double period_ms = 250.0;
-  std::string release = "input";
+  cli::RunOptions run;
+  cli::DdsRunOptions dds;
   bool every_step = false;
   std::string scene_path;    ///< A saved house (scene JSON) instead of the generated one.
   std::string episode_path;  ///< Its episodes file (the first episode is run).
-  double time_limit_s = 0.0;
-  std::string dds_config;
 };
 
 int runDemo(const DemoOptions& o) {
-  auto method = graph::missionMethodFromName(o.method);
-  if (!method) {
-    spdlog::error("demo: --method must be divnav or onemap");
+  // All three targets are attempted (the real-world protocol).
+  auto run_config = cli::toRunConfig(o.run, eval::Protocol::kRealWorld);
+  auto dds_options = cli::toDdsOptions(o.dds, o.out_dir);
+  if (!run_config || !dds_options) {
+    spdlog::error("demo: {}", (!run_config ? run_config.status() : dds_options.status()).message());
     return 2;
   }
   std::error_code ec;
@@ -84,18 +81,13 @@ int runDemo(const DemoOptions& o) {
   }
   std::printf("demo (SIMULATED house, seed %llu): %zu rooms, %zu instances; method %s\n",
               static_cast<unsigned long long>(o.seed), gen->scene->rooms.size(),
-              gen->scene->instances.size(), o.method.c_str());
+              gen->scene->instances.size(), o.run.method.c_str());
   for (std::size_t i = 0; i < gen->episode.targets.size(); ++i) {
     const auto& t = gen->episode.targets[i];
     std::printf("  target %zu [%s]: \"%s\"\n", i + 1, eval::kindLabel(t.kind),
                 t.instruction.c_str());
   }
-  eval::EpisodeRunConfig rc;
-  rc.method = *method;
-  rc.protocol = eval::Protocol::kRealWorld;  // all three targets are attempted
-  rc.step_budget = o.step_budget;
-  rc.image_px = o.image_px;
-  rc.map.feature_dim = o.feature_dim;
+  const eval::EpisodeRunConfig& rc = *run_config;
   eval::EpisodeTrace trace;
   nav::MissionState last_state = nav::MissionState::kIdle;
   int last_target = -1;
@@ -122,13 +114,7 @@ int runDemo(const DemoOptions& o) {
   } else {
     // Bridge deadline / liveliness notices while the processes come up are expected: errors only.
     if (!env_level) spdlog::set_level(spdlog::level::err);
-    cli::DemoDdsOptions dop;
-    dop.out_dir = o.out_dir;
-    dop.period_ms = o.period_ms;
-    dop.release = o.release;
-    dop.time_limit_s = o.time_limit_s;
-    dop.dds_config = o.dds_config;
-    r = cli::runEpisodeOverDds(*gen, rc, dop, &trace, on_status, &dds_info);
+    r = cli::runEpisodeOverDds(*gen, rc, *dds_options, &trace, on_status, &dds_info);
   }
   if (!r) {
     spdlog::error("demo: {}", r.status().toString());
@@ -138,16 +124,16 @@ int runDemo(const DemoOptions& o) {
   // Pictures.
   const std::string dir = o.out_dir;
   nlohmann::json pictures =
-      cli::writeDemoPictures(*gen->scene, gen->episode, trace, rc.map.grid, o.image_px, dir);
+      cli::writeDemoPictures(*gen->scene, gen->episode, trace, rc.map.grid, rc.image_px, dir);
   nlohmann::json summary;
   summary["simulated"] = true;
   summary["seed"] = o.seed;
-  summary["method"] = o.method;
+  summary["method"] = o.run.method;
   summary["mode"] =
       o.in_process ? "in-process lockstep (simulated time)" : "multi-process over DDS";
   if (!o.in_process) {
     summary["dds"] = {{"domain", dds_info.domain},       {"tag", dds_info.tag},
-                      {"processes", dds_info.processes}, {"period_ms", o.period_ms},
+                      {"processes", dds_info.processes}, {"period_ms", o.dds.period_ms},
                       {"layout", "layout.yaml"},         {"log", "launch.log"},
                       {"end", dds_info.end_reason}};
   }
@@ -191,22 +177,10 @@ void setupDemo(CLI::App& app) {
   cmd->add_option("--episode", opt->episode_path, "With --scene: its episodes JSON (the first)");
   cmd->add_option("--out", opt->out_dir, "Output folder");
   cmd->add_flag("--in-process", opt->in_process, "All stages in this process (lockstep)");
-  cmd->add_option("--method", opt->method, "divnav | onemap");
-  cmd->add_option("--step-budget", opt->step_budget, "Agent steps per target");
-  cmd->add_option("--image-px", opt->image_px, "Square camera image size");
-  cmd->add_option("--feature-dim", opt->feature_dim, "Embedding dimension");
-  cmd->add_option("--period-ms", opt->period_ms, "Multi-process: the frame period (wall clock)");
-  cmd->add_option("--release", opt->release,
-                  "Multi-process: input (stages released by their inputs, the sim steps on "
-                  "actions) | timer (fixed phases)")
-      ->check(CLI::IsMember({"input", "timer"}));
+  cli::addRunOptions(*cmd, opt->run);
+  cli::addDdsRunOptions(*cmd, opt->dds, "Multi-process: ");
   cmd->add_flag("--every-step", opt->every_step,
                 "Print the mission status of every step (to compare two runs line by line)");
-  cmd->add_option("--time-limit-s", opt->time_limit_s,
-                  "Multi-process: wall-clock limit (0: from the step budget and period)");
-  cmd->add_option("--dds-config", opt->dds_config,
-                  "Multi-process: Cyclone XML (default: $DIVNAV_DDS_CONFIG, else the source "
-                  "tree's deploy/cyclone/loopback.xml)");
   cmd->callback([opt] { divnav::cli::setExitCode(runDemo(*opt)); });
 }
 

@@ -27,9 +27,9 @@
 #include "demo_over_dds.hpp"
 #include "divnav/eval/episode_runner.hpp"
 #include "divnav/eval/metrics.hpp"
-#include "divnav/query/blend.hpp"
 #include "divnav/sim/episode.hpp"
 #include "progress.hpp"
+#include "run_options.hpp"
 
 namespace {
 
@@ -38,24 +38,14 @@ using namespace divnav;
 struct EvalOptions {
   int episodes = 100;
   std::uint64_t seed = 1;
-  std::string method = "divnav";
   std::string protocol = "multion";
   std::string json_path = "eval.json";
   int jobs = 1;
-  int step_budget = 500;
-  int image_px = 256;
-  int grid_cells = 600;
-  double cell_m = 0.1;
-  int feature_dim = 768;
+  cli::RunOptions run;
   std::string transport = "lockstep";
-  double period_ms = 250.0;
+  cli::DdsRunOptions dds;
   int episodes_per_house = 5;
   std::string kinds;  ///< Comma-separated instruction kinds; empty: all.
-  // DIV-Nav ablations and the blur study.
-  std::string query_scope = "all";
-  bool no_validation = false;
-  double alpha = kDefaultBlendAlpha;
-  double blur_scale = 1.0;
   bool verbose = false;
 };
 
@@ -72,13 +62,12 @@ std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc,
   Expected<eval::EpisodeResult> r = Status(ErrorCode::kInternal, "not run");
   if (o.transport == "dds") {
     // Every stage its own process over DDS on the wall clock, as `divnav demo` runs them.
-    cli::DemoDdsOptions d;
-    d.out_dir = o.json_path + ".dds/episode-" + std::to_string(k);
-    d.period_ms = o.period_ms;
-    d.quiet = true;
+    auto d = cli::toDdsOptions(o.dds, o.json_path + ".dds/episode-" + std::to_string(k));
+    if (!d) return nlohmann::json({{"episode_id", k}, {"error", d.status().toString()}}).dump();
+    d->quiet = true;
     std::error_code dir_error;
-    std::filesystem::create_directories(d.out_dir, dir_error);
-    r = cli::runEpisodeOverDds(*gen, rc, d, nullptr, {}, nullptr);
+    std::filesystem::create_directories(d->out_dir, dir_error);
+    r = cli::runEpisodeOverDds(*gen, rc, *d, nullptr, {}, nullptr);
   } else {
     r = eval::runEpisode(gen->scene, gen->episode, rc);
   }
@@ -90,19 +79,26 @@ std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc,
 }
 
 int runEval(const EvalOptions& o) {
-  auto method = graph::missionMethodFromName(o.method);
-  if (!method) {
-    spdlog::error("eval: --method must be divnav or onemap, not \"{}\"", o.method);
-    return 2;
-  }
   if (o.protocol != "multion" && o.protocol != "realworld") {
     spdlog::error("eval: --protocol must be multion or realworld, not \"{}\"", o.protocol);
     return 2;
   }
-  if (o.episodes < 1 || o.jobs < 1 || o.step_budget < 1 || o.episodes_per_house < 1) {
-    spdlog::error("eval: --episodes, --jobs, --step-budget and --episodes-per-house must be >= 1");
+  if (o.episodes < 1 || o.jobs < 1 || o.episodes_per_house < 1) {
+    spdlog::error("eval: --episodes, --jobs and --episodes-per-house must be >= 1");
     return 2;
   }
+  if (o.transport != "lockstep" && o.transport != "dds") {
+    spdlog::error("eval: --transport must be lockstep or dds, not \"{}\"", o.transport);
+    return 2;
+  }
+  const auto run_config = cli::toRunConfig(
+      o.run, o.protocol == "multion" ? eval::Protocol::kMultiOn : eval::Protocol::kRealWorld);
+  const auto dds_check = cli::toDdsOptions(o.dds, o.json_path + ".dds");
+  if (!run_config || !dds_check) {
+    spdlog::error("eval: {}", (!run_config ? run_config.status() : dds_check.status()).message());
+    return 2;
+  }
+  const eval::EpisodeRunConfig& rc = *run_config;
   sim::EpisodeConfig ec;
   ec.count = o.episodes_per_house;
   std::stringstream kind_list(o.kinds);
@@ -117,39 +113,7 @@ int runEval(const EvalOptions& o) {
     }
     ec.kinds.push_back(*kind);
   }
-  const auto scope = queryScopeFromName(o.query_scope);
-  if (!scope || *scope == QueryScope::kPrimary) {
-    spdlog::error(
-        "eval: --query-scope must be all or stated (the onemap method is the primary "
-        "scope), not \"{}\"",
-        o.query_scope);
-    return 2;
-  }
-  if (!(o.alpha >= 0.0 && o.alpha <= 1.0) || !(o.blur_scale >= 0.0 && o.blur_scale <= 20.0)) {
-    spdlog::error("eval: --alpha must be in [0, 1] and --blur-scale in [0, 20]");
-    return 2;
-  }
-  if (o.transport != "lockstep" && o.transport != "dds") {
-    spdlog::error("eval: --transport must be lockstep or dds, not \"{}\"", o.transport);
-    return 2;
-  }
   if (!o.verbose) spdlog::set_level(spdlog::level::warn);
-  eval::EpisodeRunConfig rc;
-  rc.method = *method;
-  rc.protocol = o.protocol == "multion" ? eval::Protocol::kMultiOn : eval::Protocol::kRealWorld;
-  rc.step_budget = o.step_budget;
-  rc.image_px = o.image_px;
-  rc.map.grid.size_x = o.grid_cells;
-  rc.map.grid.size_y = o.grid_cells;
-  rc.map.grid.cell_size_m = o.cell_m;
-  rc.map.feature_dim = o.feature_dim;
-  rc.query_scope = *scope;
-  rc.validation = !o.no_validation;
-  rc.blend_alpha = static_cast<float>(o.alpha);
-  // The blur study: sigma = range x depth_factor x scale; the kernel's half-width grows with it
-  // (capped at 1 m, 21 x 21 cells at 0.1 m); 0 turns the blur off.
-  rc.integration.depth_factor *= o.blur_scale;
-  rc.integration.blur_radius_m = std::min(rc.integration.blur_radius_m * o.blur_scale, 1.0);
 
   const int jobs = std::min(o.jobs, o.episodes);
   const auto t0 = std::chrono::steady_clock::now();
@@ -262,22 +226,25 @@ int runEval(const EvalOptions& o) {
                     {"seed", o.seed},
                     {"episodes_per_house", o.episodes_per_house},
                     {"kinds", o.kinds.empty() ? std::string("all") : o.kinds},
-                    {"method", o.method},
+                    {"method", o.run.method},
                     {"protocol", o.protocol},
                     {"jobs", jobs},
-                    {"step_budget", o.step_budget},
-                    {"image_px", o.image_px},
-                    {"grid_cells", o.grid_cells},
-                    {"cell_m", o.cell_m},
-                    {"feature_dim", o.feature_dim},
-                    {"query_scope", o.query_scope},
-                    {"validation", !o.no_validation},
-                    {"alpha", o.alpha},
-                    {"blur_scale", o.blur_scale},
+                    {"step_budget", o.run.step_budget},
+                    {"image_px", o.run.image_px},
+                    {"grid_cells", o.run.grid_cells},
+                    {"cell_m", o.run.cell_m},
+                    {"feature_dim", o.run.feature_dim},
+                    {"query_scope", o.run.query_scope},
+                    {"validation", !o.run.no_validation},
+                    {"alpha", o.run.alpha},
+                    {"blur_scale", o.run.blur_scale},
                     {"blur_radius_m", rc.integration.blur_radius_m},
                     {"depth_factor", rc.integration.depth_factor},
                     {"transport", o.transport}};
-  if (o.transport == "dds") out["command"]["period_ms"] = o.period_ms;
+  if (o.transport == "dds") {
+    out["command"]["period_ms"] = o.dds.period_ms;
+    out["command"]["release"] = o.dds.release;
+  }
   out["kind_mix"] = kind_mix;
   out["relation_mix"] = relation_mix;
   out["summary"] = nlohmann::json::parse(eval::summaryToJson(s));
@@ -296,9 +263,9 @@ int runEval(const EvalOptions& o) {
       "eval (SIMULATED) method %s protocol %s: %d episodes (%d errors), %d/%d targets attempted\n"
       "  SRAT %.3f  Progress %.3f  Success %.3f  FP %.3f  TNF %.3f  per-object SR %.3f  SPL %.3f\n"
       "  %d validation requests; %.1f s wall, %d agent steps; wrote %s\n",
-      o.method.c_str(), o.protocol.c_str(), s.episodes, static_cast<int>(errs.size()), s.attempted,
-      s.targets, s.srat, s.progress, s.success, s.fp_rate, s.tnf_rate, s.per_object_sr, s.spl,
-      s.validations, wall, total_steps, o.json_path.c_str());
+      o.run.method.c_str(), o.protocol.c_str(), s.episodes, static_cast<int>(errs.size()),
+      s.attempted, s.targets, s.srat, s.progress, s.success, s.fp_rate, s.tnf_rate, s.per_object_sr,
+      s.spl, s.validations, wall, total_steps, o.json_path.c_str());
   const auto printRow = [](const std::string& label, const eval::KindRow& row) {
     const auto rate = [&](int n) {
       return row.attempted ? static_cast<double>(n) / row.attempted : 0.0;
@@ -328,31 +295,16 @@ void setupEval(CLI::App& app) {
   cmd->add_option("--kinds", opt->kinds,
                   "Comma-separated instruction kinds to draw targets from (default: all)");
   cmd->add_option("--seed", opt->seed, "First house seed");
-  cmd->add_option("--method", opt->method, "divnav | onemap (baseline: primary target only)");
   cmd->add_option("--protocol", opt->protocol,
                   "multion (a wrong FOUND or a give-up ends the episode) | realworld (all 3 "
                   "targets attempted)");
   cmd->add_option("--json", opt->json_path, "Output JSON file");
   cmd->add_option("--jobs,-j", opt->jobs, "Worker processes");
-  cmd->add_option("--step-budget", opt->step_budget, "Agent steps per target");
-  cmd->add_option("--image-px", opt->image_px, "Square camera image size");
-  cmd->add_option("--grid-cells", opt->grid_cells, "Map cells per side");
-  cmd->add_option("--cell-m", opt->cell_m, "Map cell size (m)");
-  cmd->add_option("--feature-dim", opt->feature_dim, "Embedding dimension (sim encoder + map)");
+  cli::addRunOptions(*cmd, opt->run);
   cmd->add_option("--transport", opt->transport,
                   "lockstep (all stages in one process on simulated time) | dds (every stage its "
                   "own process over Cyclone DDS on the wall clock, as divnav demo)");
-  cmd->add_option("--period-ms", opt->period_ms, "--transport dds: the frame period (wall clock)");
-  cmd->add_option("--query-scope", opt->query_scope,
-                  "divnav ablation: all (Q of the decomposition) | stated (without the "
-                  "inferred/implied targets)");
-  cmd->add_flag("--no-validation", opt->no_validation,
-                "divnav ablation: FOUND at the approached detection, without validation");
-  cmd->add_option("--alpha", opt->alpha,
-                  "divnav ablation: S_comb = alpha S_int + (1 - alpha) max (1: S_int only, 0: max "
-                  "only; default 0.9)");
-  cmd->add_option("--blur-scale", opt->blur_scale,
-                  "Blur sigma (and kernel half-width) x this; 0: blur off (default 1)");
+  cli::addDdsRunOptions(*cmd, opt->dds, "--transport dds: ");
   cmd->add_flag("--verbose,-v", opt->verbose, "Log every stage's messages");
   cmd->callback([opt] { divnav::cli::setExitCode(runEval(*opt)); });
 }

@@ -197,3 +197,34 @@ TEST(DemoOverDds, DoesWhatTheLockstepRunDoes) {
 }
 
 }  // namespace
+
+namespace {
+
+// demo and eval share one option set (stages/cli/run_options.hpp): a value out of its range is
+// refused by both, before anything starts, with an error that names the option.
+TEST(RunOptions, DemoAndEvalRefuseTheSameBadValuesNamingTheOption) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("divnav_run_options_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"--alpha", "1.5"}, "--alpha"},           {{"--blur-scale", "-1"}, "--blur-scale"},
+      {{"--method", "other"}, "--method"},       {{"--query-scope", "primary"}, "--query-scope"},
+      {{"--step-budget", "0"}, "--step-budget"}, {{"--period-ms", "0"}, "--period-ms"},
+  };
+  for (const std::string command : {"demo", "eval"}) {
+    for (const auto& [args, option] : bad) {
+      std::vector<std::string> all = {command, "--out", (dir / "out").string()};
+      if (command == "eval")
+        all = {command, "--json", (dir / "e.json").string(), "--episodes", "1"};
+      all.insert(all.end(), args.begin(), args.end());
+      const fs::path log = dir / "log.txt";
+      EXPECT_EQ(runDivnav(all, log, 60.0), 2) << command << " " << option;
+      EXPECT_NE(readFile(log).find(option), std::string::npos) << command << ": " << readFile(log);
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "e.json"));  // nothing ran, nothing was written
+  EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
