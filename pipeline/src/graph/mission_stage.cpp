@@ -75,8 +75,6 @@ MissionStage::MissionStage(std::string name, const MissionStageConfig& config)
     : Stage(std::move(name)),
       config_(config),
       machine_(config.mission),
-      planner_(objectPlannerConfig(config)),
-      follower_(config.follower),
       consensus_(config.consensus_top_percent,
                  static_cast<std::size_t>(config.map.grid.cellCount())) {
   path_.cells.reserve(4096);
@@ -85,6 +83,8 @@ MissionStage::MissionStage(std::string name, const MissionStageConfig& config)
 
 Status MissionStage::connect(Bus& bus) {
   if (Status s = config_.validate(); !s) return s;
+  if (Status s = planner_.setConfig(objectPlannerConfig(config_)); !s) return s;
+  if (Status s = follower_.setConfig(config_.follower); !s) return s;
   auto q =
       bus.subscribe<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, Delivery::kLatest);
   if (!q) return q.status();

@@ -10,13 +10,13 @@ namespace divnav::graph {
 using namespace dataflow;
 
 SelectStage::SelectStage(std::string name, const SelectStageConfig& config)
-    : Stage(std::move(name)),
-      config_(config),
-      frontiers_(config.frontier),
-      clusters_(config.cluster),
-      selector_(config.goal) {}
+    : Stage(std::move(name)), config_(config) {}
 
 Status SelectStage::connect(Bus& bus) {
+  // A bad config is the caller's error (never replaced by defaults).
+  if (Status s = frontiers_.setConfig(config_.frontier); !s) return s;
+  if (Status s = clusters_.setConfig(config_.cluster); !s) return s;
+  if (Status s = selector_.setConfig(config_.goal); !s) return s;
   if (Status s = bus.subscribe(combined_in_, topics::kCombined, Delivery::kQueue); !s) return s;
   if (Status s = bus.subscribe(layers_in_, topics::kLayers, Delivery::kLatest); !s) return s;
   if (Status s = bus.subscribe(pose_in_, topics::kObservation, Delivery::kLatest); !s) return s;

@@ -119,9 +119,7 @@ std::string PlannerConfig::describe() const {
   return s.str();
 }
 
-AStarPlanner::AStarPlanner(PlannerConfig config) {
-  if (config.validate()) config_ = config;
-}
+AStarPlanner::AStarPlanner() = default;
 
 Status AStarPlanner::setConfig(const PlannerConfig& config) {
   if (Status s = config.validate(); !s) return s;

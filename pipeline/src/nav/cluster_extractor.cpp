@@ -43,9 +43,7 @@ std::string ClusterConfig::describe() const {
   return s.str();
 }
 
-ClusterExtractor::ClusterExtractor(ClusterConfig config) {
-  if (config.validate()) config_ = config;
-}
+ClusterExtractor::ClusterExtractor() = default;
 
 Status ClusterExtractor::setConfig(const ClusterConfig& config) {
   if (Status s = config.validate(); !s) return s;

@@ -38,9 +38,7 @@ std::string FrontierConfig::describe() const {
   return s.str();
 }
 
-FrontierExtractor::FrontierExtractor(FrontierConfig config) {
-  if (config.validate()) config_ = config;
-}
+FrontierExtractor::FrontierExtractor() = default;
 
 Status FrontierExtractor::setConfig(const FrontierConfig& config) {
   if (Status s = config.validate(); !s) return s;

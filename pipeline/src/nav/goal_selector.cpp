@@ -42,9 +42,7 @@ std::string GoalSelectorConfig::describe() const {
   return s.str();
 }
 
-GoalSelector::GoalSelector(GoalSelectorConfig config) {
-  if (config.validate()) config_ = config;
-}
+GoalSelector::GoalSelector() = default;
 
 Status GoalSelector::setConfig(const GoalSelectorConfig& config) {
   if (Status s = config.validate(); !s) return s;

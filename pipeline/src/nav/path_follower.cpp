@@ -48,9 +48,13 @@ std::string FollowerConfig::describe() const {
   return s.str();
 }
 
-PathFollower::PathFollower(FollowerConfig config) {
-  if (config.validate()) config_ = config;
+PathFollower::PathFollower() { path_.reserve(static_cast<std::size_t>(config_.max_waypoints)); }
+
+Status PathFollower::setConfig(const FollowerConfig& config) {
+  if (Status s = config.validate(); !s) return s;
+  config_ = config;
   path_.reserve(static_cast<std::size_t>(config_.max_waypoints));
+  return Status::ok();
 }
 
 Status PathFollower::setPath(std::span<const Waypoint> waypoints) {

@@ -19,6 +19,7 @@
 #include "divnav/graph/query_stage.hpp"
 #include "divnav/graph/select_stage.hpp"
 #include "divnav/graph/update_stage.hpp"
+#include "divnav/nav/path_follower.hpp"
 #include "divnav/query/similarity_engine.hpp"
 #include "synthetic_frames.hpp"
 
@@ -256,6 +257,36 @@ TEST(UpdateStage, ResetsTheSearchedMapWhenTheFramesSearchEpochGrows) {
   EXPECT_GE(checkedSum(h), grown);
   feed(6, 1, 2);  // the next reset
   EXPECT_LT(checkedSum(h), grown);
+}
+
+}  // namespace
+}  // namespace divnav::graph
+
+namespace divnav::graph {
+namespace {
+
+// A bad config is an error the caller sees: connect() refuses it (it is never replaced by the
+// defaults and run).
+TEST(StageConfigs, ABadNavConfigIsRefusedByConnect) {
+  for (int which = 0; which < 3; ++which) {
+    SelectStageConfig c;
+    if (which == 0) c.frontier.bfs_radius_m = -1.0;
+    if (which == 1) c.cluster.min_cluster_cells = 0;
+    if (which == 2) c.goal.stuck_frames = 0;
+    SelectStage select("select", c);
+    dataflow::Bus bus;
+    EXPECT_EQ(select.connect(bus).code(), ErrorCode::kInvalidArgument) << which;
+  }
+  SelectStage good("select", SelectStageConfig{});
+  dataflow::Bus bus;
+  EXPECT_TRUE(good.connect(bus).isOk());
+
+  nav::PathFollower follower;
+  nav::FollowerConfig bad;
+  bad.lookahead_m = -0.5;
+  const double before = follower.config().lookahead_m;
+  EXPECT_EQ(follower.setConfig(bad).code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(follower.config().lookahead_m, before);  // unchanged
 }
 
 }  // namespace

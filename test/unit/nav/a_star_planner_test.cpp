@@ -154,7 +154,8 @@ TEST(AStarPlanner, CostMultiplierFollowsTheProximityFormula) {
   PlannerConfig cfg;
   cfg.obstacle_influence_m = 1.0;
   cfg.obstacle_cost_weight = 4.0;
-  AStarPlanner planner(cfg);
+  AStarPlanner planner;
+  ASSERT_TRUE(planner.setConfig(cfg).isOk());
   ASSERT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
   for (int ix = 1; ix < 30; ++ix) {
     const double d = ix * 0.1;
@@ -194,7 +195,8 @@ TEST(AStarPlanner, MatchesDijkstraOnRandomGrids) {
     cfg.obstacle_cost_weight = (seed % 3) * 2.0;
     cfg.obstacle_influence_m = 0.2 + 0.1 * (seed % 4);
     cfg.snap_radius_m = 0.3;
-    AStarPlanner planner(cfg);
+    AStarPlanner planner;
+    ASSERT_TRUE(planner.setConfig(cfg).isOk());
     ASSERT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
     std::uniform_int_distribution<int> x(0, 39), y(0, 29);
     for (int q = 0; q < 5; ++q) {
@@ -231,7 +233,8 @@ TEST(AStarPlanner, PlanTowardsEndsAtTheReachableCellNearestAnUnreachableGoal) {
     cfg.allow_corner_cutting = seed % 4 == 0;
     cfg.obstacle_cost_weight = (seed % 3) * 2.0;
     cfg.snap_radius_m = 0.2;
-    AStarPlanner planner(cfg);
+    AStarPlanner planner;
+    ASSERT_TRUE(planner.setConfig(cfg).isOk());
     ASSERT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
     std::uniform_int_distribution<int> x(0, 35), y(0, 27);
     for (int q = 0; q < 4; ++q) {
@@ -309,7 +312,8 @@ TEST(AStarPlanner, ProximityCostKeepsThePathAwayFromObstacles) {
     PlannerConfig cfg;
     cfg.obstacle_cost_weight = weight;
     cfg.obstacle_influence_m = 1.0;
-    AStarPlanner planner(cfg);
+    AStarPlanner planner;
+    EXPECT_TRUE(planner.setConfig(cfg).isOk());
     EXPECT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
     Path p;
     EXPECT_TRUE(planner.plan({10, 30}, {50, 30}, p).ok());
@@ -338,7 +342,8 @@ TEST(AStarPlanner, ErrorTaxonomy) {
 
   PlannerConfig cfg;
   cfg.snap_radius_m = 0.0;
-  AStarPlanner planner(cfg);
+  AStarPlanner planner;
+  ASSERT_TRUE(planner.setConfig(cfg).isOk());
   ASSERT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
   EXPECT_EQ(planner.plan({-1, 5}, {5, 5}, p).error, PlanError::kStartOutOfBounds);
   EXPECT_EQ(planner.plan({5, 5}, {5, 20}, p).error, PlanError::kGoalOutOfBounds);
@@ -353,7 +358,8 @@ TEST(AStarPlanner, ErrorTaxonomy) {
   EXPECT_EQ(planner.planWorld(0, 0, 1e300, 0, p).error, PlanError::kGoalOutOfBounds);
 
   cfg.max_expansions = 5;
-  AStarPlanner limited(cfg);
+  AStarPlanner limited;
+  ASSERT_TRUE(limited.setConfig(cfg).isOk());
   ASSERT_TRUE(limited.setMap(g.geometry, g.navigable, g.occupied).isOk());
   EXPECT_EQ(limited.plan({4, 10}, {4, 19}, p).error, PlanError::kTimeout);
   // A timed-out search leaves the planner usable.
@@ -373,7 +379,8 @@ TEST(AStarPlanner, SnapsStartAndGoalToTheNearestNavigableCell) {
     for (int ix = 0; ix < 3; ++ix) block(g, ix, iy);
   PlannerConfig cfg;
   cfg.snap_radius_m = 0.25;  // 2.5 cells.
-  AStarPlanner planner(cfg);
+  AStarPlanner planner;
+  ASSERT_TRUE(planner.setConfig(cfg).isOk());
   ASSERT_TRUE(planner.setMap(g.geometry, g.navigable, g.occupied).isOk());
   Path p;
   auto r = planner.plan({1, 1}, {10, 10}, p);

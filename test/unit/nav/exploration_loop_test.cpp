@@ -29,7 +29,7 @@ struct Mover {
   PathFollower follower;
   Path path;
   std::vector<Waypoint> waypoints;
-  explicit Mover(FollowerConfig cfg = {}) : follower(cfg) {}
+  explicit Mover(FollowerConfig cfg = {}) { EXPECT_TRUE(follower.setConfig(cfg).isOk()); }
   std::optional<FollowerAction> toward(FakeHouse& house, double x, double y) {
     const auto& m = house.map;
     EXPECT_TRUE(planner.setMap(m.grid, m.layers.navigable, m.layers.occupied).isOk());

@@ -64,7 +64,8 @@ TEST(GoalSelector, StickinessNeedsACandidateWithinTheRadius) {
 TEST(GoalSelector, BlacklistsAGoalAfterStuckFramesWithoutProgress) {
   GoalSelectorConfig cfg;
   cfg.stuck_frames = 10;
-  GoalSelector sel(cfg);
+  GoalSelector sel;
+  ASSERT_TRUE(sel.setConfig(cfg).isOk());
   const std::vector<NavCandidate> c = {cand(5, 0, 1.5f), cand(0, 5, 1.4f)};
   selectOk(sel, c, 0.0, 0.0);  // Goal A, distance 5.
   // Progress for a while: counter stays 0.
@@ -126,7 +127,8 @@ TEST(GoalSelector, TurningInPlaceIsProgressStandingStillIsNot) {
 TEST(GoalSelector, HysteresisPreventsFlippingBackToARecentGoal) {
   GoalSelectorConfig cfg;
   cfg.revisit_penalty = 0.05f;
-  GoalSelector sel(cfg);
+  GoalSelector sel;
+  ASSERT_TRUE(sel.setConfig(cfg).isOk());
   // A leads, then B leads (A dropped): switch to B.
   auto d = selectOk(sel, {cand(5, 0, 1.50f), cand(0, 5, 1.45f), cand(-5, 0, 1.30f)});
   EXPECT_DOUBLE_EQ(d.goal->x_m, 5.0);
@@ -139,7 +141,8 @@ TEST(GoalSelector, HysteresisPreventsFlippingBackToARecentGoal) {
   // Without the penalty the selector would have flipped back to A.
   GoalSelectorConfig plain = cfg;
   plain.revisit_penalty = 0.0f;
-  GoalSelector flip(plain);
+  GoalSelector flip;
+  ASSERT_TRUE(flip.setConfig(plain).isOk());
   selectOk(flip, {cand(5, 0, 1.50f), cand(0, 5, 1.45f), cand(-5, 0, 1.30f)});
   selectOk(flip, {cand(5, 0, 1.40f), cand(0, 5, 1.45f), cand(-5, 0, 1.30f)});
   d = selectOk(flip, {cand(5, 0, 1.46f), cand(0, 5, 1.20f), cand(-5, 0, 1.43f)});
@@ -150,7 +153,8 @@ TEST(GoalSelector, RepeatedAbandonmentOfOnePlaceBlacklistsIt) {
   GoalSelectorConfig cfg;
   cfg.revisit_penalty = 0.0f;
   cfg.max_revisits = 3;
-  GoalSelector sel(cfg);
+  GoalSelector sel;
+  ASSERT_TRUE(sel.setConfig(cfg).isOk());
   // Alternate A and B leading by a clear margin; each switch abandons the other.
   const std::vector<NavCandidate> a_leads = {cand(5, 0, 1.6f), cand(0, 5, 1.3f)};
   const std::vector<NavCandidate> b_leads = {cand(5, 0, 1.3f), cand(0, 5, 1.6f)};

@@ -44,7 +44,8 @@ TEST(PathFollower, DiscreteActionsTurnTowardTheLookaheadThenGoForward) {
 TEST(PathFollower, LookaheadIsTheFirstPointAtLeastLookaheadAwayAndProgressIsMonotonic) {
   FollowerConfig cfg;
   cfg.lookahead_m = 0.5;
-  PathFollower f(cfg);
+  PathFollower f;
+  ASSERT_TRUE(f.setConfig(cfg).isOk());
   ASSERT_TRUE(f.setPath(line(0, 0, 3, 0, 30)).isOk());
   auto la = f.lookahead({1.0, 0.0, 0});
   ASSERT_TRUE(la.hasValue());
@@ -62,7 +63,8 @@ TEST(PathFollower, VelocityCommandsRespectLimitsAndSlowDownAtTheGoal) {
   FollowerConfig cfg;
   cfg.max_v_mps = 0.4;
   cfg.max_omega_rps = 0.8;
-  PathFollower f(cfg);
+  PathFollower f;
+  ASSERT_TRUE(f.setConfig(cfg).isOk());
   ASSERT_TRUE(f.setPath(line(0, 0, 4, 0, 40)).isOk());
   auto v = f.nextVelocity({0, 0, 0});
   ASSERT_TRUE(v.hasValue());
@@ -83,7 +85,8 @@ TEST(PathFollower, VelocityCommandsRespectLimitsAndSlowDownAtTheGoal) {
   FollowerConfig slow = cfg;
   slow.goal_tolerance_m = 0.1;
   slow.approach_gain = 0.5;
-  PathFollower g(slow);
+  PathFollower g;
+  ASSERT_TRUE(g.setConfig(slow).isOk());
   ASSERT_TRUE(g.setPath(line(0, 0, 4, 0, 40)).isOk());
   v = g.nextVelocity({3.6, 0, 0});
   EXPECT_NEAR(v->v_mps, 0.2, 1e-9);
@@ -96,7 +99,8 @@ TEST(PathFollower, ClosedLoopDiscreteActionsReachTheEndOfAnLShapedPath) {
   FollowerConfig cfg;
   cfg.lookahead_m = 0.6;
   cfg.goal_tolerance_m = 0.3;
-  PathFollower f(cfg);
+  PathFollower f;
+  ASSERT_TRUE(f.setConfig(cfg).isOk());
   ASSERT_TRUE(f.setPath(path).isOk());
   Pose2D pose{0, 0, 0.5};
   int steps = 0;
@@ -127,7 +131,8 @@ TEST(PathFollower, ClosedLoopVelocityCommandsReachTheEndOfAnLShapedPath) {
   cfg.goal_tolerance_m = 0.2;
   cfg.max_v_mps = 0.5;
   cfg.max_omega_rps = 1.0;
-  PathFollower f(cfg);
+  PathFollower f;
+  ASSERT_TRUE(f.setConfig(cfg).isOk());
   ASSERT_TRUE(f.setPath(path).isOk());
   Pose2D pose{0, 0, -1.0};
   const double dt = 0.1;
@@ -165,7 +170,8 @@ TEST(PathFollower, BadInputIsRejected) {
   EXPECT_FALSE(f.goalReached({inf, 0, 0}));
   FollowerConfig cfg;
   cfg.max_waypoints = 5;
-  PathFollower small(cfg);
+  PathFollower small;
+  ASSERT_TRUE(small.setConfig(cfg).isOk());
   EXPECT_EQ(small.setPath(line(0, 0, 1, 0, 10)).code(), ErrorCode::kInvalidArgument);
 }
 

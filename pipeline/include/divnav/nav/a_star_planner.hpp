@@ -54,8 +54,8 @@ struct [[nodiscard]] PlanResult {
 /// than its capacity; reserve it to avoid even that).
 class AStarPlanner {
  public:
-  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
-  explicit AStarPlanner(PlannerConfig config = {});
+  /// The default config; setConfig() sets another (a bad one is an error, never replaced).
+  AStarPlanner();
   Status setConfig(const PlannerConfig& config);  ///< Takes effect at the next setMap().
   const PlannerConfig& config() const noexcept { return config_; }
 

@@ -46,8 +46,8 @@ struct ClusterStats {
 /// NOT thread safe (reuses internal buffers, sized on the first call for a grid size).
 class ClusterExtractor {
  public:
-  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
-  explicit ClusterExtractor(ClusterConfig config = {});
+  /// The default config; setConfig() sets another (a bad one is an error, never replaced).
+  ClusterExtractor();
   Status setConfig(const ClusterConfig& config);
   const ClusterConfig& config() const noexcept { return config_; }
 

@@ -53,8 +53,8 @@ struct FrontierStats {
 /// and reused after: no allocation in steady state apart from growth of the output vector.
 class FrontierExtractor {
  public:
-  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
-  explicit FrontierExtractor(FrontierConfig config = {});
+  /// The default config; setConfig() sets another (a bad one is an error, never replaced).
+  FrontierExtractor();
   /// kInvalidArgument if the config is invalid; the previous one stays.
   Status setConfig(const FrontierConfig& config);
   const FrontierConfig& config() const noexcept { return config_; }

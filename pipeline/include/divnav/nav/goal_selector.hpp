@@ -67,8 +67,8 @@ struct GoalDecision {
 /// NOT thread safe. Fixed-capacity state: select() does not allocate.
 class GoalSelector {
  public:
-  /// An invalid config (see validate()) is replaced by the defaults; setConfig() reports errors.
-  explicit GoalSelector(GoalSelectorConfig config = {});
+  /// The default config; setConfig() sets another (a bad one is an error, never replaced).
+  GoalSelector();
   /// Replaces the config and calls reset(); kInvalidArgument (nothing changes) if invalid.
   Status setConfig(const GoalSelectorConfig& config);
   const GoalSelectorConfig& config() const noexcept { return config_; }

@@ -52,8 +52,10 @@ struct FollowerConfig {
 /// NOT thread safe. Holds a copy of the path in a buffer reserved at construction.
 class PathFollower {
  public:
-  /// An invalid config is replaced by the defaults: check it with its validate() first.
-  explicit PathFollower(FollowerConfig config = {});
+  /// The default config; setConfig() sets another (a bad one is an error, never replaced).
+  PathFollower();
+  /// kInvalidArgument (and no change) for a config that fails validate().
+  Status setConfig(const FollowerConfig& config);
   const FollowerConfig& config() const noexcept { return config_; }
 
   /// Replaces the path (start first) and resets the progress. kInvalidArgument if empty, longer
