@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 
 #include "divnav/dataflow/message_pool.hpp"
 #include "divnav/runtime/spsc_ring.hpp"
@@ -27,11 +28,15 @@ inline constexpr std::size_t kQueueCapacity = 4096;
 template <typename T>
 class Mailbox {
  public:
-  explicit Mailbox(Delivery delivery) : delivery_(delivery) {}
+  /// A kQueue mailbox owns its ring (kQueueCapacity pointers, 32 KiB); a kLatest one has none.
+  explicit Mailbox(Delivery delivery)
+      : delivery_(delivery),
+        queue_(delivery == Delivery::kQueue ? std::make_unique<Ring>() : nullptr) {}
   ~Mailbox() {
-    if (PoolSlot<T>* p = latest_.exchange(nullptr)) release(p);
+    // Teardown: neither side runs any more, so the order of these operations is free.
+    if (PoolSlot<T>* p = latest_.exchange(nullptr, std::memory_order_relaxed)) release(p);
     PoolSlot<T>* q = nullptr;
-    while (queue_.tryPop(q)) release(q);
+    while (queue_ && queue_->tryPop(q)) release(q);
   }
   Mailbox(const Mailbox&) = delete;
   Mailbox& operator=(const Mailbox&) = delete;
@@ -58,13 +63,16 @@ class Mailbox {
   /// Consumer side: the newest (kLatest) or the oldest queued (kQueue) message; empty if none.
   MessageRef<T> take() noexcept {
     if (delivery_ == Delivery::kLatest) {
+      // acq_rel: acquire sees the contents the producer's exchange released; release orders
+      // this side's earlier work before the slot leaves the mailbox.
       return MessageRef<T>(latest_.exchange(nullptr, std::memory_order_acq_rel));
     }
     PoolSlot<T>* p = nullptr;
-    if (queue_.tryPop(p)) return MessageRef<T>(p);
+    if (queue_->tryPop(p)) return MessageRef<T>(p);  // the ring's pop acquires the push
     return MessageRef<T>();
   }
 
+  // relaxed: statistics, read for health; they order nothing.
   std::uint64_t delivered() const noexcept { return delivered_.load(std::memory_order_relaxed); }
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
 
@@ -84,7 +92,7 @@ class Mailbox {
       release(old);
       if (health_ != nullptr) health_->addDropped(1);
     } else {
-      if (queue_.tryPush(slot)) return true;
+      if (queue_->tryPush(slot)) return true;  // the ring's push releases the slot's contents
       release(slot);
     }
     dropped_.fetch_add(1, std::memory_order_relaxed);  // relaxed: a statistic
@@ -94,8 +102,12 @@ class Mailbox {
   Delivery delivery_;
   runtime::WakeSignal* wake_ = nullptr;
   runtime::StageHealth* health_ = nullptr;
+  using Ring = runtime::SpscRing<PoolSlot<T>*, kQueueCapacity>;
+  /// kLatest: the untaken newest message; atomic because producer and consumer both exchange it.
   std::atomic<PoolSlot<T>*> latest_{nullptr};
-  runtime::SpscRing<PoolSlot<T>*, kQueueCapacity> queue_;
+  std::unique_ptr<Ring> queue_;  ///< kQueue only (set up once; the ring is the SPSC hand-over).
+  /// Counters written by the producer, read by health reports on other threads: atomic so the
+  /// reads are not data races; relaxed everywhere (statistics).
   std::atomic<std::uint64_t> delivered_{0};
   std::atomic<std::uint64_t> dropped_{0};
 };

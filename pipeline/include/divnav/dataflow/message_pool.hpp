@@ -15,6 +15,8 @@ namespace divnav::dataflow {
 template <typename T>
 struct PoolSlot {
   T value{};
+  /// References held: atomic because the producer, every consumer that holds the message and
+  /// the pool's acquire() (which looks for 0) touch it from different threads.
   std::atomic<int> refs{0};
 };
 
@@ -25,6 +27,9 @@ inline constexpr int kOrphanedSlot = 1 << 30;
 /// Drops one reference to `slot`, freeing an orphaned slot with its last reference.
 template <typename T>
 void releaseSlot(PoolSlot<T>* slot) noexcept {
+  // acq_rel: release orders this holder's reads of the message before the count drops (the
+  // producer may then rewrite it); acquire, for the last reference of an orphaned slot, orders
+  // every other holder's release before the delete.
   if (slot->refs.fetch_sub(1, std::memory_order_acq_rel) == kOrphanedSlot + 1) delete slot;
 }
 
@@ -76,7 +81,8 @@ class MessagePool {
   MessagePool& operator=(const MessagePool&) = delete;
   ~MessagePool() {
     for (auto& s : slots_) {
-      // Still referenced: hand the slot over to its last reference.
+      // Still referenced: hand the slot over to its last reference. acq_rel: a holder releasing
+      // now sees the orphan mark, or this sees its release (and frees the slot below).
       if (s->refs.fetch_add(kOrphanedSlot, std::memory_order_acq_rel) != 0) (void)s.release();
     }
   }
@@ -87,6 +93,8 @@ class MessagePool {
     const std::size_t n = slots_.size();
     for (std::size_t k = 0; k < n; ++k) {
       PoolSlot<T>* s = slots_[(next_ + k) % n].get();
+      // acquire: pairs with the last holder's release in releaseSlot(), so its reads of the old
+      // message happen-before the producer rewrites the slot.
       if (s->refs.load(std::memory_order_acquire) == 0) {
         s->refs.store(1, std::memory_order_relaxed);  // only the producer moves a slot off 0
         next_ = (next_ + k + 1) % n;
