@@ -23,12 +23,13 @@
 #include <thread>
 #include <vector>
 
-#include "divnav/dds/conversions.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/reader.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/waitset.hpp"
 #include "divnav/dds/writer.hpp"
+#include "divnav/runtime/clock.hpp"
 
 extern char** environ;
 
@@ -113,8 +114,9 @@ int runPong(const Participant& pp) {
     for (;;) {
       auto got = e.reader.takeNext(msg, info);
       if (!got || !*got) break;
-      if (msg->grid_rows == 0) return 0;               // stop marker
-      msg->header.source_stamp_ns = monotonicNowNs();  // receive time, for the one-way figure
+      if (msg->grid_rows == 0) return 0;  // stop marker
+      msg->header.source_stamp_ns =
+          divnav::runtime::monotonicNowNs();  // receive time, for the one-way figure
       (void)e.writer.write(msg.get());
     }
   }
@@ -147,7 +149,7 @@ Result measure(Endpoints& e, bool two_process, std::size_t floats, int samples, 
       next += period;
     }
     out->header.seq = static_cast<std::uint64_t>(i);
-    out->header.publish_ns = monotonicNowNs();
+    out->header.publish_ns = divnav::runtime::monotonicNowNs();
     if (!e.writer.write(out.get())) continue;
     bool got_it = false;
     while (!got_it) {
@@ -156,7 +158,7 @@ Result measure(Endpoints& e, bool two_process, std::size_t floats, int samples, 
       auto got = e.reader.takeNext(in, info);
       got_it = got && *got && in->header.seq == static_cast<std::uint64_t>(i);
     }
-    const std::int64_t now = monotonicNowNs();
+    const std::int64_t now = divnav::runtime::monotonicNowNs();
     if (!got_it || i < warmup) continue;
     if (two_process) {
       one_way.push_back(in->header.source_stamp_ns - in->header.publish_ns);

@@ -1,11 +1,35 @@
 #include "divnav/dds/health_publisher.hpp"
 
-#include "divnav/dds/conversions.hpp"
 #include "divnav/dds/qos.hpp"
 
 #include <cstdio>
 
 namespace divnav::dds {
+
+void toHealthMessage(const runtime::StageHealthSnapshot& health, const char* stage,
+                     divnav_msg_StageState state, std::int64_t stamp_ns,
+                     divnav_msg_StageHealth& out) noexcept {
+  std::snprintf(out.stage, sizeof(out.stage), "%s", stage == nullptr ? "" : stage);
+  out.state = state;
+  out.stamp_ns = stamp_ns;
+  out.ticks = health.ticks;
+  out.period_ns = health.period_ns;
+  out.last_processing_ns = health.last_processing_ns;
+  out.max_processing_ns = health.max_processing_ns;
+  out.overruns = health.overruns;
+  out.dropped = health.dropped;
+  out.rejected = health.rejected;
+  out.last_source_seq = health.last_source_seq;
+  out.skipped = health.skipped;
+  out.lost = health.lost;
+  out.stale = health.stale;
+  out.deadline_missed = health.deadline_missed;
+  out.tick_p50_ns = health.tick_p50_ns;
+  out.tick_p99_ns = health.tick_p99_ns;
+  out.age_count = health.age_count;
+  out.age_p50_ns = health.age_p50_ns;
+  out.age_p99_ns = health.age_p99_ns;
+}
 
 Expected<HealthPublisher> HealthPublisher::create(const Participant& participant,
                                                   const std::string& stage,

@@ -25,17 +25,18 @@
 #include "divnav/bridge/bridge.hpp"
 #include "divnav/bridge/codecs.hpp"
 #include "divnav/dataflow/topics.hpp"
-#include "divnav/dds/conversions.hpp"
 #include "divnav/dds/health_monitor.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/dds/reader.hpp"
 #include "divnav/dds/sample.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/writer.hpp"
 #include "divnav/integrators/feature_integrator.hpp"
 #include "divnav/map/belief_map.hpp"
 #include "divnav/map/map_checkpoint.hpp"
 #include "divnav/query/similarity_engine.hpp"
+#include "divnav/runtime/clock.hpp"
 #include "graph_sequence.hpp"
 #include "synthetic_frames.hpp"
 
@@ -256,7 +257,7 @@ class Feeder {
     Loan<ObservationMsg> o = obs_.loan();
     ObservationMsg& om = must(o);
     om.header.source_seq = seq;
-    om.header.source_stamp_ns = monotonicNowNs();
+    om.header.source_stamp_ns = runtime::monotonicNowNs();
     om.width_px = f.input.depth.width_px;
     om.height_px = f.input.depth.height_px;
     om.depth_m = f.depth_m;

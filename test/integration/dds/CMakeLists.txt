@@ -9,19 +9,19 @@ add_library(divnav_bound_test_msgs STATIC ${CMAKE_CURRENT_SOURCE_DIR}/bound_test
 target_link_libraries(divnav_bound_test_msgs PRIVATE divnav_bound_test_idl PUBLIC CycloneDDS::ddsc)
 target_include_directories(divnav_bound_test_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 
-# No DDS domain needed: status mapping, conversions, QoS objects, handle moves.
+# No DDS domain needed: status mapping, sequence views, QoS objects, handle moves.
 divnav_test(test_dds_common
-  SOURCES dds_status_test.cpp conversions_test.cpp
+  SOURCES dds_status_test.cpp sequence_test.cpp
   DEPS divnav_dds)
 
 divnav_test(test_dds_integration
   SOURCES dds_test_support.cpp round_trip_test.cpp durability_test.cpp bounds_test.cpp
           status_test.cpp two_process_test.cpp
-  DEPS divnav_dds divnav_runtime divnav_bound_test_msgs
+  DEPS divnav_dds divnav_runtime divnav_bound_test_msgs divnav_bridge
   LABELS integration)
 
-# The listener -> triple buffer -> worker path, also run in the clang-TSan suite (label tsan).
-divnav_test(test_dds_input_slot
-  SOURCES dds_test_support.cpp input_slot_test.cpp tsan_suppressions.cpp
+# StageHealth publishing (a scheduler thread and Cyclone's), also run in the clang-TSan suite.
+divnav_test(test_dds_health
+  SOURCES dds_test_support.cpp health_publisher_test.cpp tsan_suppressions.cpp
   DEPS divnav_dds divnav_runtime
   LABELS tsan)

@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "divnav/dds/conversions.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/dds/reader.hpp"

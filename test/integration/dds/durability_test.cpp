@@ -5,10 +5,10 @@
 #include <vector>
 
 #include "dds_test_support.hpp"
-#include "divnav/dds/conversions.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/reader.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/writer.hpp"
 
 namespace divnav::dds {

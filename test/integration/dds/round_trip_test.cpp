@@ -7,12 +7,14 @@
 #include <vector>
 
 #include "dds_test_support.hpp"
-#include "divnav/dds/conversions.hpp"
+#include "divnav/bridge/codecs.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/reader.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/topic.hpp"
 #include "divnav/dds/writer.hpp"
+#include "divnav/map/half_float.hpp"
 
 namespace divnav::dds {
 namespace {
@@ -44,7 +46,7 @@ Pair<T> makePair(const Participant& pp, const std::string& base, const QosBuilde
   return p;
 }
 
-TEST(RoundTrip, FullSizeObservationArrivesIntactAndViewsAsPipelineTypes) {
+TEST(RoundTrip, FullSizeObservationArrivesIntactAndDecodesToThePipelineType) {
   auto domain = joinTestDomain();
   ASSERT_TRUE(domain) << domain.status().toString();
   auto p = makePair<divnav_msg_Observation>(domain->participant, "obs", streamQos());
@@ -58,12 +60,15 @@ TEST(RoundTrip, FullSizeObservationArrivesIntactAndViewsAsPipelineTypes) {
   auto got = p.reader.takeNext(in, info);
   ASSERT_TRUE(got && *got);
   EXPECT_TRUE(testing::observationMatches(in.get(), 640, 480, 3));
-  auto view = viewObservation(in.get());
-  ASSERT_TRUE(view) << view.status().toString();
-  EXPECT_EQ(view->depth.width_px, 640);
-  EXPECT_EQ(view->rgb.height_px, 480);
-  EXPECT_DOUBLE_EQ(view->T_W_C(0, 3), 3.0);
-  EXPECT_EQ(view->depth.depth_m, in->depth_m._buffer);  // a view, no copy
+  // The product's decoder (the bridge's codec) turns it into the pipeline's message.
+  bridge::ObservationCodec codec;
+  dataflow::ObservationMsg obs;
+  auto decoded = codec.decode(in.get(), obs);
+  ASSERT_TRUE(decoded && *decoded) << decoded.status().toString();
+  EXPECT_EQ(obs.width_px, 640);
+  EXPECT_EQ(obs.height_px, 480);
+  EXPECT_DOUBLE_EQ(obs.T_W_C(0, 3), 3.0);
+  EXPECT_EQ(std::memcmp(obs.depth_m.data(), in->depth_m._buffer, obs.depth_m.size() * 4), 0);
   // Nothing more in the cache.
   got = p.reader.takeNext(in, info);
   ASSERT_TRUE(got);
@@ -102,7 +107,9 @@ TEST(RoundTrip, PatchEmbeddingsAtEncoderSize) {
     data[i] = static_cast<float>((i % 97) + 1) / 97.0f;
   }
   Sample<divnav_msg_PatchEmbeddings> msg;
-  fillHeader(msg->header, 123, 7, 1);
+  msg->header.source_stamp_ns = 123;
+  msg->header.source_seq = 7;
+  msg->header.seq = 1;
   msg->grid_rows = kRows;
   msg->grid_cols = kCols;
   msg->dim = kDim;
@@ -117,9 +124,11 @@ TEST(RoundTrip, PatchEmbeddingsAtEncoderSize) {
   EXPECT_EQ(in->header.source_stamp_ns, 123);
   ASSERT_EQ(in->data._length, data.size());
   EXPECT_EQ(std::memcmp(in->data._buffer, data.data(), data.size() * sizeof(float)), 0);
-  auto grid = viewPatchEmbeddings(in.get());
-  ASSERT_TRUE(grid) << grid.status().toString();
-  EXPECT_EQ(grid->patchCount(), kRows * kCols);
+  bridge::PatchEmbeddingsCodec codec;
+  dataflow::PatchEmbeddingsMsg patches;
+  auto decoded = codec.decode(in.get(), patches);
+  ASSERT_TRUE(decoded && *decoded) << decoded.status().toString();
+  EXPECT_EQ(patches.view().patchCount(), kRows * kCols);
 }
 
 TEST(RoundTrip, MapTileWithHalfFeaturesAndLoanedTake) {
@@ -135,7 +144,7 @@ TEST(RoundTrip, MapTileWithHalfFeaturesAndLoanedTake) {
     obstacle[i] = (i % 3 == 0) ? 1.0f : 0.0f;
   }
   for (std::size_t i = 0; i < f16.size(); ++i) {
-    f16[i] = floatToHalfBits(static_cast<float>(static_cast<int>(i % 2001) - 1000) / 1024.0f);
+    f16[i] = floatToHalf(static_cast<float>(static_cast<int>(i % 2001) - 1000) / 1024.0f);
   }
   Sample<divnav_msg_MapTile> msg;
   msg->tile_index = 5;
@@ -165,7 +174,7 @@ TEST(RoundTrip, MapTileWithHalfFeaturesAndLoanedTake) {
   EXPECT_EQ(in.features_f32._length, 0u);
   for (std::size_t i = 0; i < 256; ++i) ASSERT_EQ(in.checked_precision._buffer[i], checked[i]);
   // Values survive the f16 trip exactly (multiples of 1/1024 in [-1000/1024, 1000/1024]).
-  EXPECT_EQ(halfBitsToFloat(in.features_f16._buffer[1]), -999.0f / 1024.0f);
+  EXPECT_EQ(halfToFloat(in.features_f16._buffer[1]), -999.0f / 1024.0f);
 }
 
 TEST(RoundTrip, QuerySetStringsEnumsAndEmbeddings) {

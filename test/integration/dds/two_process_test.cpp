@@ -8,10 +8,10 @@
 
 #include "BoundTest.h"
 #include "dds_test_support.hpp"
-#include "divnav/dds/conversions.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/reader.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/writer.hpp"
 
 // The Wide test type under the Narrow wire name: what a peer with a wider bound would send.

@@ -17,6 +17,11 @@
 
 namespace divnav::dds {
 
+/// Fills a StageHealth sample from the runtime counters. `stage` is truncated to the IDL bound.
+void toHealthMessage(const runtime::StageHealthSnapshot& health, const char* stage,
+                     divnav_msg_StageState state, std::int64_t stamp_ns,
+                     divnav_msg_StageHealth& out) noexcept;
+
 /// One per stage. publish() is called from the stage's worker once per tick; NOT thread safe.
 /// The sample is a member: no allocation per publish (StageHealth has no sequences).
 class HealthPublisher {

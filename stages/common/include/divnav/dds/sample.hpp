@@ -16,7 +16,7 @@ namespace divnav::dds {
 /// One sample of T owned by the caller, zero-initialised. Buffers Cyclone allocates into it when a
 /// reader copies a sample in (sequences, strings) are reused by later takes of the same or smaller
 /// size, and freed with dds_sample_free(DDS_FREE_CONTENTS) on destruction. Sequences you point at
-/// your own memory must have _release = false (see lend() in conversions.hpp) so they are not
+/// your own memory must have _release = false (see lend() in sequence.hpp) so they are not
 /// freed. Move-only. NOT thread safe.
 template <typename T>
 class Sample {
