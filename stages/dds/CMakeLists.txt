@@ -1,4 +1,4 @@
-# divnav_dds: the thin RAII layer over Cyclone's C API (stages/common). Stages link this and
+# divnav_dds: the thin RAII layer over Cyclone's C API (stages/dds). Stages link this and
 # divnav_msgs (the generated topic types) and nothing else DDS-related.
 if(NOT TARGET divnav_msgs)
   return()
