@@ -6,6 +6,7 @@
 #include "divnav/dataflow/map_window_msg.hpp"
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 
 namespace divnav::dataflow {
@@ -30,6 +31,8 @@ RgbImageView ObservationMsg::rgbView() const noexcept {
 LabelImageView ObservationMsg::labelView() const noexcept {
   return LabelImageView{labels.empty() ? nullptr : labels.data(), width_px, height_px};
 }
+
+Status PoseMsg::validate() const { return validateRigidTransform(T_W_C); }
 
 Status ObservationMsg::validate() const {
   if (width_px <= 0 || height_px <= 0) {

@@ -19,7 +19,7 @@ Status SelectStage::connect(Bus& bus) {
   if (Status s = selector_.setConfig(config_.goal); !s) return s;
   if (Status s = bus.subscribe(combined_in_, topics::kCombined, Delivery::kQueue); !s) return s;
   if (Status s = bus.subscribe(layers_in_, topics::kLayers, Delivery::kLatest); !s) return s;
-  if (Status s = bus.subscribe(pose_in_, topics::kObservation, Delivery::kLatest); !s) return s;
+  if (Status s = bus.subscribe(pose_in_, topics::kPose, Delivery::kLatest); !s) return s;
   return bus.advertise(out_, topics::kCandidates, name());
 }
 
@@ -53,7 +53,7 @@ void SelectStage::tick(const TickContext& ctx) {
     }
   }
   if (auto o = pose_in_.take()) {
-    if (Status s = validateRigidTransform(o->T_W_C); !s) {
+    if (Status s = o->validate(); !s) {
       reject("robot pose", s);
     } else {
       pose_ = nav::Pose2D{o->T_W_C(0, 3), o->T_W_C(1, 3), opticalAxisYaw(o->T_W_C)};

@@ -142,6 +142,7 @@ Status SimStage::connect(Bus& bus) {
                                            name(), 16);
   if (!obs) return obs.status();
   observations_ = *obs;
+  if (Status s = bus.advertise(poses_, topics::kPose, name()); !s) return s;
   if (config_.publish_ground_truth) {
     auto gt = bus.advertise<GroundTruthMsg>(topics::kGroundTruth.name, topics::kGroundTruth.kind,
                                             name(), 16);
@@ -338,6 +339,13 @@ void SimStage::publish(const TickContext& ctx) {
   obs->intrinsics = frame_scratch_.intrinsics;
   obs->T_W_C = T_W_C;
   observations_.publish(std::move(obs));
+  if (Loan<PoseMsg> pose = poses_.loan()) {
+    pose->header = header;
+    pose->T_W_C = T_W_C;
+    poses_.publish(std::move(pose));
+  } else {
+    lost("pose (pool exhausted)", 1);
+  }
   health().setLastSourceSeq(frame_);
 
   if (!ground_truth_) return;

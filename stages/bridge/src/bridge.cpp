@@ -336,6 +336,7 @@ const std::map<std::string, Entry>& registry() {
   static const std::map<std::string, Entry> r = [] {
     std::map<std::string, Entry> m;
     m.emplace(t::kObservation.name, entry<ObservationCodec>());
+    m.emplace(t::kPose.name, entry<PoseCodec>());
     m.emplace(t::kPatchEmbeddings.name, entry<PatchEmbeddingsCodec>());
     m.emplace(t::kCellMeasurements.name, entry<CellMeasurementsCodec>());
     m.emplace(t::kMapTiles.name, entry<MapTileCodec>());

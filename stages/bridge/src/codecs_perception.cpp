@@ -6,6 +6,7 @@
 
 #include "codec_support.hpp"
 #include "divnav/bridge/codecs.hpp"
+#include "divnav/core/rigid_pose.hpp"
 #include "divnav/dds/sequence.hpp"
 
 namespace divnav::bridge {
@@ -64,6 +65,27 @@ Expected<bool> ObservationCodec::decode(const Idl& s, Msg& out) {
     for (int c = 0; c < 4; ++c) out.T_W_C(r, c) = s.T_W_C[r * 4 + c];
   }
   if (Status st = out.validate(); !st) return st;  // intrinsics, rigid pose
+  return true;
+}
+
+// ---- pose -------------------------------------------------------------------------------------
+
+Status PoseCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
+  toHeader(m.header, s_.header);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) s_.T_W_C[r * 4 + c] = m.T_W_C(r, c);
+  }
+  return write(s_);
+}
+
+Expected<bool> PoseCodec::decode(const Idl& s, Msg& out) {
+  Eigen::Matrix4d T;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) T(r, c) = s.T_W_C[r * 4 + c];
+  }
+  if (Status st = validateRigidTransform(T); !st) return Status(st.code(), "pose: " + st.message());
+  fromHeader(s.header, out.header);
+  out.T_W_C = T;
   return true;
 }
 

@@ -362,3 +362,27 @@ TEST(Codecs, EnumsFromTheWireOutsideTheirRangeAreRefusedAndChangeNothing) {
 
 }  // namespace
 }  // namespace divnav::bridge
+
+namespace divnav::bridge {
+namespace {
+
+TEST(Codecs, PoseRoundTripsAndANonRigidOneIsRefused) {
+  dataflow::PoseMsg p;
+  p.header.source_seq = 12;
+  p.T_W_C.block<3, 1>(0, 3) = Eigen::Vector3d(1.5, -2.0, 0.88);
+  const dataflow::PoseMsg r = roundTrip<PoseCodec>(p);
+  EXPECT_EQ(r.header.source_seq, 12u);
+  EXPECT_EQ(r.T_W_C, p.T_W_C);
+  PoseCodec codec;
+  divnav_msg_Pose bad{};
+  for (int i = 0; i < 16; ++i) bad.T_W_C[i] = i % 5 == 0 ? 1.0 : 0.0;
+  bad.T_W_C[0] = 2.0;  // a scale, not a rotation
+  dataflow::PoseMsg out = p;
+  EXPECT_EQ(codec.decode(bad, out).status().code(), ErrorCode::kBadPose);
+  EXPECT_EQ(out.T_W_C, p.T_W_C);  // unchanged
+  bad.T_W_C[0] = std::nan("");
+  EXPECT_EQ(codec.decode(bad, out).status().code(), ErrorCode::kNonFinite);
+}
+
+}  // namespace
+}  // namespace divnav::bridge

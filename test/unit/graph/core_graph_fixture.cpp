@@ -56,6 +56,7 @@ Graph::Graph(int query_count, const std::string& checkpoint)
       queries(queryEmbeddings(query_count)) {
   obs =
       *bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind, "test");
+  pose = *bus.advertise<PoseMsg>(topics::kPose.name, topics::kPose.kind, "test");
   patches = *bus.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
                                                topics::kPatchEmbeddings.kind, "test");
   qset = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "test");
@@ -86,7 +87,11 @@ void Graph::publishFrame(int k, std::uint64_t seq) {
   const auto f = frame(k);
   Loan<ObservationMsg> o = obs.loan();
   fillObservation(f, seq, must(o));
+  Loan<PoseMsg> p0 = pose.loan();
+  must(p0).header = o->header;
+  p0->T_W_C = o->T_W_C;
   obs.publish(std::move(o));
+  pose.publish(std::move(p0));
   Loan<PatchEmbeddingsMsg> p = patches.loan();
   fillPatches(f, seq, must(p));
   patches.publish(std::move(p));

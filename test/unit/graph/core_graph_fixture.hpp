@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "divnav/dataflow/lockstep_executor.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/graph/blend_stage.hpp"
 #include "divnav/graph/integrate_stage.hpp"
@@ -58,6 +59,7 @@ struct Graph {
   LockstepExecutor exec;
   std::vector<float> queries;
   Publisher<ObservationMsg> obs;
+  Publisher<PoseMsg> pose;  ///< The camera pose of every frame (what select steers by).
   Publisher<PatchEmbeddingsMsg> patches;
   Publisher<QuerySetMsg> qset;
   Subscription<MapWindowMsg> combined;

@@ -13,6 +13,8 @@ struct TopicName {
 };
 
 inline constexpr TopicName kObservation{"observation", TopicKind::kSensor};
+/// The camera pose of every observation (steering without the images).
+inline constexpr TopicName kPose{"pose", TopicKind::kSensor};
 inline constexpr TopicName kPatchEmbeddings{"patch_embeddings", TopicKind::kSensor};
 inline constexpr TopicName kCellMeasurements{"cell_measurements", TopicKind::kDurableStream};
 inline constexpr TopicName kMapTiles{"map_tiles", TopicKind::kKeyedState};

@@ -11,7 +11,7 @@
 #include "divnav/dataflow/candidates_msg.hpp"
 #include "divnav/dataflow/layers_msg.hpp"
 #include "divnav/dataflow/map_window_msg.hpp"
-#include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/map/map_config.hpp"
 #include "divnav/nav/cluster_extractor.hpp"
@@ -42,7 +42,7 @@ class SelectStage final : public dataflow::Stage {
   nav::GoalSelector selector_;
   dataflow::Subscription<dataflow::MapWindowMsg> combined_in_;
   dataflow::Subscription<dataflow::LayersMsg> layers_in_;
-  dataflow::Subscription<dataflow::ObservationMsg> pose_in_;
+  dataflow::Subscription<dataflow::PoseMsg> pose_in_;
   dataflow::Publisher<dataflow::CandidatesMsg> out_;
   dataflow::MessageRef<dataflow::LayersMsg> layers_;
   std::vector<float> combined_;

@@ -4,7 +4,7 @@
 /// a seed or loaded from a scene JSON), the agent and the ray-casting renderer. Each tick it
 /// applies the queued motion commands of topic `action` (with collisions), renders the camera and
 /// publishes an ObservationMsg on `observation` (rgb, depth, per-pixel instance labels,
-/// intrinsics, T_W_C) and a GroundTruthMsg on `sim_ground_truth`.
+/// intrinsics, T_W_C), its PoseMsg on `pose` and a GroundTruthMsg on `sim_ground_truth`.
 ///
 /// Ground-truth rule: `sim_ground_truth` carries the true pose and the episode's answers; only the
 /// evaluation may read it, never a navigation stage (docs/simulator.md).
@@ -35,6 +35,7 @@
 #include "divnav/dataflow/action_msg.hpp"
 #include "divnav/dataflow/ground_truth_msg.hpp"
 #include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/sim/agent.hpp"
 #include "divnav/sim/episode.hpp"
@@ -149,6 +150,7 @@ class SimStage final : public dataflow::Stage {
 
   dataflow::Subscription<dataflow::ActionMsg> actions_;
   dataflow::Publisher<dataflow::ObservationMsg> observations_;
+  dataflow::Publisher<dataflow::PoseMsg> poses_;
   dataflow::Publisher<dataflow::GroundTruthMsg> ground_truth_;
   std::uint64_t frame_ = 0;
   std::uint64_t actions_applied_ = 0;

@@ -31,6 +31,7 @@
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
 #include "divnav/dataflow/path_msg.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/validation_msgs.hpp"
 
@@ -72,6 +73,14 @@ Status fromDecomposition(const divnav_msg_Decomposition& in, Decomposition& out)
 class ObservationCodec {
  public:
   DIVNAV_BRIDGE_CODEC_API(dataflow::ObservationMsg, divnav_msg_Observation);
+
+ private:
+  Idl s_{};
+};
+
+class PoseCodec {
+ public:
+  DIVNAV_BRIDGE_CODEC_API(dataflow::PoseMsg, divnav_msg_Pose);
 
  private:
   Idl s_{};

@@ -6,6 +6,7 @@
 #include "divnav/dds/topic.hpp"
 
 DIVNAV_DDS_TOPIC_TYPE(divnav_msg_Observation);
+DIVNAV_DDS_TOPIC_TYPE(divnav_msg_Pose);
 DIVNAV_DDS_TOPIC_TYPE(divnav_msg_PatchEmbeddings);
 DIVNAV_DDS_TOPIC_TYPE(divnav_msg_Detections);
 DIVNAV_DDS_TOPIC_TYPE(divnav_msg_CellMeasurements);
@@ -26,6 +27,7 @@ DIVNAV_DDS_TOPIC_TYPE(divnav_msg_SimGroundTruth);
 
 namespace divnav::dds::topic_names {
 inline constexpr const char* kObservation = "divnav/observation";
+inline constexpr const char* kPose = "divnav/pose";
 inline constexpr const char* kPatchEmbeddings = "divnav/patch_embeddings";
 inline constexpr const char* kDetections = "divnav/detections";
 inline constexpr const char* kCellMeasurements = "divnav/cell_measurements";
