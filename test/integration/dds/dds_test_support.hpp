@@ -14,11 +14,11 @@
 
 #include <gtest/gtest.h>
 
-#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/dds/reader.hpp"
 #include "divnav/dds/sample.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/dds/waitset.hpp"
 
 namespace divnav::dds::testing {
