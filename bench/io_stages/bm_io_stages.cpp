@@ -16,8 +16,9 @@
 #include "divnav/graph/decompose_stage.hpp"
 #include "divnav/graph/detect_stage.hpp"
 #include "divnav/graph/encode_stage.hpp"
-#include "divnav/graph/sim_stage.hpp"
 #include "divnav/graph/validate_stage.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 #include "scripted_server.hpp"
 
 namespace {
@@ -35,8 +36,8 @@ std::shared_ptr<const sim::Scene> scene() {
 void BM_SimEncodeDetectStep(benchmark::State& state) {
   SimStageConfig sc;
   auto sim = *SimStage::create("sim", sc, scene());
-  auto enc = *EncodeStage::createSim("encode", scene(), sim::SimEncoderConfig{});
-  auto det = *DetectStage::createSim("detect", DetectStageConfig{}, scene(), {});
+  auto enc = *makeSimEncodeStage("encode", scene(), sim::SimEncoderConfig{});
+  auto det = *makeSimDetectStage("detect", DetectStageConfig{}, scene(), {});
   Bus bus;
   (void)sim->connect(bus);
   (void)enc->connect(bus);
@@ -104,7 +105,7 @@ struct Rig {
 };
 
 void decompose(benchmark::State& state, DecomposeStageConfig c, test::ScriptedServer* server) {
-  auto stage = *DecomposeStage::createSim("decompose", c, scene(), {});
+  auto stage = *makeSimDecomposeStage("decompose", c, scene(), {});
   Rig<InstructionMsg, QuerySetMsg> rig(*stage, topics::kInstruction, topics::kQuerySet);
   const json reply = {
       {"primary", "remote"},
@@ -186,13 +187,12 @@ void validate(benchmark::State& state, std::unique_ptr<ValidateStage> stage,
 void BM_ValidateSimSync(benchmark::State& state) {
   ValidateStageConfig c;
   c.synchronous = true;
-  validate(state, *ValidateStage::createSim("validate", c, scene(), {}), nullptr);
+  validate(state, *makeSimValidateStage("validate", c, scene(), {}), nullptr);
 }
 BENCHMARK(BM_ValidateSimSync)->Unit(benchmark::kMillisecond);
 
 void BM_ValidateSimAsync(benchmark::State& state) {
-  validate(state, *ValidateStage::createSim("validate", ValidateStageConfig{}, scene(), {}),
-           nullptr);
+  validate(state, *makeSimValidateStage("validate", ValidateStageConfig{}, scene(), {}), nullptr);
 }
 BENCHMARK(BM_ValidateSimAsync)->Unit(benchmark::kMillisecond);
 

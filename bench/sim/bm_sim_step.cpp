@@ -98,7 +98,7 @@ void BM_SimStep(benchmark::State& state) {
     const Eigen::Matrix4d& T = fx.poses[i++ % fx.poses.size()];
     benchmark::DoNotOptimize(r->render(T, f));
     benchmark::DoNotOptimize(enc->encode(f.encoderInput(), grid));
-    det->setCameraPose(T);
+    det->setCameraPosition(T(0, 3), T(1, 3), T(2, 3));
     benchmark::DoNotOptimize(det->detect(f.encoderInput(), classes, out));
     benchmark::ClobberMemory();
   }

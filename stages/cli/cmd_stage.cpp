@@ -6,6 +6,7 @@
 #include "divnav/graph/stage_registry.hpp"
 #include "divnav/host/process_host.hpp"
 #include "divnav/runtime/shutdown.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 
 namespace {
 

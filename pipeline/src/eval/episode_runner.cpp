@@ -15,12 +15,13 @@
 #include "divnav/graph/integrate_stage.hpp"
 #include "divnav/graph/query_stage.hpp"
 #include "divnav/graph/select_stage.hpp"
-#include "divnav/graph/sim_stage.hpp"
 #include "divnav/graph/update_stage.hpp"
 #include "divnav/graph/validate_stage.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/sim/scene_generator.hpp"
 #include "divnav/sim/sim_random.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 
 namespace divnav::eval {
 
@@ -117,7 +118,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   enc.noise_seed = sim::deriveSeed(cfg.noise_seed, "encoder");
   graph::DecomposeStageConfig dc;
   dc.synchronous = true;
-  auto decompose = graph::DecomposeStage::createSim("decompose", dc, scene, enc);
+  auto decompose = graph::makeSimDecomposeStage("decompose", dc, scene, enc);
   if (Status s = require(decompose, "decompose stage"); !s) return s;
   graph::ValidateStageConfig vc;
   vc.synchronous = true;
@@ -125,14 +126,14 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   svc.false_reject_rate = cfg.validator_false_reject;
   svc.false_accept_rate = cfg.validator_false_accept;
   svc.seed = sim::deriveSeed(cfg.noise_seed, "validator");
-  auto validate = graph::ValidateStage::createSim("validate", vc, scene, svc);
+  auto validate = graph::makeSimValidateStage("validate", vc, scene, svc);
   if (Status s = require(validate, "validate stage"); !s) return s;
-  auto encode = graph::EncodeStage::createSim("encode", scene, enc);
+  auto encode = graph::makeSimEncodeStage("encode", scene, enc);
   if (Status s = require(encode, "encode stage"); !s) return s;
   graph::DetectStageConfig detc;
   sim::SimDetectorConfig sdc;
   sdc.seed = sim::deriveSeed(cfg.noise_seed, "detector");
-  auto detect = graph::DetectStage::createSim("detect", detc, scene, sdc);
+  auto detect = graph::makeSimDetectStage("detect", detc, scene, sdc);
   if (Status s = require(detect, "detect stage"); !s) return s;
   graph::IntegrateStageConfig ic;
   ic.map = cfg.map;

@@ -122,16 +122,6 @@ Expected<std::unique_ptr<DecomposeStage>> DecomposeStage::create(
                                           std::move(keep_alive));
 }
 
-Expected<std::unique_ptr<DecomposeStage>> DecomposeStage::createSim(
-    std::string name, const DecomposeStageConfig& config, std::shared_ptr<const sim::Scene> scene,
-    const sim::SimEncoderConfig& encoder) {
-  if (!scene) return Status(ErrorCode::kInvalidArgument, "decompose stage: no scene");
-  auto enc = sim::SimVisionLanguageEncoder::create(*scene, encoder);
-  if (!enc) return enc.status();
-  auto text = std::make_shared<sim::SimVisionLanguageEncoder>(std::move(*enc));
-  return create(std::move(name), config, std::move(text), std::move(scene));
-}
-
 Status DecomposeStage::connect(Bus& bus) {
   if (!decomposer_ || !text_) {
     return {ErrorCode::kInvalidArgument,

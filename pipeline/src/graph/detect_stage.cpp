@@ -45,19 +45,7 @@ DetectStage::DetectStage(std::string name, const DetectStageConfig& config,
     : Stage(std::move(name)),
       config_(config),
       keep_alive_(std::move(keep_alive)),
-      detector_(std::move(detector)),
-      sim_detector_(dynamic_cast<sim::SimDetector*>(detector_.get())) {}
-
-Expected<std::unique_ptr<DetectStage>> DetectStage::createSim(
-    std::string name, const DetectStageConfig& config, std::shared_ptr<const sim::Scene> scene,
-    const sim::SimDetectorConfig& sim_config) {
-  if (!scene) return Status(ErrorCode::kInvalidArgument, "detect stage: no scene");
-  auto det = sim::SimDetector::create(*scene, sim_config);
-  if (!det) return det.status();
-  return std::make_unique<DetectStage>(std::move(name), config,
-                                       std::make_unique<sim::SimDetector>(std::move(*det)),
-                                       std::move(scene));
-}
+      detector_(std::move(detector)) {}
 
 Status DetectStage::connect(Bus& bus) {
   if (!detector_)
@@ -74,7 +62,6 @@ Status DetectStage::connect(Bus& bus) {
       bus.advertise<DetectionsMsg>(topics::kDetections.name, topics::kDetections.kind, name(), 16);
   if (!out) return out.status();
   out_ = *out;
-  if (sim_detector_ != nullptr) spdlog::info("[{}] SIMULATION: simulated detector", name());
   return Status::ok();
 }
 
@@ -124,7 +111,7 @@ void DetectStage::tick(const TickContext& ctx) {
     return;
   }
   (void)noteInputAge(o->header, ctx.now_ns, "observation");
-  if (sim_detector_ != nullptr) sim_detector_->setCameraPose(o->T_W_C);
+  detector_->setCameraPosition(o->T_W_C(0, 3), o->T_W_C(1, 3), o->T_W_C(2, 3));
   const EncoderInput input{o->rgbView(), o->labelView()};
   if (Status s = detector_->detect(input, classes_, detections_); !s) {
     reject(what(), s);

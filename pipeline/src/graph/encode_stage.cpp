@@ -12,17 +12,6 @@ EncodeStage::EncodeStage(std::string name, std::unique_ptr<PatchEncoder> encoder
                          std::shared_ptr<const void> keep_alive)
     : Stage(std::move(name)), keep_alive_(std::move(keep_alive)), encoder_(std::move(encoder)) {}
 
-Expected<std::unique_ptr<EncodeStage>> EncodeStage::createSim(
-    std::string name, std::shared_ptr<const sim::Scene> scene,
-    const sim::SimEncoderConfig& config) {
-  if (!scene) return Status(ErrorCode::kInvalidArgument, "encode stage: no scene");
-  auto enc = sim::SimVisionLanguageEncoder::create(*scene, config);
-  if (!enc) return enc.status();
-  return std::make_unique<EncodeStage>(
-      std::move(name), std::make_unique<sim::SimVisionLanguageEncoder>(std::move(*enc)),
-      std::move(scene));
-}
-
 Status EncodeStage::connect(Bus& bus) {
   if (!encoder_) return {ErrorCode::kInvalidArgument, "encode stage '" + name() + "': no encoder"};
   auto obs = bus.subscribe<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,

@@ -319,14 +319,4 @@ Status registerCoreStages(StageRegistry& registry) {
   return Status::ok();
 }
 
-Status registerBuiltinStages(StageRegistry& registry) {
-  if (Status s = registerCoreStages(registry); !s) return s;
-  if (Status s = registerSimStages(registry); !s) return s;
-  if (Status s = registerLanguageStages(registry); !s) return s;
-  if (Status s = registerMissionStage(registry); !s) return s;
-  // Other stage types (sim, encode, detect, decompose, validate, mission) register here, one line
-  // each: if (Status s = registerXStages(registry); !s) return s;
-  return Status::ok();
-}
-
 }  // namespace divnav::graph

@@ -92,17 +92,6 @@ ValidateStage::ValidateStage(std::string name, const ValidateStageConfig& config
 
 ValidateStage::~ValidateStage() { worker_->stop(); }
 
-Expected<std::unique_ptr<ValidateStage>> ValidateStage::createSim(
-    std::string name, const ValidateStageConfig& config, std::shared_ptr<const sim::Scene> scene,
-    const sim::SimValidatorConfig& sim_config) {
-  if (!scene) return Status(ErrorCode::kInvalidArgument, "validate stage: no scene");
-  auto v = sim::SimValidator::create(*scene, sim_config);
-  if (!v) return v.status();
-  return std::make_unique<ValidateStage>(std::move(name), config,
-                                         std::make_unique<sim::SimValidator>(std::move(*v)),
-                                         std::move(scene));
-}
-
 Expected<std::unique_ptr<ValidateStage>> ValidateStage::createLvlm(
     std::string name, const ValidateStageConfig& config, const LvlmConfig& lvlm,
     const std::string& language_dir, const LvlmValidatorConfig& validator) {
@@ -131,10 +120,7 @@ Status ValidateStage::connect(Bus& bus) {
                                                 topics::kValidationResult.kind, name());
   if (!out) return out.status();
   out_ = *out;
-  spdlog::info("[{}] validator {} ({})", name(),
-               dynamic_cast<sim::SimValidator*>(validator_.get()) != nullptr
-                   ? "SIMULATION: simulated validator"
-                   : "LVLM / external",
+  spdlog::info("[{}] validator ({})", name(),
                config_.synchronous ? "synchronous" : "asynchronous worker");
   return Status::ok();
 }

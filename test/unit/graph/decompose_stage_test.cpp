@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "divnav/dataflow/lockstep_executor.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 #include "io_stage_fixtures.hpp"
 
 namespace divnav::graph {
@@ -20,8 +21,8 @@ using namespace dataflow;
 
 struct DecomposeRig {
   explicit DecomposeRig(const DecomposeStageConfig& config) : exec(clock, 100'000'000) {
-    auto s = DecomposeStage::createSim("decompose", config, testing::makeTwoRemotesRoom(),
-                                       sim::SimEncoderConfig{});
+    auto s = makeSimDecomposeStage("decompose", config, testing::makeTwoRemotesRoom(),
+                                   sim::SimEncoderConfig{});
     EXPECT_TRUE(s.hasValue()) << s.status().toString();
     stage = std::move(*s);
     EXPECT_TRUE(stage->connect(bus).isOk());
@@ -209,8 +210,7 @@ TEST(DecomposeStage, LvlmBackendFallsBackToTheRulesWhenTheServerIsUnreachable) {
 TEST(DecomposeStage, BadLanguageFolderIsAnError) {
   DecomposeStageConfig c;
   c.lexicon_path = "/nonexistent/lexicon.yaml";
-  EXPECT_FALSE(
-      DecomposeStage::createSim("decompose", c, testing::makeTwoRemotesRoom(), {}).hasValue());
+  EXPECT_FALSE(makeSimDecomposeStage("decompose", c, testing::makeTwoRemotesRoom(), {}).hasValue());
 }
 
 }  // namespace

@@ -7,8 +7,9 @@
 #include <cmath>
 
 #include "divnav/dataflow/lockstep_executor.hpp"
-#include "divnav/graph/sim_stage.hpp"
 #include "divnav/sim/sim_vision_language_encoder.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 #include "io_stage_fixtures.hpp"
 
 namespace divnav::graph {
@@ -30,7 +31,7 @@ struct DetectRig {
     dc.min_pixels = 4;
     DetectStageConfig cfg;
     cfg.expected_dim = 768;
-    auto d = DetectStage::createSim("detect", cfg, scene, dc);
+    auto d = makeSimDetectStage("detect", cfg, scene, dc);
     EXPECT_TRUE(d.hasValue()) << d.status().toString();
     detect = std::move(*d);
     EXPECT_TRUE(sim->connect(bus).isOk());

@@ -12,8 +12,9 @@
 #include "divnav/graph/blend_stage.hpp"
 #include "divnav/graph/integrate_stage.hpp"
 #include "divnav/graph/query_stage.hpp"
-#include "divnav/graph/sim_stage.hpp"
 #include "divnav/graph/update_stage.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 #include "io_stage_fixtures.hpp"
 
 namespace divnav::graph {
@@ -33,7 +34,7 @@ Peak combinedPeak(const std::vector<std::string>& queries) {
   sc.start_pose = sim::AgentPose{0.6, 0.6, 0.0};
   auto sim_stage = SimStage::create("sim", sc, scene);
   EXPECT_TRUE(sim_stage.hasValue()) << sim_stage.status().toString();
-  auto encode = EncodeStage::createSim("encode", scene, sim::SimEncoderConfig{});
+  auto encode = makeSimEncodeStage("encode", scene, sim::SimEncoderConfig{});
   EXPECT_TRUE(encode.hasValue()) << encode.status().toString();
   IntegrateStage integrate("integrate", IntegrateStageConfig{});
   auto update = UpdateStage::create("update", UpdateStageConfig{});
@@ -120,7 +121,7 @@ TEST(SimEncodePipeline, CombinedScorePeaksAtTheRemoteOnTheSofa) {
 
 TEST(EncodeStage, RejectsMalformedObservationsAndCopiesTheHeader) {
   const auto scene = testing::makeTwoRemotesRoom();
-  auto encode = EncodeStage::createSim("encode", scene, sim::SimEncoderConfig{});
+  auto encode = makeSimEncodeStage("encode", scene, sim::SimEncoderConfig{});
   ASSERT_TRUE(encode.hasValue());
   Bus bus;
   ASSERT_TRUE((*encode)->connect(bus).isOk());

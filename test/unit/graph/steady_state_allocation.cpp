@@ -15,8 +15,9 @@
 #include "divnav/graph/detect_stage.hpp"
 #include "divnav/graph/encode_stage.hpp"
 #include "divnav/graph/mission_stage.hpp"
-#include "divnav/graph/sim_stage.hpp"
 #include "divnav/graph/validate_stage.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 #include "malloc_counter.hpp"
 #include "sim_test_scenes.hpp"
 
@@ -145,14 +146,14 @@ TEST(SteadyState, TheSimEncodeDetectAndMissionStagesDoNotAllocateOnceWarm) {
   enc.space.dim = map.feature_dim;
   DecomposeStageConfig dc;
   dc.synchronous = true;
-  auto decompose = std::move(*DecomposeStage::createSim("decompose", dc, scene, enc));
+  auto decompose = std::move(*makeSimDecomposeStage("decompose", dc, scene, enc));
   ValidateStageConfig vc;
   vc.synchronous = true;
   auto validate =
-      std::move(*ValidateStage::createSim("validate", vc, scene, sim::SimValidatorConfig{}));
-  auto encode = std::move(*EncodeStage::createSim("encode", scene, enc));
+      std::move(*makeSimValidateStage("validate", vc, scene, sim::SimValidatorConfig{}));
+  auto encode = std::move(*makeSimEncodeStage("encode", scene, enc));
   auto detect = std::move(
-      *DetectStage::createSim("detect", DetectStageConfig{}, scene, sim::SimDetectorConfig{}));
+      *makeSimDetectStage("detect", DetectStageConfig{}, scene, sim::SimDetectorConfig{}));
   IntegrateStage integrate("integrate", IntegrateStageConfig{map, IntegrationConfig::simulation()});
   UpdateStageConfig uc;
   uc.map = map;

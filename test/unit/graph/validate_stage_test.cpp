@@ -15,6 +15,7 @@
 #include "divnav/language/rule_decomposer.hpp"
 #include "divnav/sim/agent.hpp"
 #include "divnav/sim/renderer.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 #include "io_stage_fixtures.hpp"
 
 namespace divnav::graph {
@@ -129,7 +130,7 @@ sim::SimValidatorConfig noiseless() {
 std::unique_ptr<ValidateStage> simStage(bool synchronous) {
   ValidateStageConfig c;
   c.synchronous = synchronous;
-  auto s = ValidateStage::createSim("validate", c, testing::makeTwoRemotesRoom(), noiseless());
+  auto s = makeSimValidateStage("validate", c, testing::makeTwoRemotesRoom(), noiseless());
   EXPECT_TRUE(s.hasValue()) << s.status().toString();
   return std::move(*s);
 }

@@ -60,13 +60,7 @@ TEST(SimDetector, RecallFollowsTheModel) {
   // Below min_pixels: never.
   EXPECT_EQ(run(*det, blockImage(4, 40, 40, 43, 43), "table", 4, 500).hit, 0.0);
   // Far away: the distance factor applies.
-  det->setCameraPose([] {
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    T(0, 3) = 1.5;
-    T(1, 3) = 10.0;  // 7.5 m from the table's footprint
-    T(2, 3) = 0.88;
-    return T;
-  }());
+  det->setCameraPosition(1.5, 10.0, 0.88);  // 7.5 m from the table's footprint
   const double far = det->recall(1600, 7.5);
   EXPECT_NEAR(far, expected_big * 0.3, 1e-9);
   EXPECT_NEAR(run(*det, big, "table", 4, 4000).hit, far, 0.025);

@@ -34,8 +34,6 @@
 #include "divnav/language/lvlm_client.hpp"
 #include "divnav/language/rule_decomposer.hpp"
 #include "divnav/perception/text_encoder.hpp"
-#include "divnav/sim/scene.hpp"
-#include "divnav/sim/sim_vision_language_encoder.hpp"
 
 namespace divnav::graph {
 
@@ -90,10 +88,6 @@ class DecomposeStage final : public dataflow::Stage {
   static Expected<std::unique_ptr<DecomposeStage>> create(
       std::string name, const DecomposeStageConfig& config, std::shared_ptr<TextEncoder> text,
       std::shared_ptr<const void> keep_alive = nullptr);
-  /// SIMULATION: the text side of the simulated vision-language encoder over `scene`.
-  static Expected<std::unique_ptr<DecomposeStage>> createSim(
-      std::string name, const DecomposeStageConfig& config, std::shared_ptr<const sim::Scene> scene,
-      const sim::SimEncoderConfig& encoder);
 
   Status connect(dataflow::Bus& bus) override;
   /// Starts the worker thread (asynchronous mode).

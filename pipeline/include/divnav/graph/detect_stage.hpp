@@ -20,8 +20,6 @@
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/graph/query_inbox.hpp"
 #include "divnav/perception/detector.hpp"
-#include "divnav/sim/scene.hpp"
-#include "divnav/sim/sim_detector.hpp"
 
 namespace divnav::graph {
 
@@ -43,11 +41,6 @@ class DetectStage final : public dataflow::Stage {
   /// `keep_alive` holds whatever the detector refers to (the simulated scene); may be null.
   DetectStage(std::string name, const DetectStageConfig& config, std::unique_ptr<Detector> detector,
               std::shared_ptr<const void> keep_alive = nullptr);
-  /// SIMULATION: the simulated detector over `scene` (its distance term gets each frame's T_W_C).
-  static Expected<std::unique_ptr<DetectStage>> createSim(std::string name,
-                                                          const DetectStageConfig& config,
-                                                          std::shared_ptr<const sim::Scene> scene,
-                                                          const sim::SimDetectorConfig& sim);
   Status connect(dataflow::Bus& bus) override;
   void tick(const dataflow::TickContext& ctx) override;
 
@@ -58,7 +51,6 @@ class DetectStage final : public dataflow::Stage {
   DetectStageConfig config_;
   std::shared_ptr<const void> keep_alive_;
   std::unique_ptr<Detector> detector_;
-  sim::SimDetector* sim_detector_ = nullptr;  ///< Same object as detector_ when simulated.
   dataflow::Subscription<dataflow::ObservationMsg> observations_;
   dataflow::MessageRef<dataflow::ObservationMsg> held_;  ///< Waiting for its query set.
   std::int64_t held_since_ns_ = 0;

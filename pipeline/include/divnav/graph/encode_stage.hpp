@@ -12,8 +12,6 @@
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/perception/patch_encoder.hpp"
-#include "divnav/sim/scene.hpp"
-#include "divnav/sim/sim_vision_language_encoder.hpp"
 
 namespace divnav::graph {
 
@@ -22,10 +20,6 @@ class EncodeStage final : public dataflow::Stage {
   /// `keep_alive` holds whatever the encoder refers to (the simulated scene); may be null.
   EncodeStage(std::string name, std::unique_ptr<PatchEncoder> encoder,
               std::shared_ptr<const void> keep_alive = nullptr);
-  /// SIMULATION: the simulated vision-language encoder over `scene` (kept alive by the stage).
-  static Expected<std::unique_ptr<EncodeStage>> createSim(std::string name,
-                                                          std::shared_ptr<const sim::Scene> scene,
-                                                          const sim::SimEncoderConfig& config);
   Status connect(dataflow::Bus& bus) override;
   void tick(const dataflow::TickContext& ctx) override;
 

@@ -92,11 +92,7 @@ class StageRegistry {
 ///   blend:     alpha
 ///   select:    map
 Status registerCoreStages(StageRegistry& registry);
-/// sim, encode, detect (SIMULATION; io_stage_factories.cpp, keys in docs/simulator.md).
-Status registerSimStages(StageRegistry& registry);
-/// decompose, validate (io_stage_factories.cpp, keys in docs/language.md).
-Status registerLanguageStages(StageRegistry& registry);
-/// Every stage type of the project (the core stages plus sim/language/mission stages).
-Status registerBuiltinStages(StageRegistry& registry);
+/// The simulated stages (sim, encode, detect, decompose, validate) and registerBuiltinStages()
+/// live in divnav_sim_stages (sim_stages/simulated_stages.hpp): this library has no simulator.
 
 }  // namespace divnav::graph

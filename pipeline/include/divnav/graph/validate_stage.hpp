@@ -24,8 +24,6 @@
 #include "divnav/language/lvlm_client.hpp"
 #include "divnav/language/lvlm_validator.hpp"
 #include "divnav/language/validator.hpp"
-#include "divnav/sim/scene.hpp"
-#include "divnav/sim/sim_validator.hpp"
 
 namespace divnav::graph {
 
@@ -51,11 +49,6 @@ class ValidateStage final : public dataflow::Stage {
                 std::unique_ptr<Validator> validator,
                 std::shared_ptr<const void> keep_alive = nullptr);
   ~ValidateStage() override;
-  /// SIMULATION: the simulated validator over `scene`.
-  static Expected<std::unique_ptr<ValidateStage>> createSim(std::string name,
-                                                            const ValidateStageConfig& config,
-                                                            std::shared_ptr<const sim::Scene> scene,
-                                                            const sim::SimValidatorConfig& sim);
   /// The LVLM validator (prompts "validate" from the language data folder; "" = default).
   static Expected<std::unique_ptr<ValidateStage>> createLvlm(
       std::string name, const ValidateStageConfig& config, const LvlmConfig& lvlm,

@@ -34,6 +34,13 @@ class Detector {
   /// after clearing it. NOT thread safe unless the implementation says so.
   virtual Status detect(const EncoderInput& input, const std::vector<std::string>& classes,
                         std::vector<Detection>& out) = 0;
+  /// The camera position (world frame, m) of the next frame to detect in: a detector that
+  /// scores by distance uses it; the default ignores it.
+  virtual void setCameraPosition(double x_m, double y_m, double z_m) {
+    (void)x_m;
+    (void)y_m;
+    (void)z_m;
+  }
 };
 
 }  // namespace divnav

@@ -44,7 +44,9 @@ class SimDetector final : public Detector {
   static Expected<SimDetector> create(const Scene& scene, const SimDetectorConfig& config);
 
   /// Camera pose of the next frames (for the distance term); without one, distance is ignored.
-  void setCameraPose(const Eigen::Matrix4d& T_W_C) { camera_position_W_ = T_W_C.block<3, 1>(0, 3); }
+  void setCameraPosition(double x_m, double y_m, double z_m) override {
+    camera_position_W_ = Eigen::Vector3d(x_m, y_m, z_m);
+  }
   void clearCameraPose() { camera_position_W_.reset(); }
 
   /// kInvalidArgument without a label image; kOutOfRange for a label id not in the scene

@@ -1,6 +1,6 @@
 // SIMULATION ONLY: the simulator stage in lockstep: determinism, actions and collisions, bad
 // actions rejected, ground truth and resets.
-#include "divnav/graph/sim_stage.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,6 +17,7 @@
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/graph/decompose_stage.hpp"
 #include "divnav/graph/stage_registry.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 #include "io_stage_fixtures.hpp"
 
 namespace divnav::graph {
@@ -405,7 +406,7 @@ TEST(IoStagesThreaded, ControlApiAndAsyncDecomposeUnderStageThreads) {
   c.start_pose = sim::AgentPose{3.0, 0.8, 0.0};
   const auto scene = testing::makeTwoRemotesRoom();
   auto sim_stage = std::move(*SimStage::create("sim", c, scene));
-  auto dec = DecomposeStage::createSim("decompose", DecomposeStageConfig{}, scene, {});
+  auto dec = makeSimDecomposeStage("decompose", DecomposeStageConfig{}, scene, {});
   ASSERT_TRUE(dec.hasValue());
   runtime::SchedulerConfig sched;
   sched.period_ns = 10'000'000;

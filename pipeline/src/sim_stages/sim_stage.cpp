@@ -1,5 +1,5 @@
 // SIMULATION ONLY: the simulator stage (see sim_stage.hpp).
-#include "divnav/graph/sim_stage.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
 
 #include <spdlog/spdlog.h>
 

@@ -1,4 +1,4 @@
-// YAML factories of the simulator, perception and language stages (sim, encode, detect,
+// SIMULATION: YAML factories of the simulator, perception and language stages (sim, encode, detect,
 // decompose, validate) for the stage registry. Keys are listed in docs/simulator.md and
 // docs/language.md. SIMULATION: every scene-backed stage reads `scene_seed` / `scene_path`; stages
 // of one process with the same scene share one copy (built once).
@@ -9,9 +9,10 @@
 #include "divnav/graph/decompose_stage.hpp"
 #include "divnav/graph/detect_stage.hpp"
 #include "divnav/graph/encode_stage.hpp"
-#include "divnav/graph/sim_stage.hpp"
 #include "divnav/graph/stage_registry.hpp"
 #include "divnav/graph/validate_stage.hpp"
+#include "divnav/sim_stages/sim_stage.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 
 namespace divnav::graph {
 
@@ -145,7 +146,7 @@ StagePtr makeEncode(const YAML::Node& n) {
   if (!scene) return scene.status();
   sim::SimEncoderConfig enc;
   if (Status s = all({readEncoder(f, enc), f.finish()}); !s) return s;
-  auto stage = EncodeStage::createSim(name, *scene, enc);
+  auto stage = makeSimEncodeStage(name, *scene, enc);
   if (!stage) return stage.status();
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }
@@ -169,7 +170,7 @@ StagePtr makeDetect(const YAML::Node& n) {
                   readSeed(f, "seed", d.seed), f.finish()});
   if (!s) return s;
   if (Status v = d.validate(); !v) return bad(f.where(), v.message());
-  auto stage = DetectStage::createSim(name, c, *scene, d);
+  auto stage = makeSimDetectStage(name, c, *scene, d);
   if (!stage) return stage.status();
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }
@@ -197,7 +198,7 @@ StagePtr makeDecompose(const YAML::Node& n) {
   } else {
     return bad(f.where(), "backend '" + backend + "' is not rules or lvlm");
   }
-  auto stage = DecomposeStage::createSim(name, c, *scene, enc);
+  auto stage = makeSimDecomposeStage(name, c, *scene, enc);
   if (!stage) return stage.status();
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }
@@ -228,7 +229,7 @@ StagePtr makeValidate(const YAML::Node& n) {
     auto scene = sharedScene(f);
     if (!scene) return scene.status();
     if (Status fin = f.finish(); !fin) return fin;
-    stage = ValidateStage::createSim(name, c, *scene, v);
+    stage = makeSimValidateStage(name, c, *scene, v);
   } else if (backend == "lvlm") {
     // The scene keys are accepted (and ignored) so one layout can switch backends.
     (void)readSeed(f, "scene_seed", unused.seed);
