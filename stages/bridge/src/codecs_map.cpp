@@ -279,35 +279,35 @@ Expected<bool> LayersCodec::decode(const Idl& s, Msg& out) {
 }
 
 // ---- map windows ------------------------------------------------------------------------------
+// S_i (one layer per query) and S_comb (one layer) share the window layout.
 
-Status SimilarityCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
-  toHeader(m.header, s_.header);
-  s_.query_id = m.query_id;
-  s_.map_epoch = m.map_epoch;
-  s_.grid.rows = static_cast<std::uint32_t>(std::max(0, m.grid_size_y));
-  s_.grid.cols = static_cast<std::uint32_t>(std::max(0, m.grid_size_x));
-  s_.grid.cell_size_m = 0.0;
-  toWindow(m.window, s_.window);
-  s_.query_count = static_cast<std::uint32_t>(std::max(0, m.layers));
-  dds::lend(s_.values, m.values);
-  s_.alpha = m.alpha;
-  s_.full = m.full;
-  return write(s_);
+namespace {
+
+template <typename Sample>
+void putWindow(const MapWindowMsg& m, Sample& s) {
+  toHeader(m.header, s.header);
+  s.query_id = m.query_id;
+  s.map_epoch = m.map_epoch;
+  s.grid.rows = static_cast<std::uint32_t>(std::max(0, m.grid_size_y));
+  s.grid.cols = static_cast<std::uint32_t>(std::max(0, m.grid_size_x));
+  s.grid.cell_size_m = 0.0;
+  toWindow(m.window, s.window);
+  s.alpha = m.alpha;
+  s.full = m.full;
+  dds::lend(s.values, m.values);
 }
 
-Expected<bool> SimilarityCodec::decode(const Idl& s, Msg& out) {
+template <typename Sample>
+Expected<bool> takeWindow(const Sample& s, int layers, const char* what, MapWindowMsg& out) {
   if (Status st = checkGrid(s.grid, false); !st) return st;
-  if (s.query_count == 0 || s.query_count > divnav_msg_kMaxQueries) {
-    return err(ErrorCode::kOutOfRange, "similarity maps: query_count out of range");
-  }
-  if (!std::isfinite(s.alpha)) return err(ErrorCode::kNonFinite, "similarity maps: alpha");
+  if (!std::isfinite(s.alpha)) return err(ErrorCode::kNonFinite, std::string(what) + ": alpha");
   fromHeader(s.header, out.header);
   out.query_id = s.query_id;
   out.map_epoch = s.map_epoch;
   out.grid_size_x = static_cast<int>(s.grid.cols);
   out.grid_size_y = static_cast<int>(s.grid.rows);
   if (Status st = fromWindow(s.window, s.grid, out.window); !st) return st;
-  out.layers = static_cast<int>(s.query_count);
+  out.layers = layers;
   out.alpha = s.alpha;
   out.full = s.full;
   const auto v = dds::view(s.values);
@@ -316,37 +316,29 @@ Expected<bool> SimilarityCodec::decode(const Idl& s, Msg& out) {
   return true;
 }
 
+}  // namespace
+
+Status SimilarityCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
+  putWindow(m, s_);
+  s_.query_count = static_cast<std::uint32_t>(std::max(0, m.layers));
+  return write(s_);
+}
+
+Expected<bool> SimilarityCodec::decode(const Idl& s, Msg& out) {
+  if (s.query_count == 0 || s.query_count > divnav_msg_kMaxQueries) {
+    return err(ErrorCode::kOutOfRange, "similarity maps: query_count out of range");
+  }
+  return takeWindow(s, static_cast<int>(s.query_count), "similarity maps", out);
+}
+
 Status CombinedCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   if (m.layers != 1) return sizeErr("combined map: must have exactly one layer");
-  toHeader(m.header, s_.header);
-  s_.query_id = m.query_id;
-  s_.map_epoch = m.map_epoch;
-  s_.grid.rows = static_cast<std::uint32_t>(std::max(0, m.grid_size_y));
-  s_.grid.cols = static_cast<std::uint32_t>(std::max(0, m.grid_size_x));
-  s_.grid.cell_size_m = 0.0;
-  toWindow(m.window, s_.window);
-  s_.alpha = m.alpha;
-  dds::lend(s_.values, m.values);
-  s_.full = m.full;
+  putWindow(m, s_);
   return write(s_);
 }
 
 Expected<bool> CombinedCodec::decode(const Idl& s, Msg& out) {
-  if (Status st = checkGrid(s.grid, false); !st) return st;
-  if (!std::isfinite(s.alpha)) return err(ErrorCode::kNonFinite, "combined map: alpha");
-  fromHeader(s.header, out.header);
-  out.query_id = s.query_id;
-  out.map_epoch = s.map_epoch;
-  out.grid_size_x = static_cast<int>(s.grid.cols);
-  out.grid_size_y = static_cast<int>(s.grid.rows);
-  if (Status st = fromWindow(s.window, s.grid, out.window); !st) return st;
-  out.layers = 1;
-  out.alpha = s.alpha;
-  out.full = s.full;
-  const auto v = dds::view(s.values);
-  out.values.assign(v.begin(), v.end());
-  if (Status st = out.validate(); !st) return st;
-  return true;
+  return takeWindow(s, 1, "combined map", out);
 }
 
 }  // namespace divnav::bridge
