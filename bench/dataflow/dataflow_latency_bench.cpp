@@ -35,6 +35,7 @@
 #include "divnav/dataflow/map_window_msg.hpp"
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage_thread.hpp"
 #include "divnav/dataflow/topics.hpp"
@@ -123,6 +124,7 @@ std::vector<std::string> stageYaml(const Config& c, const fs::path& /*dir*/) {
 /// by each delivery).
 struct Endpoint {
   Publisher<ObservationMsg> obs;
+  Publisher<PoseMsg> pose;
   Publisher<PatchEmbeddingsMsg> patches;
   Publisher<QuerySetMsg> qset;
   Subscription<MapWindowMsg> combined_in;
@@ -140,6 +142,7 @@ struct Endpoint {
   void connect(Bus& bus, int frames) {
     obs = *bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
                                          "bench");
+    pose = *bus.advertise<PoseMsg>(topics::kPose.name, topics::kPose.kind, "bench");
     patches = *bus.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
                                                  topics::kPatchEmbeddings.kind, "bench");
     qset = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "bench");
@@ -207,7 +210,8 @@ struct Endpoint {
   void publishFrame(const Config& c, int k) {
     Loan<ObservationMsg> o = obs.loan();
     Loan<PatchEmbeddingsMsg> p = patches.loan();
-    if (!o || !p) return;
+    Loan<PoseMsg> q = pose.loan();
+    if (!o || !p || !q) return;
     const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
     o->header.source_seq = seq;
     o->width_px = c.width;
@@ -235,7 +239,10 @@ struct Endpoint {
     // The frame's stamp when it enters the graph (filling the synthetic frame is not the graph's).
     o->header.source_stamp_ns = monotonicNowNs();
     p->header.source_stamp_ns = o->header.source_stamp_ns;
+    q->header = o->header;  // the camera pose of the frame (what select steers by)
+    q->T_W_C = o->T_W_C;
     obs.publish(std::move(o));
+    pose.publish(std::move(q));
     patches.publish(std::move(p));
   }
 };
