@@ -65,7 +65,10 @@ void EpisodeScorer::onStatus(const MissionStatusMsg& st) {
     // The previous target's end was not seen (over DDS a status sample can be overwritten):
     // the mission's FOUND count says how it ended.
     if (current_ >= 0 && result_.targets[static_cast<std::size_t>(current_)].termination.empty()) {
-      if (st.found > found_seen_) {
+      const auto found_seen =
+          std::count_if(result_.targets.begin(), result_.targets.end(),
+                        [](const TargetResult& t) { return t.termination == "found"; });
+      if (st.found > found_seen) {
         markFound(current_);
       } else {
         finish(current_, TargetOutcome::kNotFound, "terminated_not_found");
@@ -108,7 +111,6 @@ void EpisodeScorer::markFound(int index) {
                        : -1.0;
   result_.targets[static_cast<std::size_t>(index)].found_distance_m = d;
   const bool ok = d >= 0.0 && d <= config_.success_radius_m;
-  ++found_seen_;
   if (trace_ != nullptr) {
     EpisodeTrace::Target& t = trace_->targets[static_cast<std::size_t>(index)];
     t.found = true;
@@ -150,8 +152,8 @@ void EpisodeScorer::endRunning(const std::string& why, int steps) {
   if (current_ < 0) return;
   TargetResult& r = result_.targets[static_cast<std::size_t>(current_)];
   if (!r.termination.empty()) return;
+  if (steps >= 0) running_[static_cast<std::size_t>(current_)].last_step = steps;
   finish(current_, TargetOutcome::kNotFound, why);
-  if (steps >= 0) r.steps = steps;
 }
 
 }  // namespace divnav::eval

@@ -100,7 +100,6 @@ class EpisodeScorer {
   };
   std::vector<Running> running_;  ///< Per target.
   int current_ = -1;
-  int found_seen_ = 0;
   bool stopped_ = false;
   std::uint64_t end_frame_ = 0;
 };
