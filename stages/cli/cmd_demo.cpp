@@ -34,7 +34,7 @@ struct DemoOptions {
   std::string out_dir = "demo-out";
   bool in_process = false;
   cli::RunOptions run;
-  cli::DdsRunOptions dds;
+  cli::DemoDdsOptions dds;  ///< out_dir is set from --out.
   bool every_step = false;
   std::string scene_path;    ///< A saved house (scene JSON) instead of the generated one.
   std::string episode_path;  ///< Its episodes file (the first episode is run).
@@ -43,9 +43,9 @@ struct DemoOptions {
 int runDemo(const DemoOptions& o) {
   // All three targets are attempted (the real-world protocol).
   auto run_config = cli::toRunConfig(o.run, eval::Protocol::kRealWorld);
-  auto dds_options = cli::toDdsOptions(o.dds, o.out_dir);
-  if (!run_config || !dds_options) {
-    spdlog::error("demo: {}", (!run_config ? run_config.status() : dds_options.status()).message());
+  const Status dds_check = cli::checkDdsOptions(o.dds);
+  if (!run_config || !dds_check) {
+    spdlog::error("demo: {}", (!run_config ? run_config.status() : dds_check).message());
     return 2;
   }
   std::error_code ec;
@@ -114,7 +114,9 @@ int runDemo(const DemoOptions& o) {
   } else {
     // Bridge deadline / liveliness notices while the processes come up are expected: errors only.
     if (!env_level) spdlog::set_level(spdlog::level::err);
-    r = cli::runEpisodeOverDds(*gen, rc, *dds_options, &trace, on_status, &dds_info);
+    cli::DemoDdsOptions dop = o.dds;
+    dop.out_dir = o.out_dir;
+    r = cli::runEpisodeOverDds(*gen, rc, dop, &trace, on_status, &dds_info);
   }
   if (!r) {
     spdlog::error("demo: {}", r.status().toString());

@@ -43,7 +43,7 @@ struct EvalOptions {
   int jobs = 1;
   cli::RunOptions run;
   std::string transport = "lockstep";
-  cli::DdsRunOptions dds;
+  cli::DemoDdsOptions dds;  ///< out_dir and quiet are set per episode.
   int episodes_per_house = 5;
   std::string kinds;  ///< Comma-separated instruction kinds; empty: all.
   bool verbose = false;
@@ -62,12 +62,12 @@ std::string runOne(const EvalOptions& o, const eval::EpisodeRunConfig& rc,
   Expected<eval::EpisodeResult> r = Status(ErrorCode::kInternal, "not run");
   if (o.transport == "dds") {
     // Every stage its own process over DDS on the wall clock, as `divnav demo` runs them.
-    auto d = cli::toDdsOptions(o.dds, o.json_path + ".dds/episode-" + std::to_string(k));
-    if (!d) return nlohmann::json({{"episode_id", k}, {"error", d.status().toString()}}).dump();
-    d->quiet = true;
+    cli::DemoDdsOptions d = o.dds;  // checked once in runEval
+    d.out_dir = o.json_path + ".dds/episode-" + std::to_string(k);
+    d.quiet = true;
     std::error_code dir_error;
-    std::filesystem::create_directories(d->out_dir, dir_error);
-    r = cli::runEpisodeOverDds(*gen, rc, *d, nullptr, {}, nullptr);
+    std::filesystem::create_directories(d.out_dir, dir_error);
+    r = cli::runEpisodeOverDds(*gen, rc, d, nullptr, {}, nullptr);
   } else {
     r = eval::runEpisode(gen->scene, gen->episode, rc);
   }
@@ -93,9 +93,9 @@ int runEval(const EvalOptions& o) {
   }
   const auto run_config = cli::toRunConfig(
       o.run, o.protocol == "multion" ? eval::Protocol::kMultiOn : eval::Protocol::kRealWorld);
-  const auto dds_check = cli::toDdsOptions(o.dds, o.json_path + ".dds");
+  const Status dds_check = cli::checkDdsOptions(o.dds);
   if (!run_config || !dds_check) {
-    spdlog::error("eval: {}", (!run_config ? run_config.status() : dds_check.status()).message());
+    spdlog::error("eval: {}", (!run_config ? run_config.status() : dds_check).message());
     return 2;
   }
   const eval::EpisodeRunConfig& rc = *run_config;

@@ -73,7 +73,7 @@ Expected<eval::EpisodeRunConfig> toRunConfig(const RunOptions& o, eval::Protocol
   return rc;
 }
 
-void addDdsRunOptions(CLI::App& cmd, DdsRunOptions& o, const std::string& when) {
+void addDdsRunOptions(CLI::App& cmd, DemoDdsOptions& o, const std::string& when) {
   cmd.add_option("--period-ms", o.period_ms, when + "the frame period (wall clock)")
       ->capture_default_str();
   cmd.add_option("--release", o.release,
@@ -90,18 +90,12 @@ void addDdsRunOptions(CLI::App& cmd, DdsRunOptions& o, const std::string& when) 
                      "deploy/cyclone/loopback.xml)");
 }
 
-Expected<DemoDdsOptions> toDdsOptions(const DdsRunOptions& dds, const std::string& out_dir) {
+Status checkDdsOptions(const DemoDdsOptions& dds) {
   if (!(dds.period_ms > 0.0 && dds.period_ms <= 60'000.0)) {
     return bad("--period-ms must be in (0, 60000]");
   }
   if (!(dds.time_limit_s >= 0.0)) return bad("--time-limit-s must be >= 0");
-  DemoDdsOptions d;
-  d.out_dir = out_dir;
-  d.period_ms = dds.period_ms;
-  d.release = dds.release;
-  d.time_limit_s = dds.time_limit_s;
-  d.dds_config = dds.dds_config;
-  return d;
+  return Status::ok();
 }
 
 }  // namespace divnav::cli

@@ -36,20 +36,13 @@ void addRunOptions(CLI::App& cmd, RunOptions& options);
 /// a value out of its range (nothing is clamped silently).
 Expected<eval::EpisodeRunConfig> toRunConfig(const RunOptions& options, eval::Protocol protocol);
 
-/// Options of a run over DDS (every stage its own process).
-struct DdsRunOptions {
-  double period_ms = 250.0;
-  std::string release = "input";
-  double time_limit_s = 0.0;
-  std::string dds_config;
-};
+/// Adds --period-ms, --release, --time-limit-s, --dds-config of a run over DDS (every stage its
+/// own process) to `cmd`; `when` prefixes their help ("Multi-process: ", "--transport dds: ").
+/// The caller sets the other fields (out_dir, quiet).
+void addDdsRunOptions(CLI::App& cmd, DemoDdsOptions& options, const std::string& when);
 
-/// Adds --period-ms, --release, --time-limit-s, --dds-config; `when` prefixes their help
-/// ("Multi-process: ", "--transport dds: ").
-void addDdsRunOptions(CLI::App& cmd, DdsRunOptions& options, const std::string& when);
-
-/// The runner's options for `dds`, output in `out_dir`; kInvalidArgument for a period <= 0 or a
-/// negative time limit.
-Expected<DemoDdsOptions> toDdsOptions(const DdsRunOptions& dds, const std::string& out_dir);
+/// kInvalidArgument naming the option for a period outside (0, 60000] ms or a negative time
+/// limit.
+Status checkDdsOptions(const DemoDdsOptions& options);
 
 }  // namespace divnav::cli
