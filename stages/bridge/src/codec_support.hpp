@@ -1,6 +1,7 @@
 #pragma once
 // Private to the codecs (codecs_*.cpp, one file per message family): bounded strings, finite
 // checks, the raw bits of received enums, grid and window checks.
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -93,6 +94,22 @@ inline Status fromWindow(const divnav_msg_CellWindow& w, const divnav_msg_GridIn
   out = CellWindow{static_cast<int>(w.col_begin), static_cast<int>(w.row_begin),
                    static_cast<int>(w.cols), static_cast<int>(w.rows)};
   return Status::ok();
+}
+
+/// A 4x4 transform to the IDL's row-major double[16] (T_W_C fields).
+inline void putTransform(const Eigen::Matrix4d& T, double (&out)[16]) noexcept {
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out[r * 4 + c] = T(r, c);
+  }
+}
+
+/// The 4x4 transform of an IDL row-major double[16].
+inline Eigen::Matrix4d takeTransform(const double (&in)[16]) noexcept {
+  Eigen::Matrix4d T;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) T(r, c) = in[r * 4 + c];
+  }
+  return T;
 }
 
 }  // namespace divnav::bridge::detail

@@ -6,7 +6,6 @@
 
 #include "codec_support.hpp"
 #include "divnav/bridge/codecs.hpp"
-#include "divnav/core/rigid_pose.hpp"
 #include "divnav/dds/sequence.hpp"
 
 namespace divnav::bridge {
@@ -28,9 +27,7 @@ Status ObservationCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   s_.fy_px = m.intrinsics.fy_px;
   s_.cx_px = m.intrinsics.cx_px;
   s_.cy_px = m.intrinsics.cy_px;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) s_.T_W_C[r * 4 + c] = m.T_W_C(r, c);
-  }
+  putTransform(m.T_W_C, s_.T_W_C);
   return write(s_);
 }
 
@@ -61,9 +58,7 @@ Expected<bool> ObservationCodec::decode(const Idl& s, Msg& out) {
   out.intrinsics.cy_px = s.cy_px;
   out.intrinsics.width_px = out.width_px;
   out.intrinsics.height_px = out.height_px;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) out.T_W_C(r, c) = s.T_W_C[r * 4 + c];
-  }
+  out.T_W_C = takeTransform(s.T_W_C);
   if (Status st = out.validate(); !st) return st;  // intrinsics, rigid pose
   return true;
 }
@@ -72,20 +67,16 @@ Expected<bool> ObservationCodec::decode(const Idl& s, Msg& out) {
 
 Status PoseCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   toHeader(m.header, s_.header);
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) s_.T_W_C[r * 4 + c] = m.T_W_C(r, c);
-  }
+  putTransform(m.T_W_C, s_.T_W_C);
   return write(s_);
 }
 
 Expected<bool> PoseCodec::decode(const Idl& s, Msg& out) {
-  Eigen::Matrix4d T;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) T(r, c) = s.T_W_C[r * 4 + c];
-  }
-  if (Status st = validateRigidTransform(T); !st) return Status(st.code(), "pose: " + st.message());
-  fromHeader(s.header, out.header);
-  out.T_W_C = T;
+  Msg in;
+  in.T_W_C = takeTransform(s.T_W_C);
+  if (Status st = in.validate(); !st) return Status(st.code(), "pose: " + st.message());
+  fromHeader(s.header, in.header);
+  out = in;
   return true;
 }
 
