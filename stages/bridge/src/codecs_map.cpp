@@ -152,6 +152,21 @@ Status MapTileCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   return write(s_);
 }
 
+namespace {
+
+/// What a tile sample and a batch marker both carry: header, grid, feature dim, epoch, batch.
+void takeTileFields(const divnav_msg_MapTile& s, MapTileMsg& out) {
+  fromHeader(s.header, out.header);
+  out.grid_size_x = static_cast<int>(s.grid.cols);
+  out.grid_size_y = static_cast<int>(s.grid.rows);
+  out.cell_size_m = s.grid.cell_size_m;
+  out.feature_dim = static_cast<int>(s.feature_dim);
+  out.map_epoch = s.map_epoch;
+  out.batch_id = s.batch_id;
+}
+
+}  // namespace
+
 Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
   if (Status st = checkGrid(s.grid, true); !st) return st;
   if (s.batch_size > divnav_msg_kMaxTiles) {
@@ -162,14 +177,8 @@ Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
         s.obstacle._length != 0 || s.features_f32._length != 0 || s.features_f16._length != 0) {
       return sizeErr("map tile: a batch marker carries tile data or a batch size");
     }
-    fromHeader(s.header, out.header);
+    takeTileFields(s, out);
     out.tile_index = Msg::kBatchMarker;
-    out.grid_size_x = static_cast<int>(s.grid.cols);
-    out.grid_size_y = static_cast<int>(s.grid.rows);
-    out.cell_size_m = s.grid.cell_size_m;
-    out.feature_dim = static_cast<int>(s.feature_dim);
-    out.map_epoch = s.map_epoch;
-    out.batch_id = s.batch_id;
     out.batch_size = 0;
     out.tile.precision.clear();
     out.tile.checked_precision.clear();
@@ -202,14 +211,8 @@ Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
                     finite(dds::view(s.features_f32), "features_f32")}) {
     if (!st) return st;
   }
-  fromHeader(s.header, out.header);
+  takeTileFields(s, out);
   out.tile_index = static_cast<int>(s.tile_index);
-  out.grid_size_x = static_cast<int>(s.grid.cols);
-  out.grid_size_y = static_cast<int>(s.grid.rows);
-  out.cell_size_m = s.grid.cell_size_m;
-  out.feature_dim = static_cast<int>(s.feature_dim);
-  out.map_epoch = s.map_epoch;
-  out.batch_id = s.batch_id;
   out.batch_size = static_cast<int>(s.batch_size);
   out.tile.tile_x = static_cast<int>(s.tile_col);
   out.tile.tile_y = static_cast<int>(s.tile_row);
