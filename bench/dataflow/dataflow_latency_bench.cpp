@@ -114,8 +114,8 @@ std::vector<std::string> stageYaml(const Config& c, const fs::path& /*dir*/) {
   return {
       "{type: integrate, " + period + ", " + phase(0.0) + ", " + map + "}",
       "{type: update, " + period + ", " + phase(0.16) + ", " + map + "}",  // no checkpoint
+      // The query stage blends S_comb itself (the product graph: no blend stage).
       "{type: query, " + period + ", " + phase(0.32) + ", full_refresh_ticks: 8, " + map + "}",
-      "{type: blend, " + period + ", " + phase(0.48) + "}",
       "{type: select, " + period + ", " + phase(0.64) + ", " + map + "}",
   };
 }
@@ -391,9 +391,9 @@ int runDds(const Config& c, const fs::path& dir, bool multi, std::map<std::strin
   auto p = dds::Participant::create(r.domain);
   if (!p) return 1;
   const auto stages = stageYaml(c, dir);
-  const char* names[] = {"integrate", "update", "query", "blend", "select"};
+  const char* names[] = {"integrate", "update", "query", "select"};
   if (multi) {
-    for (int i = 0; i < 5; ++i) {
+    for (std::size_t i = 0; i < stages.size(); ++i) {
       std::string log;
       r.children.emplace_back(spawnProcess(r, dir, names[i], {stages[i]}, log), log);
     }

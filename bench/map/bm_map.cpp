@@ -12,6 +12,7 @@
 #include "divnav/integrators/feature_integrator.hpp"
 #include "divnav/map/belief_map.hpp"
 #include "divnav/map/exploration_layers.hpp"
+#include "divnav/mapping/mapper.hpp"
 #include "divnav/query/similarity_engine.hpp"
 #include "synthetic_frames.hpp"
 
@@ -98,21 +99,25 @@ void BM_FuseFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_FuseFrame)->ArgName("f16")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+/// The mapper of the benchmarks: the simulation map with kDim features.
+Mapper benchMapper() {
+  MapperConfig mc;
+  mc.map.feature_dim = kDim;
+  mc.footprint_bonus = 0.0f;
+  return std::move(*Mapper::create(mc));
+}
+
 /// Integration + fusion of a frame (the 25 ms target), camera turning so new cells keep coming.
 void BM_IntegrateAndFuse(benchmark::State& state) {
   auto frame = benchFrame(0.0);
-  BeliefMapConfig mc;
-  auto map = std::move(*BeliefMap::create(mc));
-  FeatureIntegrator integrator(mc.grid, kDim, IntegrationConfig::simulation());
-  CellMeasurements m;
+  Mapper mapper = benchMapper();
+  const BeliefMap& map = mapper.map();
   int step = 0;
   for (auto _ : state) {
     frame.input.T_W_C = testing::levelCameraPose(0.0, 0.0, 0.9, 0.26 * (step++ % 24));
-    if (!integrator.integrate(frame.input, m).isOk() || !map.integrate(m).isOk()) {
-      state.SkipWithError("failed");
-    }
+    if (!mapper.integrateFrame(frame.input).isOk()) state.SkipWithError("failed");
   }
-  state.counters["cells"] = static_cast<double>(m.size());
+  state.counters["cells"] = static_cast<double>(mapper.lastMeasurements().size());
   state.counters["tiles"] = static_cast<double>(map.allocatedTiles().size());
   state.counters["bytes_per_observed_cell"] =
       static_cast<double>(map.memoryBytes()) / static_cast<double>(map.counts().observed);
@@ -135,20 +140,17 @@ std::vector<float> unitQueries(int count) {
 /// Incremental similarity + blend for 3 queries after one new frame (600x600 map, 768-d).
 void BM_IncrementalSimilarity(benchmark::State& state) {
   auto frame = benchFrame(0.0);
-  BeliefMapConfig mc;
-  auto map = std::move(*BeliefMap::create(mc));
-  FeatureIntegrator integrator(mc.grid, kDim, IntegrationConfig::simulation());
-  CellMeasurements m;
-  (void)integrator.integrate(frame.input, m);
-  SimilarityEngine engine(mc);
-  (void)engine.setQueries(unitQueries(3), 3);
-  engine.update(map);
+  Mapper mapper = benchMapper();
+  (void)mapper.integrateFrame(frame.input);
+  const CellMeasurements m = mapper.lastMeasurements();
+  (void)mapper.setQueries(unitQueries(3), 3);
+  mapper.updateSimilarity();
   SimilarityUpdateStats stats;
   for (auto _ : state) {
     state.PauseTiming();
-    (void)map.integrate(m);  // marks this frame's cells changed
+    (void)mapper.fuse(m);  // marks this frame's cells changed
     state.ResumeTiming();
-    stats = engine.update(map);
+    stats = mapper.updateSimilarity();
   }
   state.counters["cells"] = static_cast<double>(stats.cells_recomputed);
 }
@@ -247,18 +249,14 @@ BENCHMARK(BM_BlendFullMap)->Unit(benchmark::kMillisecond);
 
 void BM_ExplorationLayers(benchmark::State& state) {
   auto frame = benchFrame(0.0);
-  BeliefMapConfig mc;
-  auto map = std::move(*BeliefMap::create(mc));
-  FeatureIntegrator integrator(mc.grid, kDim, IntegrationConfig::simulation());
-  CellMeasurements m;
+  Mapper mapper = benchMapper();
   for (int i = 0; i < 24; ++i) {
     frame.input.T_W_C = testing::levelCameraPose(0.0, 0.0, 0.9, 0.26 * i);
-    (void)integrator.integrate(frame.input, m);
-    (void)map.integrate(m);
+    (void)mapper.integrateFrame(frame.input);
   }
   ExplorationLayers layers;
   for (auto _ : state) {
-    computeExplorationLayers(map, layers);
+    computeExplorationLayers(mapper.map(), layers);
     benchmark::DoNotOptimize(layers.navigable.data());
   }
 }

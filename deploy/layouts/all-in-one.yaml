@@ -10,6 +10,6 @@ processes:
       - {type: integrate, period_ms: 625, phase_ms: 0, map: {preset: sim}}
       - {type: update, period_ms: 625, phase_ms: 100, map: {preset: sim},
          checkpoint_path: /tmp/divnav-map.ckpt.d, checkpoint_every: 4}
-      - {type: query, period_ms: 625, phase_ms: 200, map: {preset: sim}, full_refresh_ticks: 8}
-      - {type: blend, period_ms: 625, phase_ms: 300, alpha: 0.9}
+      - {type: query, period_ms: 625, phase_ms: 200, map: {preset: sim}, full_refresh_ticks: 8,
+         alpha: 0.9}
       - {type: select, period_ms: 625, phase_ms: 400, map: {preset: sim}}

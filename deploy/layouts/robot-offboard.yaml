@@ -1,5 +1,5 @@
 # Robot + offboard split (real-robot map preset): the robot keeps integrate + update (the map and
-# its checkpoint live where the sensors are); the offboard computer runs query + blend + select.
+# its checkpoint live where the sensors are); the offboard computer runs query (which blends S_comb) + select.
 # On two machines, run each entry with `divnav process --config` on its host with
 # deploy/cyclone/robot_lan.xml (the launcher starts local processes only); on one host for a test:
 #   DIVNAV_DDS_TAG=run-$$ divnav launch deploy/layouts/robot-offboard.yaml
@@ -16,6 +16,6 @@ processes:
   - name: offboard
     host: localhost
     stages:
-      - {type: query, period_ms: 625, phase_ms: 200, map: {preset: robot}, full_refresh_ticks: 8}
-      - {type: blend, period_ms: 625, phase_ms: 300, alpha: 0.9}
+      - {type: query, period_ms: 625, phase_ms: 200, map: {preset: robot}, full_refresh_ticks: 8,
+         alpha: 0.9}
       - {type: select, period_ms: 625, phase_ms: 400, map: {preset: robot}}

@@ -1,6 +1,6 @@
 // `divnav demo`: SIMULATION ONLY. Generates a simulated house, runs one 3-target episode with
 // natural-language instructions through the whole dataflow graph (sim, decompose, validate,
-// encode, detect, integrate, update, query, blend, select, mission) and writes DIR/summary.json
+// encode, detect, integrate, update, query, select, mission) and writes DIR/summary.json
 // plus pictures: the top-down map with the trajectory, S_i and S_comb per target, and the camera
 // frame at each FOUND. Progress (target, step, distance, state) is printed while it runs.
 //

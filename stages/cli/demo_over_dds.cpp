@@ -68,7 +68,7 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
                       const std::string& cyclone) {
   const double period = o.period_ms;
   const bool by_input = o.release == "input";
-  // sim, encode, detect, integrate, update, query, blend, select, mission.
+  // sim, encode, detect, integrate, update, query, (blend), select, mission.
   auto phase = [&](int slot) { return period * slot / 9.0; };
   const std::string scene = dir + "/scene.json";
   YAML::Node map;  // the runner's map exactly (eval may change its size and cell)
@@ -142,15 +142,18 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
     s["seed"] = seedKey(rc.noise_seed, "validator");
     stages.push_back(s);
   }
-  const char* core[] = {"integrate", "update", "query", "blend", "select"};
-  for (int i = 0; i < 5; ++i) {
-    YAML::Node s = stage(core[i], 3 + i);
-    if (std::string(core[i]) != "blend") s["map"] = YAML::Clone(map);
-    if (std::string(core[i]) == "integrate") {
+  // The core stages; the query stage publishes S_comb itself (no blend process), slot 6 stays
+  // free so the timer schedule keeps its phases.
+  const std::pair<const char*, int> core[] = {
+      {"integrate", 3}, {"update", 4}, {"query", 5}, {"select", 7}};
+  for (const auto& [type, slot] : core) {
+    YAML::Node s = stage(type, slot);
+    s["map"] = YAML::Clone(map);
+    if (std::string(type) == "integrate") {
       s["blur_radius_m"] = rc.integration.blur_radius_m;
       s["blur_depth_factor"] = rc.integration.depth_factor;
     }
-    if (std::string(core[i]) == "blend") s["alpha"] = rc.blend_alpha;
+    if (std::string(type) == "query") s["alpha"] = rc.blend_alpha;
     stages.push_back(s);
   }
   {

@@ -4,9 +4,7 @@
 
 #include <cmath>
 
-#include "divnav/integrators/feature_integrator.hpp"
-#include "divnav/map/belief_map.hpp"
-#include "divnav/query/similarity_engine.hpp"
+#include "divnav/mapping/mapper.hpp"
 
 namespace divnav::testing {
 
@@ -39,22 +37,15 @@ std::vector<float> sequenceQueries(int count) {
 }
 
 std::vector<float> sequenceCombined(int frames, int query_count) {
-  const BeliefMapConfig cfg = sequenceMap();
-  FeatureIntegrator integrator(cfg.grid, kSequenceDim, IntegrationConfig::simulation());
-  BeliefMap map = std::move(*BeliefMap::create(cfg));
-  CellMeasurements m;
-  for (int k = 0; k < frames; ++k) {
-    const auto f = sequenceFrame(k);
-    EXPECT_TRUE(integrator.integrate(f.input, m).isOk());
-    EXPECT_TRUE(map.integrate(m).isOk());
-    if (k == 0) {
-      EXPECT_TRUE(map.addFootprintBonus(m.camera_x_m, m.camera_y_m, 1.0, 10.0f).isOk());
-    }
-  }
-  SimilarityEngine engine(cfg);
-  EXPECT_TRUE(engine.setQueries(sequenceQueries(query_count), query_count).isOk());
-  engine.update(map);
-  return engine.combined();
+  MapperConfig cfg;
+  cfg.map = sequenceMap();
+  cfg.integration = IntegrationConfig::simulation();
+  Mapper mapper = std::move(*Mapper::create(cfg));
+  for (int k = 0; k < frames; ++k)
+    EXPECT_TRUE(mapper.integrateFrame(sequenceFrame(k).input).isOk());
+  EXPECT_TRUE(mapper.setQueries(sequenceQueries(query_count), query_count).isOk());
+  mapper.updateSimilarity();
+  return mapper.similarity().combined();
 }
 
 }  // namespace divnav::testing

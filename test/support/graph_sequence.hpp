@@ -17,8 +17,8 @@ BeliefMapConfig sequenceMap();
 SyntheticFrame sequenceFrame(int k);
 /// `count` deterministic unit query embeddings of kSequenceDim floats.
 std::vector<float> sequenceQueries(int count);
-/// FeatureIntegrator + BeliefMap::integrate over frames 0..frames-1 + the first frame's
-/// footprint bonus + SimilarityEngine::combined() for sequenceQueries(query_count).
+/// S_comb of a Mapper (mapping/mapper.hpp: the first frame's footprint bonus included) over
+/// frames 0..frames-1 for sequenceQueries(query_count).
 std::vector<float> sequenceCombined(int frames, int query_count);
 
 }  // namespace divnav::testing

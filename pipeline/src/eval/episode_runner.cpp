@@ -8,7 +8,6 @@
 #include "divnav/dataflow/lockstep_executor.hpp"
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/eval/episode_scorer.hpp"
-#include "divnav/graph/blend_stage.hpp"
 #include "divnav/graph/decompose_stage.hpp"
 #include "divnav/graph/detect_stage.hpp"
 #include "divnav/graph/encode_stage.hpp"
@@ -145,9 +144,9 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   if (Status s = require(update, "update stage"); !s) return s;
   graph::QueryStageConfig qc;
   qc.map = cfg.map;
+  qc.alpha = cfg.blend_alpha;  // S_comb computed once, by the query stage (no blend stage)
   auto query = graph::QueryStage::create("query", qc);
   if (Status s = require(query, "query stage"); !s) return s;
-  graph::BlendStage blend("blend", graph::BlendStageConfig{cfg.blend_alpha});
   graph::SelectStageConfig selc;
   selc.map = cfg.map;
   graph::SelectStage select("select", selc);
@@ -163,7 +162,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
 
   std::vector<Stage*> stages = {sim_stage->get(), decompose->get(), validate->get(), encode->get(),
                                 detect->get(),    &integrate,       update->get(),   query->get(),
-                                &blend,           &select,          &mission};
+                                &select,          &mission};
   for (Stage* s : stages) {
     if (Status st = connectStage(*s, bus); !st) {
       return Status(st.code(), "connect " + s->name() + ": " + st.message());

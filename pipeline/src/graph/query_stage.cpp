@@ -8,31 +8,50 @@ namespace divnav::graph {
 
 using namespace dataflow;
 
-QueryStage::QueryStage(std::string name, const QueryStageConfig& config, BeliefMap replica)
-    : Stage(std::move(name)), config_(config), replica_(std::move(replica)), engine_(config.map) {}
+Status QueryStageConfig::validate() const {
+  if (Status s = map.validate(); !s) return s;
+  if (full_refresh_ticks < 0) {
+    return {ErrorCode::kInvalidArgument, "query stage: full_refresh_ticks must be >= 0"};
+  }
+  if (!(alpha >= 0.0f && alpha <= 1.0f)) {
+    return {ErrorCode::kInvalidArgument, "query stage: alpha must be in [0, 1]"};
+  }
+  return Status::ok();
+}
+
+QueryStage::QueryStage(std::string name, const QueryStageConfig& config)
+    : Stage(std::move(name)),
+      config_(config),
+      replica_(config.map),
+      engine_(config.map, config.alpha) {}
 
 Expected<std::unique_ptr<QueryStage>> QueryStage::create(std::string name,
                                                          const QueryStageConfig& config) {
-  auto map = BeliefMap::create(config.map);
-  if (!map) return map.status();
-  return std::make_unique<QueryStage>(std::move(name), config, std::move(*map));
+  if (Status s = config.validate(); !s) return s;
+  return std::unique_ptr<QueryStage>(new QueryStage(std::move(name), config));
 }
 
 Status QueryStage::connect(Bus& bus) {
   if (Status s = bus.subscribe(tiles_, topics::kMapTiles, Delivery::kQueue); !s) return s;
+  // The replica keeps one message per tile, and a whole map may be in flight after a reload.
+  const auto tiles = static_cast<std::size_t>(replica_.tileCount());
+  if (Status s = bus.reserve<MapTileMsg>(topics::kMapTiles, 2 * tiles + 16); !s) return s;
   if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kQueue); !s) return s;
+  if (config_.combine) {
+    if (Status s = bus.advertise(combined_out_, topics::kCombined, name()); !s) return s;
+  }
   return bus.advertise(out_, topics::kSimilarity, name());
 }
 
 void QueryStage::tick(const TickContext& ctx) {
-  const GridGeometry& g = replica_.grid();
+  const GridGeometry& g = config_.map.grid;
+  const int tiles_x = (g.size_x + config_.map.tile_size_cells - 1) / config_.map.tile_size_cells;
   const std::uint64_t lost_before = tiles_.dropped();
   bool batch_done = false;  // a whole batch (a frame's tiles) arrived, or a newer one started
   while (auto t = tiles_.take()) {
     if (t->grid_size_x != g.size_x || t->grid_size_y != g.size_y ||
-        t->cell_size_m != g.cell_size_m || t->feature_dim != replica_.featureDim() ||
-        (!t->isBatchMarker() &&
-         t->tile_index != t->tile.tile_y * replica_.tilesX() + t->tile.tile_x)) {
+        t->cell_size_m != g.cell_size_m || t->feature_dim != config_.map.feature_dim ||
+        (!t->isBatchMarker() && t->tile_index != t->tile.tile_y * tiles_x + t->tile.tile_x)) {
       reject("map tile " + std::to_string(t->tile_index),
              Status(ErrorCode::kSizeMismatch, "tile made for another map configuration"));
       continue;
@@ -45,18 +64,19 @@ void QueryStage::tick(const TickContext& ctx) {
       batch_size_ = t->batch_size;
       batch_tiles_ = 0;
     }
+    map_epoch_ = t->map_epoch;
+    if (t->header.source_seq >= last_header_.source_seq) last_header_ = t->header;
     if (t->isBatchMarker()) {
       batch_done = true;
     } else {
-      if (Status s = replica_.putTile(t->tile); !s) {
-        reject("map tile " + std::to_string(t->tile_index), s);
+      const int index = t->tile_index;
+      if (Status s = replica_.put(std::move(t)); !s) {
+        reject("map tile " + std::to_string(index), s);
         continue;
       }
       ++tiles_applied_;
       if (++batch_tiles_ >= batch_size_) batch_done = true;
     }
-    map_epoch_ = t->map_epoch;
-    if (t->header.source_seq >= last_header_.source_seq) last_header_ = t->header;
   }
   lost("map tiles", tiles_.dropped() - lost_before);
   if (batch_done) {
@@ -78,7 +98,7 @@ void QueryStage::tick(const TickContext& ctx) {
   bool new_query = false;
   auto apply = [&](const QuerySetMsg& q) {
     Status s = q.validate();
-    if (s && q.embedding_dim != replica_.featureDim()) {
+    if (s && q.embedding_dim != config_.map.feature_dim) {
       s = Status(ErrorCode::kSizeMismatch, "embedding dim differs from the map's");
     }
     if (s) s = engine_.setQueries(q.embeddings, static_cast<int>(q.texts.size()));
@@ -114,7 +134,7 @@ void QueryStage::tick(const TickContext& ctx) {
   pending_ = false;
   queried_id_ = query_id_;
   (void)noteInputAge(last_header_, ctx.now_ns, "map tiles");
-  const SimilarityUpdateStats stats = engine_.update(replica_);
+  const SimilarityUpdateStats stats = engine_.update(replica_.tiles(), replica_.generation());
   ++ticks_since_full_;
   const bool refresh = config_.full_refresh_ticks > 0 &&
                        ticks_since_full_ >= static_cast<std::uint64_t>(config_.full_refresh_ticks);
@@ -146,7 +166,7 @@ void QueryStage::publishWindow(int x0, int y0, int x1, int y1, bool full) {
     lost("similarity buffers (pool exhausted)", 1);
     return;
   }
-  const GridGeometry& g = replica_.grid();
+  const GridGeometry& g = config_.map.grid;
   const int n = engine_.queryCount();
   msg->header = last_header_;
   msg->query_id = query_id_;
@@ -169,6 +189,30 @@ void QueryStage::publishWindow(int x0, int y0, int x1, int y1, bool full) {
   if (full) ticks_since_full_ = 0;
   health().setLastSourceSeq(last_header_.source_seq);
   out_.publish(std::move(msg));
+  if (!config_.combine) return;
+  // The same window of S_comb (the engine blended every recomputed cell as it went).
+  Loan<MapWindowMsg> comb = combined_out_.loan();
+  if (!comb) {
+    lost("combined-map buffers (pool exhausted)", 1);
+    return;
+  }
+  comb->header = last_header_;
+  comb->query_id = query_id_;
+  comb->map_epoch = map_epoch_;
+  comb->grid_size_x = g.size_x;
+  comb->grid_size_y = g.size_y;
+  comb->window = CellWindow{x0, y0, x1 - x0, y1 - y0};
+  comb->layers = 1;
+  comb->alpha = engine_.alpha();
+  comb->full = full;
+  comb->values.resize(static_cast<std::size_t>(comb->window.cells()));
+  float* out = comb->values.data();
+  const float* src = engine_.combined().data();
+  for (int iy = y0; iy < y1; ++iy) {
+    out = std::copy(src + static_cast<std::size_t>(iy) * g.size_x + x0,
+                    src + static_cast<std::size_t>(iy) * g.size_x + x1, out);
+  }
+  combined_out_.publish(std::move(comb));
 }
 
 }  // namespace divnav::graph

@@ -278,7 +278,9 @@ StagePtr makeQuery(const YAML::Node& n) {
   QueryStageConfig cfg;
   if (Status s = readMap(f, cfg); !s) return s;
   if (Status s = f.get("full_refresh_ticks", cfg.full_refresh_ticks); !s) return s;
-  if (cfg.full_refresh_ticks < 0) return bad(f.where(), "full_refresh_ticks must be >= 0");
+  if (Status s = f.get("combine", cfg.combine); !s) return s;
+  if (Status s = f.get("alpha", cfg.alpha); !s) return s;
+  if (Status s = cfg.validate(); !s) return bad(f.where(), s.message());
   if (Status s = f.finish(); !s) return s;
   auto stage = QueryStage::create(name, cfg);
   if (!stage) return stage.status();

@@ -39,9 +39,11 @@ Status UpdateStage::connect(Bus& bus) {
     return s;
   }
   if (Status s = bus.subscribe(queries_, topics::kQuerySet, Delivery::kQueue); !s) return s;
-  // A reload publishes every tile at once: allow that many in flight, and as many again for the
-  // checkpoint writer, which holds the newest version of each tile until it is on disk.
-  const std::size_t tiles = published_version_.size() * (writer_ ? 2 : 1) + 16;
+  // A reload publishes every tile at once: allow that many in flight, as many again for a query
+  // stage's replica (it holds the newest version of each tile, graph/tile_replica.hpp), and as
+  // many again for the checkpoint writer, which holds the newest version of each tile until it
+  // is on disk.
+  const std::size_t tiles = published_version_.size() * (writer_ ? 3 : 2) + 16;
   if (Status s = bus.advertise(tiles_out_, topics::kMapTiles, name(), tiles); !s) return s;
   if (writer_) {
     // The writer reads the tiles this stage publishes: the same messages, no copy.

@@ -9,23 +9,7 @@
 namespace divnav {
 
 Expected<BeliefMap> BeliefMap::create(const BeliefMapConfig& config) {
-  const auto& g = config.grid;
-  if (g.size_x <= 0 || g.size_y <= 0 || !(g.cell_size_m > 0.0) || !std::isfinite(g.cell_size_m)) {
-    return Status{ErrorCode::kInvalidArgument,
-                  "map grid must have positive size and cell size (got " +
-                      std::to_string(g.size_x) + "x" + std::to_string(g.size_y) + " @ " +
-                      std::to_string(g.cell_size_m) + " m)"};
-  }
-  if (g.cellCount() > (std::int64_t{1} << 30)) {
-    return Status{ErrorCode::kInvalidArgument, "map grid is too large (> 2^30 cells)"};
-  }
-  if (config.feature_dim <= 0) {
-    return Status{ErrorCode::kInvalidArgument,
-                  "feature_dim must be positive: set it to the patch encoder's dimension"};
-  }
-  if (config.tile_size_cells <= 0 || config.tile_size_cells > 256) {
-    return Status{ErrorCode::kInvalidArgument, "tile_size_cells must be in [1, 256]"};
-  }
+  if (Status st = config.validate(); !st) return st;
   return BeliefMap(config);
 }
 
@@ -274,17 +258,7 @@ std::size_t BeliefMap::memoryBytes() const noexcept {
 }
 
 Status BeliefMap::putTile(const MapTile& in) {
-  if (in.tile_x < 0 || in.tile_y < 0 || in.tile_x >= tiles_x_ || in.tile_y >= tiles_y_) {
-    return {ErrorCode::kOutOfRange, "tile coordinates outside the map"};
-  }
-  const std::size_t n = cellsPerTile();
-  const std::size_t nf = n * featureDim();
-  const bool half = config_.storage == FeatureStorage::kFloat16;
-  if (in.precision.size() != n || in.checked_precision.size() != n || in.obstacle.size() != n ||
-      (half ? in.features_f16.size() != nf || !in.features_f32.empty()
-            : in.features_f32.size() != nf || !in.features_f16.empty())) {
-    return {ErrorCode::kSizeMismatch, "tile arrays do not match this map's tile size/dim/storage"};
-  }
+  if (Status s = checkTileShape(in, config_); !s) return s;
   ++generation_;
   MapTile& tile = ensureTile(in.tile_x, in.tile_y);
   tile.precision = in.precision;

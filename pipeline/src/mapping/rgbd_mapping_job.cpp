@@ -8,12 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "divnav/integrators/feature_integrator.hpp"
 #include "divnav/io/gravity_alignment.hpp"
 #include "divnav/io/map_layer_image.hpp"
 #include "divnav/io/rgbd_sequence.hpp"
-#include "divnav/map/belief_map.hpp"
 #include "divnav/map/exploration_layers.hpp"
+#include "divnav/mapping/mapper.hpp"
 #include "divnav/perception/colour_patch_encoder.hpp"
 
 namespace divnav {
@@ -39,16 +38,17 @@ Expected<RgbdMappingSummary> runRgbdMappingJob(const RgbdMappingJobOptions& opti
                alignment->floor_from_plane ? "plane" : "percentile", alignment->floor_inliers,
                alignment->floor_rms_m);
 
-  BeliefMapConfig map_config = options.map;
-  map_config.feature_dim = options.feature_dim;
-  auto map = BeliefMap::create(map_config);
-  if (!map) return map.status();
-  IntegrationConfig integration = options.integration;
-  integration.floor_z_m = 0.0;  // the alignment puts the floor at z = 0 in M
-  FeatureIntegrator integrator(map_config.grid, options.feature_dim, integration);
+  MapperConfig mc;
+  mc.map = options.map;
+  mc.map.feature_dim = options.feature_dim;
+  mc.integration = options.integration;
+  mc.integration.floor_z_m = 0.0;  // the alignment puts the floor at z = 0 in M
+  mc.footprint_bonus = 0.0f;       // a recording: the first frame is not the robot's footprint
+  auto mapper = Mapper::create(mc);
+  if (!mapper) return mapper.status();
+  const BeliefMap& map = mapper->map();
   ColourPatchEncoder encoder(options.patch_grid, options.patch_grid, options.feature_dim);
   PatchGrid patches;
-  CellMeasurements measurements;
   RgbdMappingSummary summary;
   summary.frames_total = static_cast<int>(frames.size());
   double total_ms = 0.0;
@@ -64,8 +64,7 @@ Expected<RgbdMappingSummary> runRgbdMappingJob(const RgbdMappingJobOptions& opti
     in.T_W_C = alignment->T_M_W * f.T_W_C;
     in.patches = patches.view();
     const auto t0 = std::chrono::steady_clock::now();
-    Status s = integrator.integrate(in, measurements);
-    if (s) s = map->integrate(measurements);
+    const Status s = mapper->integrateFrame(in);
     total_ms +=
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!s) {
@@ -77,17 +76,17 @@ Expected<RgbdMappingSummary> runRgbdMappingJob(const RgbdMappingJobOptions& opti
   }
   if (summary.frames_accepted > 0) summary.mean_integration_ms = total_ms / summary.frames_accepted;
 
-  const MapCounts counts = map->counts();
+  const MapCounts counts = map.counts();
   summary.observed_cells = counts.observed;
   summary.explored_cells = counts.explored;
   summary.occupied_cells = counts.occupied;
 
-  const auto& g = map->grid();
+  const auto& g = map.grid();
   std::vector<float> precision, obstacle;
-  map->densePrecision(precision);
-  map->denseObstacle(obstacle);
+  map.densePrecision(precision);
+  map.denseObstacle(obstacle);
   ExplorationLayers layers;
-  computeExplorationLayers(*map, layers);
+  computeExplorationLayers(map, layers);
   const auto& out = options.out;
   for (Status s :
        {io::writeFloatGridTiff(out / "precision.tiff", precision.data(), g.size_x, g.size_y),
@@ -131,14 +130,14 @@ Expected<RgbdMappingSummary> runRgbdMappingJob(const RgbdMappingJobOptions& opti
                 {"explored", summary.explored_cells},
                 {"occupied", summary.occupied_cells},
                 {"allocated_tiles", counts.allocated_tiles}};
-  j["map_memory_bytes"] = map->memoryBytes();
+  j["map_memory_bytes"] = map.memoryBytes();
   j["mean_integration_ms"] = summary.mean_integration_ms;
   j["gravity_alignment"] = {{"floor_from_plane", alignment->floor_from_plane},
                             {"floor_inliers", alignment->floor_inliers},
                             {"floor_rms_m", alignment->floor_rms_m},
                             {"camera_height_m", alignment->camera_height_m}};
-  j["integration"] = integration.describe();
-  j["map"] = map_config.describe();
+  j["integration"] = mc.integration.describe();
+  j["map"] = mc.map.describe();
   std::ofstream(out / "summary.json") << j.dump(2) << "\n";
   return summary;
 }

@@ -63,37 +63,59 @@ void SimilarityEngine::computeCell(const float* feature, float precision, int li
   intersection_[linear] = blendCell(values, query_count_, 1.0f);
 }
 
+template <typename Changed>
+void SimilarityEngine::computeTile(const MapTile& tile, bool full, SimilarityUpdateStats& stats,
+                                   Changed&& changed) {
+  const int f = config_.feature_dim;
+  const auto& g = config_.grid;
+  ++stats.tiles_visited;
+  const bool half = !tile.features_f16.empty();
+  forEachTileCell(tile, config_.tile_size_cells, g, [&](int local, int ix, int iy) {
+    if (!full && !changed(local)) return;
+    const std::size_t offset = static_cast<std::size_t>(local) * f;
+    const float* feature;
+    if (half) {
+      halfToFloat(tile.features_f16.data() + offset, scratch_.data(), f);
+      feature = scratch_.data();
+    } else {
+      feature = tile.features_f32.data() + offset;
+    }
+    const int linear = iy * g.size_x + ix;
+    computeCell(feature, tile.precision[local], linear);
+    ++stats.cells_recomputed;
+    if (!full) changed_cells_.push_back(linear);
+  });
+}
+
 SimilarityUpdateStats SimilarityEngine::update(const BeliefMap& map) {
   SimilarityUpdateStats stats;
   changed_cells_.clear();
   if (query_count_ == 0) return stats;
   const bool full = needs_full_pass_;
   stats.full_pass = full;
-  const int t = config_.tile_size_cells;
-  const int f = config_.feature_dim;
-  const auto& g = config_.grid;
   for (int index : map.allocatedTiles()) {
     const MapTile& tile = *map.tileByIndex(index);
     if (!full && tile.version <= seen_generation_) continue;
-    ++stats.tiles_visited;
-    const bool half = !tile.features_f16.empty();
-    forEachTileCell(tile, t, g, [&](int local, int ix, int iy) {
-      if (!full && tile.cell_version[local] <= seen_generation_) return;
-      const std::size_t offset = static_cast<std::size_t>(local) * f;
-      const float* feature;
-      if (half) {
-        halfToFloat(tile.features_f16.data() + offset, scratch_.data(), f);
-        feature = scratch_.data();
-      } else {
-        feature = tile.features_f32.data() + offset;
-      }
-      const int linear = iy * g.size_x + ix;
-      computeCell(feature, tile.precision[local], linear);
-      ++stats.cells_recomputed;
-      if (!full) changed_cells_.push_back(linear);
-    });
+    computeTile(tile, full, stats,
+                [&](int local) { return tile.cell_version[local] > seen_generation_; });
   }
   seen_generation_ = map.generation();
+  needs_full_pass_ = false;
+  return stats;
+}
+
+SimilarityUpdateStats SimilarityEngine::update(std::span<const ReplicaTile> tiles,
+                                               std::uint64_t generation) {
+  SimilarityUpdateStats stats;
+  changed_cells_.clear();
+  if (query_count_ == 0) return stats;
+  const bool full = needs_full_pass_;
+  stats.full_pass = full;
+  for (const ReplicaTile& r : tiles) {
+    if (!full && r.version <= seen_generation_) continue;
+    computeTile(*r.tile, full, stats, [](int) { return true; });
+  }
+  seen_generation_ = generation;
   needs_full_pass_ = false;
   return stats;
 }

@@ -192,8 +192,11 @@ std::string updateCfg(const fs::path& dir) {
          "checkpoint_path: " +
          (dir / "map.ckpt").string() + ", " + kMap + "}";
 }
-std::string queryCfg() {
-  return "{type: query, period_ms: 50, phase_ms: 20, full_refresh_ticks: 8, " + kMap + "}";
+/// `combine`: the query stage blends S_comb itself (the product graph); false: a blend process
+/// does (the five stages of the design, each its own process).
+std::string queryCfg(bool combine = true) {
+  return std::string("{type: query, period_ms: 50, phase_ms: 20, full_refresh_ticks: 8, ") +
+         (combine ? "" : "combine: false, ") + kMap + "}";
 }
 std::string blendCfg() { return "{type: blend, period_ms: 50, phase_ms: 30}"; }
 std::string selectCfg() { return "{type: select, period_ms: 50, phase_ms: 40, " + kMap + "}"; }
@@ -354,8 +357,7 @@ bool waitMatched(Feeder& f, int timeout_ms) {
 
 TEST(DataflowDds, OneProcessLayoutMatchesTheLibraryBitwise) {
   DdsRun run;
-  run.startProcess("all-in-one",
-                   {integrateCfg(), updateCfg(run.dir()), queryCfg(), blendCfg(), selectCfg()});
+  run.startProcess("all-in-one", {integrateCfg(), updateCfg(run.dir()), queryCfg(), selectCfg()});
   Feeder feeder(run.participant());
   ASSERT_TRUE(waitMatched(feeder, 10000)) << run.logs();
   feeder.publishQuery();
@@ -371,7 +373,7 @@ TEST(DataflowDds, MultiProcessLayoutMatchesTheLibraryBitwise) {
   DdsRun run;
   run.startProcess("integrate", {integrateCfg()});
   run.startProcess("update", {updateCfg(run.dir())});
-  run.startProcess("query", {queryCfg()});
+  run.startProcess("query", {queryCfg(false)});
   run.startProcess("blend", {blendCfg()});
   run.startProcess("select", {selectCfg()});
   Feeder feeder(run.participant());
@@ -389,7 +391,7 @@ TEST(DataflowDds, KilledAndRestartedUpdateProcessReproducesTheNoFaultMap) {
   Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
   run.startProcess("integrate", {integrateCfg()});
   run.startProcess("update", {updateCfg(run.dir())});
-  run.startProcess("offboard", {queryCfg(), blendCfg()});
+  run.startProcess("offboard", {queryCfg()});
   Feeder feeder(run.participant());
   ASSERT_TRUE(waitMatched(feeder, 10000)) << run.logs();
   feeder.publishQuery();
@@ -420,7 +422,6 @@ TEST(DataflowDds, LateQueryProcessCatchesUpFromTheDurableTiles) {
   DdsRun run;
   Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
   run.startProcess("robot", {integrateCfg(), updateCfg(run.dir())});
-  run.startProcess("blend", {blendCfg()});
   Feeder feeder(run.participant());
   ASSERT_TRUE(waitUntil([&] { return feeder.matched(topics::kObservation.name) > 0; }, 10000));
   feeder.publishQuery();
@@ -608,7 +609,8 @@ TEST(DataflowDds, AStoppedReaderProcessDoesNotSlowTheWritersTick) {
   DdsRun run;
   Health health{std::move(*dds::HealthMonitor::create(run.participant()))};
   const std::string query =
-      "{type: query, release: input, period_ms: 50, full_refresh_ticks: 1, " + kMap + "}";
+      "{type: query, release: input, period_ms: 50, full_refresh_ticks: 1, combine: false, " +
+      kMap + "}";
   run.startProcess("producer",
                    {"{type: integrate, release: input, period_ms: 50, " + kMap + "}",
                     "{type: update, release: input, period_ms: 50, " + kMap + "}", query});

@@ -83,7 +83,7 @@ TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {
   ASSERT_TRUE(fs::exists(out / "summary.json")) << text;
   const auto summary = nlohmann::json::parse(readFile(out / "summary.json"));
   EXPECT_EQ(summary.at("mode"), "multi-process over DDS") << summary.dump(1);
-  EXPECT_EQ(summary.at("dds").at("processes").get<int>(), 11);  // one per stage
+  EXPECT_EQ(summary.at("dds").at("processes").get<int>(), 10);  // one per stage
   EXPECT_EQ(summary.at("dds").at("end"), "mission finished") << text << launch_log;
   const auto& targets = summary.at("episode").at("targets");
   ASSERT_EQ(targets.size(), 3u) << summary.dump(1);
@@ -101,13 +101,14 @@ TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {
   for (const auto& p : pictures) present += fs::exists(out / p.get<std::string>()) ? 1 : 0;
   EXPECT_EQ(present, static_cast<int>(pictures.size()));
   EXPECT_TRUE(fs::exists(out / "topdown_trajectory.png"));
-  // Every stage ran as a process of its own.
+  // Every stage ran as a process of its own (the query stage blends S_comb: no blend process).
   for (const char* stage : {"sim", "encode", "detect", "decompose", "validate", "integrate",
-                            "update", "query", "blend", "select", "mission"}) {
+                            "update", "query", "select", "mission"}) {
     EXPECT_NE(launch_log.find(std::string("started ") + stage + " (pid "), std::string::npos)
         << stage << "\n"
         << launch_log;
   }
+  EXPECT_EQ(launch_log.find("started blend (pid "), std::string::npos) << launch_log;
   std::error_code ec;
   if (!HasFailure()) fs::remove_all(dir, ec);
 }
@@ -190,7 +191,7 @@ TEST(DemoOverDds, DoesWhatTheLockstepRunDoes) {
   for (const auto& h : dds.at("health")) {
     stages += h.at("stage").get<std::string>().find(".bridge") == std::string::npos ? 1 : 0;
   }
-  EXPECT_EQ(stages, 11) << dds.at("health").dump(1);
+  EXPECT_EQ(stages, 10) << dds.at("health").dump(1);
   std::printf("lockstep %s\ndds      %s\n", a.dump().c_str(), b.dump().c_str());
   std::error_code ec;
   if (!HasFailure()) fs::remove_all(dir, ec);

@@ -46,11 +46,21 @@ SelectStageConfig selectConfig() {
   return c;
 }
 
-Graph::Graph(int query_count, const std::string& checkpoint)
+QueryStageConfig queryConfig(Blending blending) {
+  QueryStageConfig c;
+  c.map = smallMap();
+  c.full_refresh_ticks = 0;
+  c.combine = blending == Blending::kInQuery;
+  return c;
+}
+
+Graph::Graph(int query_count, const std::string& checkpoint, Blending blending)
     : integrate("integrate", IntegrateStageConfig{smallMap(), IntegrationConfig::simulation()}),
       update(std::move(*UpdateStage::create("update", updateConfig(checkpoint)))),
-      query(std::move(*QueryStage::create("query", QueryStageConfig{smallMap(), 0}))),
-      blend("blend", BlendStageConfig{}),
+      query(std::move(*QueryStage::create("query", queryConfig(blending)))),
+      blend(blending == Blending::kBlendStage
+                ? std::make_unique<BlendStage>("blend", BlendStageConfig{})
+                : nullptr),
       select("select", selectConfig()),
       exec(clock, 625'000'000),
       queries(queryEmbeddings(query_count)) {
@@ -64,13 +74,19 @@ Graph::Graph(int query_count, const std::string& checkpoint)
                                           Delivery::kQueue);
   candidates = *bus.subscribe<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind,
                                              Delivery::kLatest);
-  for (Stage* s :
-       std::initializer_list<Stage*>{&integrate, update.get(), query.get(), &blend, &select}) {
+  for (Stage* s : stages()) {
     if (Status st = s->connect(bus); !st) throw std::runtime_error(st.message());
     exec.add(*s);
   }
   bus.freeze();
   if (Status st = exec.start(); !st) throw std::runtime_error(st.message());
+}
+
+std::vector<Stage*> Graph::stages() {
+  std::vector<Stage*> out = {&integrate, update.get(), query.get()};
+  if (blend) out.push_back(blend.get());
+  out.push_back(&select);
+  return out;
 }
 
 void Graph::publishQuery(int count) {

@@ -41,9 +41,16 @@ void fillObservation(const divnav::testing::SyntheticFrame& f, std::uint64_t seq
 void fillPatches(const divnav::testing::SyntheticFrame& f, std::uint64_t seq,
                  PatchEmbeddingsMsg& p);
 
+/// Where S_comb is blended: in the query stage (the product graph) or by a blend stage of its
+/// own (query combine: false; a deployment that blends elsewhere).
+enum class Blending { kInQuery, kBlendStage };
+
 struct Graph {
   /// `checkpoint`: the update stage's checkpoint folder (empty: none).
-  explicit Graph(int query_count, const std::string& checkpoint = "");
+  explicit Graph(int query_count, const std::string& checkpoint = "",
+                 Blending blending = Blending::kInQuery);
+  /// The core stages in tick order (integrate, update, query, [blend,] select).
+  std::vector<Stage*> stages();
   void publishQuery(int count);
   void publishFrame(int k, std::uint64_t seq);
   void publishFrame(int k) { publishFrame(k, static_cast<std::uint64_t>(k) + 1); }
@@ -54,7 +61,7 @@ struct Graph {
   IntegrateStage integrate;
   std::unique_ptr<UpdateStage> update;
   std::unique_ptr<QueryStage> query;
-  BlendStage blend;
+  std::unique_ptr<BlendStage> blend;  ///< Only with Blending::kBlendStage.
   SelectStage select;
   LockstepExecutor exec;
   std::vector<float> queries;

@@ -18,6 +18,7 @@
 #include "divnav/graph/integrate_stage.hpp"
 #include "divnav/graph/query_stage.hpp"
 #include "divnav/graph/select_stage.hpp"
+#include "divnav/graph/stage_registry.hpp"
 #include "divnav/graph/update_stage.hpp"
 #include "divnav/nav/path_follower.hpp"
 #include "divnav/query/similarity_engine.hpp"
@@ -29,9 +30,15 @@ namespace {
 using namespace dataflow;
 using namespace graph::testing;
 
+// S_comb blended where the map is (the query stage) and by a blend stage of its own: both equal
+// the library's bitwise, and so do the engine's and the readers' dense copies.
 TEST(CoreStages, CombinedMapEqualsTheLibraryBitwise) {
-  for (int query_count : {1, 3}) {
-    Graph g(query_count);
+  for (auto [query_count, blending] :
+       {std::pair{1, Blending::kInQuery}, std::pair{3, Blending::kInQuery},
+        std::pair{1, Blending::kBlendStage}, std::pair{3, Blending::kBlendStage}}) {
+    SCOPED_TRACE(::testing::Message() << query_count << " queries, blend "
+                                      << (blending == Blending::kInQuery ? "in query" : "stage"));
+    Graph g(query_count, "", blending);
     g.publishQuery(query_count);
     constexpr int kFrames = 8;
     for (int k = 0; k < kFrames; ++k) {
@@ -47,14 +54,16 @@ TEST(CoreStages, CombinedMapEqualsTheLibraryBitwise) {
       nonzero += ref[i] != 0.0f;
     }
     EXPECT_GT(nonzero, 100);  // the frames really observed part of the map
-    EXPECT_EQ(g.blend.combined(), ref);
+    if (g.blend) {
+      EXPECT_EQ(g.blend->combined(), ref);
+    }
+    EXPECT_EQ(g.query->engine().combined(), ref);
     EXPECT_EQ(g.update->framesFused(), static_cast<std::uint64_t>(kFrames));
     EXPECT_EQ(g.select.combined(), ref);
     auto cands = g.candidates.take();
     ASSERT_TRUE(cands);  // select ran on layers + S_comb + pose
     EXPECT_EQ(cands->query_id, 1u);
-    for (const Stage* s : std::initializer_list<const Stage*>{&g.integrate, g.update.get(),
-                                                              g.query.get(), &g.blend}) {
+    for (const Stage* s : g.stages()) {
       EXPECT_EQ(s->health().snapshot().rejected, 0u) << s->name();
       EXPECT_EQ(s->health().snapshot().dropped, 0u) << s->name();
     }
@@ -287,6 +296,33 @@ TEST(StageConfigs, ABadNavConfigIsRefusedByConnect) {
   const double before = follower.config().lookahead_m;
   EXPECT_EQ(follower.setConfig(bad).code(), ErrorCode::kInvalidArgument);
   EXPECT_EQ(follower.config().lookahead_m, before);  // unchanged
+}
+
+// The query stage blends S_comb by default; `combine: false` leaves it to a blend stage. The two
+// never both publish it: one process refuses a second producer of combined_map.
+TEST(StageConfigs, QueryBlendsByDefaultAndABlendStageBesideItIsRefused) {
+  StageRegistry r;
+  ASSERT_TRUE(registerCoreStages(r).isOk());
+  const std::string map = "map: {size_x: 64, size_y: 64, feature_dim: 8}";
+  EXPECT_FALSE(r.create("query", YAML::Load("{alpha: 1.5, " + map + "}")).hasValue());
+  EXPECT_FALSE(r.create("query", YAML::Load("{combine: maybe, " + map + "}")).hasValue());
+  QueryStageConfig bad;
+  bad.alpha = -0.1f;
+  EXPECT_EQ(QueryStage::create("query", bad).status().code(), ErrorCode::kInvalidArgument);
+
+  for (bool combine : {true, false}) {
+    auto query = r.create("query", YAML::Load(std::string("{combine: ") +
+                                              (combine ? "true" : "false") + ", " + map + "}"));
+    ASSERT_TRUE(query.hasValue()) << query.status().toString();
+    auto blend = r.create("blend", YAML::Load("{alpha: 0.9}"));
+    ASSERT_TRUE(blend.hasValue());
+    dataflow::Bus bus;
+    ASSERT_TRUE((*query)->connect(bus).isOk());
+    EXPECT_EQ((*blend)->connect(bus).isOk(), !combine) << combine;
+    const auto* topic = bus.topic<MapWindowMsg>(topics::kCombined.name);
+    ASSERT_NE(topic, nullptr);
+    EXPECT_EQ(topic->producer(), combine ? "query" : "blend");
+  }
 }
 
 }  // namespace

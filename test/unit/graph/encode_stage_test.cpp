@@ -1,4 +1,4 @@
-// SIMULATION ONLY: sim -> encode -> integrate -> update -> query -> blend in lockstep on the
+// SIMULATION ONLY: sim -> encode -> integrate -> update -> query (S_comb) in lockstep on the
 // in-process bus: S_comb for Q = {remote, table} peaks at the remote on the table, for
 // Q = {remote, sofa} at the remote on the sofa; the encode stage keeps the observation's header and
 // rejects malformed observations.
@@ -9,7 +9,6 @@
 #include <cmath>
 
 #include "divnav/dataflow/lockstep_executor.hpp"
-#include "divnav/graph/blend_stage.hpp"
 #include "divnav/graph/integrate_stage.hpp"
 #include "divnav/graph/query_stage.hpp"
 #include "divnav/graph/update_stage.hpp"
@@ -41,11 +40,10 @@ Peak combinedPeak(const std::vector<std::string>& queries) {
   EXPECT_TRUE(update.hasValue()) << update.status().toString();
   auto query = QueryStage::create("query", QueryStageConfig{});
   EXPECT_TRUE(query.hasValue()) << query.status().toString();
-  BlendStage blend("blend", BlendStageConfig{});
 
   Bus bus;
-  std::vector<Stage*> stages = {sim_stage->get(), encode->get(), &integrate,
-                                update->get(),    query->get(),  &blend};
+  std::vector<Stage*> stages = {sim_stage->get(), encode->get(), &integrate, update->get(),
+                                query->get()};
   for (Stage* s : stages) EXPECT_TRUE(s->connect(bus).isOk()) << s->name();
   auto queries_out =
       *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "test");
@@ -88,7 +86,7 @@ Peak combinedPeak(const std::vector<std::string>& queries) {
       << " size " << sizeof(UpdateStage);
   for (Stage* s : stages) EXPECT_EQ(s->health().snapshot().rejected, 0u) << s->name();
 
-  const auto& comb = blend.combined();
+  const auto& comb = (*query)->engine().combined();
   EXPECT_FALSE(comb.empty());
   if (comb.empty()) return {};
   std::size_t best = 0;

@@ -1,8 +1,8 @@
 // Steady state of the co-located graph: once every pooled message and scratch buffer has grown to
 // its working size, a tick makes no heap allocation (house rule for hot paths): the core stages
-// (integrate -> update -> query -> blend -> select), with the checkpoint writer at work, and the
-// stages around them in an episode (sim, encode, detect, mission). Counts every malloc of the
-// process, every thread (nosan).
+// (integrate -> update -> query (blending S_comb) -> select), with the checkpoint writer at work,
+// and the stages around them in an episode (sim, encode, detect, mission). Counts every malloc of
+// the process, every thread (nosan).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -65,8 +65,7 @@ TEST(SteadyState, ATickOfTheCoreGraphDoesNotAllocate) {
   // Per stage, to say who allocates if the total is not zero.
   for (int k = 0; k < kRound; ++k) {
     publish(k);
-    for (dataflow::Stage* st : std::initializer_list<dataflow::Stage*>{
-             &g.integrate, g.update.get(), g.query.get(), &g.blend, &g.select}) {
+    for (dataflow::Stage* st : g.stages()) {
       divnav::testing::CountAllocations count;
       st->tick(dataflow::TickContext{});
       const long n = count.count();
@@ -159,7 +158,6 @@ TEST(SteadyState, TheSimEncodeDetectAndMissionStagesDoNotAllocateOnceWarm) {
   uc.map = map;
   auto update = std::move(*UpdateStage::create("update", uc));
   auto query = std::move(*QueryStage::create("query", QueryStageConfig{map, 8}));
-  BlendStage blend("blend", BlendStageConfig{});
   SelectStageConfig selc;
   selc.map = map;
   SelectStage select("select", selc);
@@ -171,8 +169,8 @@ TEST(SteadyState, TheSimEncodeDetectAndMissionStagesDoNotAllocateOnceWarm) {
   MissionStage mission("mission", mc);
   dataflow::Bus bus;
   std::vector<dataflow::Stage*> stages = {
-      simst.get(),  decompose.get(), validate.get(), encode.get(), detect.get(), &integrate,
-      update.get(), query.get(),     &blend,         &select,      &mission};
+      simst.get(), decompose.get(), validate.get(), encode.get(), detect.get(),
+      &integrate,  update.get(),    query.get(),    &select,      &mission};
   for (dataflow::Stage* st : stages) ASSERT_TRUE(st->connect(bus).isOk()) << st->name();
   bus.freeze();
   runtime::SimulatedClock clock;

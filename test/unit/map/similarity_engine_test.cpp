@@ -165,5 +165,57 @@ TEST(SimilarityEngine, RejectsBadQueries) {
   EXPECT_EQ(engine.queryCount(), 0);
 }
 
+// The replica path (tiles held elsewhere, versioned by the reader) gives S_i and S_comb bitwise
+// equal to the map path over the same tiles, frame after frame; a tile that did not come again
+// is not recomputed, and only the cells of tiles that came are reported changed.
+TEST(SimilarityEngine, ReplicaTilesGiveTheMapPathsMapsBitwise) {
+  auto map = std::move(*BeliefMap::create(config(4)));
+  SimilarityEngine by_map(map.config());
+  SimilarityEngine by_replica(map.config());
+  std::vector<float> q = unit(4, 1);
+  const auto t = unit(4, 0);
+  q.insert(q.end(), t.begin(), t.end());
+  ASSERT_TRUE(by_map.setQueries(q, 2).isOk());
+  ASSERT_TRUE(by_replica.setQueries(q, 2).isOk());
+  std::vector<MapTile> copies(static_cast<std::size_t>(map.tilesX()) * map.tilesY());
+  std::vector<ReplicaTile> held;
+  std::uint64_t version = 0;
+  std::vector<std::uint64_t> sent(copies.size(), 0);
+  const float h = std::sqrt(0.5f);
+  const std::vector<std::vector<std::pair<CellIndex, std::vector<float>>>> frames = {
+      {{{3, 4}, {1, 0, 0, 0}}, {{20, 30}, {h, h, 0, 0}}},
+      {{{3, 4}, {0, 1, 0, 0}}},
+      {{{40, 35}, {0, 0, 1, 0}}, {{17, 17}, {h, 0, h, 0}}}};
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    ASSERT_TRUE(map.integrate(cells(map, frames[k])).isOk());
+    for (int index : map.allocatedTiles()) {  // what the update stage publishes: changed tiles
+      const MapTile& tile = *map.tileByIndex(index);
+      if (sent[index] == tile.version) continue;
+      sent[index] = tile.version;
+      const bool first = copies[index].precision.empty();
+      copies[index] = tile;
+      if (first) held.push_back({&copies[index], 0});
+      for (ReplicaTile& r : held) {
+        if (r.tile == &copies[index]) r.version = ++version;
+      }
+    }
+    const auto a = by_map.update(map);
+    const auto b = by_replica.update(held, version);
+    EXPECT_EQ(a.full_pass, b.full_pass);
+    EXPECT_EQ(by_map.combined(), by_replica.combined()) << "frame " << k;
+    EXPECT_EQ(by_map.intersection(), by_replica.intersection()) << "frame " << k;
+    for (int i = 0; i < 2; ++i) EXPECT_EQ(by_map.similarity(i), by_replica.similarity(i));
+    if (k == 1) {
+      // Only the tile of (3, 4) came again: all its cells, nothing else.
+      EXPECT_EQ(b.tiles_visited, 1);
+      EXPECT_EQ(by_replica.lastChangedCells().size(), 16u * 16u);
+      EXPECT_EQ(by_map.lastChangedCells().size(), 1u);
+    }
+  }
+  const auto none = by_replica.update(held, version);  // nothing new
+  EXPECT_EQ(none.tiles_visited, 0);
+  EXPECT_TRUE(by_replica.lastChangedCells().empty());
+}
+
 }  // namespace
 }  // namespace divnav

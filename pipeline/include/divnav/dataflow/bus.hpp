@@ -84,6 +84,17 @@ class Bus {
     return s;
   }
 
+  /// A reader that keeps up to `slots` messages of a topic at once (by reference, across ticks)
+  /// raises the topic's pool to at least that many, whoever produces it (a local stage or a
+  /// bridge). Set-up only, like subscribe().
+  template <typename T>
+  Status reserve(const topics::TopicName& topic, std::size_t slots) {
+    auto t = find<T>(topic.name, topic.kind, slots);
+    if (!t) return t.status();
+    (*t)->raiseMaxSlots(slots);
+    return Status::ok();
+  }
+
   /// Typed access for bridges (nullptr if absent or of another type).
   template <typename T>
   LocalTopic<T>* topic(std::string_view name) const {

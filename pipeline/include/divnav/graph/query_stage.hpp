@@ -1,9 +1,12 @@
 #pragma once
 /// @file query_stage.hpp
-/// The similarity query (dataflow.md): keeps a replica of the map from the tile stream, computes
-/// S_i incrementally for the cells that changed, a full pass on a new query set, and publishes the
-/// changed window of every S_i. Every `full_refresh_ticks` the whole grid is published, so a late
-/// or restarted blend stage catches up.
+/// The similarity query (dataflow.md): holds the newest message of every tile of the map stream
+/// by reference (TileReplica: no copy of the map), computes S_i and S_comb incrementally for the
+/// tiles that came, a full pass on a new query set, and publishes the changed window of every S_i
+/// (similarity_maps) and, with `combine` (the default), the same window of S_comb
+/// (combined_map): S_comb is computed once, here, where the map is. `combine: false` leaves
+/// S_comb to a separate blend stage (blend_stage.hpp; a deployment that blends elsewhere). Every
+/// `full_refresh_ticks` the whole grid is published, so a late or restarted reader catches up.
 ///
 /// Frames: tiles come in batches (map_tile_msg.hpp). Released by input, the stage acts once a
 /// batch is whole (or a newer one starts, or part of one has waited max_wait_ms), so it publishes
@@ -17,7 +20,8 @@
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/graph/query_inbox.hpp"
-#include "divnav/map/belief_map.hpp"
+#include "divnav/graph/tile_replica.hpp"
+#include "divnav/map/map_config.hpp"
 #include "divnav/query/similarity_engine.hpp"
 
 namespace divnav::graph {
@@ -25,30 +29,36 @@ namespace divnav::graph {
 struct QueryStageConfig {
   BeliefMapConfig map = BeliefMapConfig::simulation();
   int full_refresh_ticks = 8;  ///< 0: never (only on a new query set).
+  bool combine = true;         ///< Publish S_comb (combined_map) too; false: a blend stage does.
+  float alpha = kDefaultBlendAlpha;  ///< S_comb = alpha min_i S_i + (1 - alpha) max_i S_i.
+
+  Status validate() const;
 };
 
 class QueryStage final : public dataflow::Stage {
  public:
-  QueryStage(std::string name, const QueryStageConfig& config, BeliefMap replica);
+  /// A bad config is an error here (kInvalidArgument), never replaced by defaults.
   static Expected<std::unique_ptr<QueryStage>> create(std::string name,
                                                       const QueryStageConfig& config);
   Status connect(dataflow::Bus& bus) override;
   void tick(const dataflow::TickContext& ctx) override;
 
-  const BeliefMap& replica() const noexcept { return replica_; }
+  const TileReplica& replica() const noexcept { return replica_; }
   const SimilarityEngine& engine() const noexcept { return engine_; }
   std::uint64_t tilesApplied() const noexcept { return tiles_applied_; }
 
  private:
+  QueryStage(std::string name, const QueryStageConfig& config);
   void publishWindow(int x0, int y0, int x1, int y1, bool full);
 
   QueryStageConfig config_;
-  BeliefMap replica_;
+  TileReplica replica_;
   SimilarityEngine engine_;
   dataflow::Subscription<dataflow::MapTileMsg> tiles_;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
   QueryInbox inbox_;
   dataflow::Publisher<dataflow::MapWindowMsg> out_;
+  dataflow::Publisher<dataflow::MapWindowMsg> combined_out_;
   dataflow::MsgHeader last_header_;
   std::uint64_t query_id_ = 0;
   std::uint64_t map_epoch_ = 0;

@@ -88,8 +88,9 @@ class StageRegistry {
 ///              cell size, else sim)
 ///   update:    map, checkpoint_path (a folder), checkpoint_every, footprint_half_size_m,
 ///              footprint_bonus
-///   query:     map, full_refresh_ticks
-///   blend:     alpha
+///   query:     map, full_refresh_ticks, combine (default true: the query stage publishes
+///              S_comb itself; false: run a blend stage), alpha
+///   blend:     alpha (only with a query stage that has combine: false)
 ///   select:    map
 Status registerCoreStages(StageRegistry& registry);
 /// The simulated stages (sim, encode, detect, decompose, validate) and registerBuiltinStages()

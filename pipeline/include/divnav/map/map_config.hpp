@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "divnav/core/status.hpp"
 #include "divnav/map/grid_geometry.hpp"
 
 namespace divnav {
@@ -31,6 +32,9 @@ struct BeliefMapConfig {
   static BeliefMapConfig realRobot();
   /// One line for logs.
   std::string describe() const;
+  /// kInvalidArgument on a non-positive or too large grid (> 2^30 cells), cell size, feature dim,
+  /// or a tile size outside [1, 256].
+  Status validate() const;
 };
 
 }  // namespace divnav

@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "divnav/core/status.hpp"
 #include "divnav/map/grid_geometry.hpp"
+#include "divnav/map/map_config.hpp"
 
 namespace divnav {
 
@@ -23,6 +25,12 @@ struct MapTile {
   std::vector<std::uint16_t> features_f16;
   std::uint64_t version = 0;  ///< Generation of the tile's last change of any layer.
 };
+
+/// Whether `tile` can be a tile of a map with `config`: coordinates inside the map's tile grid
+/// (kOutOfRange otherwise) and arrays of the map's tile size, feature dim and storage
+/// (kSizeMismatch otherwise). The one check of a tile from elsewhere (BeliefMap::putTile, the
+/// query stage's replica).
+Status checkTileShape(const MapTile& tile, const BeliefMapConfig& config);
 
 /// Calls fn(local, ix, iy) for every cell of `tile` that lies inside the grid (edge tiles may stick
 /// out of it), with local = (iy % T) * T + ix % T and T = tile_size_cells.

@@ -15,6 +15,15 @@
 
 namespace divnav {
 
+/// A tile as a reader of the tile stream holds it (graph/tile_replica.hpp): the tile, owned
+/// elsewhere (a shared message), and the version the reader gave it when it arrived. A tile newer
+/// than the last update counts as changed in every cell (the reader does not trust the producer's
+/// cell versions: they restart with the producer).
+struct ReplicaTile {
+  const MapTile* tile = nullptr;
+  std::uint64_t version = 0;
+};
+
 struct SimilarityUpdateStats {
   std::int64_t tiles_visited = 0;
   std::int64_t cells_recomputed = 0;
@@ -32,8 +41,13 @@ class SimilarityEngine {
   Status setQueries(std::span<const float> embeddings, int count);
   int queryCount() const noexcept { return query_count_; }
 
-  /// Brings S_i and S_comb up to date with `map` (same config as the constructor's).
+  /// Brings S_i and S_comb up to date with `map` (same config as the constructor's): the cells
+  /// whose cell_version is newer than the last update.
   SimilarityUpdateStats update(const BeliefMap& map);
+  /// The same over a replica of the map held as shared tiles: every cell of a tile whose version
+  /// is newer than the last update; `generation` is the replica's newest version. An engine reads
+  /// one kind of source (the versions of the two are not comparable).
+  SimilarityUpdateStats update(std::span<const ReplicaTile> tiles, std::uint64_t generation);
 
   const std::vector<float>& similarity(int query) const { return maps_[query]; }
   const std::vector<float>& combined() const noexcept { return combined_; }
@@ -45,6 +59,9 @@ class SimilarityEngine {
 
  private:
   void computeCell(const float* feature, float precision, int linear);
+  /// Recomputes the cells of `tile` for which changed(local) holds.
+  template <typename Changed>
+  void computeTile(const MapTile& tile, bool full, SimilarityUpdateStats& stats, Changed&& changed);
 
   BeliefMapConfig config_;
   float alpha_;
