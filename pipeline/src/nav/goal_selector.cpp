@@ -1,5 +1,6 @@
 #include "divnav/nav/goal_selector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -40,6 +41,70 @@ std::string GoalSelectorConfig::describe() const {
     << " over the last " << history_size << " goals, blacklist after " << max_revisits
     << " revisits";
   return s.str();
+}
+
+GoalExclusions::GoalExclusions() {
+  rejected_.reserve(kReserved);
+  visited_.reserve(kReserved);
+}
+
+Status GoalExclusions::reject(const Waypoint& place, double radius_m) {
+  if (!std::isfinite(place.x_m) || !std::isfinite(place.y_m) || !std::isfinite(radius_m)) {
+    return {ErrorCode::kInvalidArgument, "rejected place or radius is not finite"};
+  }
+  rejected_.push_back({place, std::max(radius_m, kMinRejectedRadiusM)});
+  return Status::ok();
+}
+
+Status GoalExclusions::visit(const Waypoint& goal) {
+  if (!std::isfinite(goal.x_m) || !std::isfinite(goal.y_m)) {
+    return {ErrorCode::kInvalidArgument, "visited goal is not finite"};
+  }
+  visited_.push_back(goal);
+  return Status::ok();
+}
+
+void GoalExclusions::clear() noexcept {
+  rejected_.clear();
+  visited_.clear();
+}
+
+bool GoalExclusions::nearRejected(double x_m, double y_m) const noexcept {
+  for (const Disc& r : rejected_) {
+    if (distanceM(x_m, y_m, r.place.x_m, r.place.y_m) <= r.radius_m) return true;
+  }
+  return false;
+}
+
+bool GoalExclusions::excluded(double x_m, double y_m) const noexcept {
+  if (nearRejected(x_m, y_m)) return true;
+  for (const Waypoint& v : visited_) {
+    if (distanceM(x_m, y_m, v.x_m, v.y_m) <= kVisitedRadiusM) return true;
+  }
+  return false;
+}
+
+int GoalSelector::resolve(std::span<const NavCandidate> candidates, int chosen_index,
+                          const GoalExclusions& exclusions) noexcept {
+  if (chosen_index >= 0 && static_cast<std::size_t>(chosen_index) < candidates.size() &&
+      !exclusions.excluded(candidates[static_cast<std::size_t>(chosen_index)])) {
+    return chosen_index;
+  }
+  int best = -1;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (exclusions.excluded(candidates[i])) continue;
+    if (best < 0 || candidates[i].score > candidates[static_cast<std::size_t>(best)].score) {
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+int GoalSelector::eligibleCount(std::span<const NavCandidate> candidates,
+                                const GoalExclusions& exclusions) noexcept {
+  int n = 0;
+  for (const NavCandidate& c : candidates) n += exclusions.excluded(c) ? 0 : 1;
+  return n;
 }
 
 GoalSelector::GoalSelector() = default;

@@ -19,12 +19,25 @@
 ///     their score minus revisit_penalty: flipping back to a goal needs a clear margin
 ///     (hysteresis). A goal abandoned max_revisits times in one query is blacklisted.
 /// reset() starts a new query (clears goal, history and blacklist).
+///
+/// Who decides what (one rule for the search goal, here):
+/// - GoalSelector::select() runs in the select stage once per S_comb frame: it proposes a goal
+///   (CandidatesMsg::chosen_index) from what the map shows, with stickiness and its own blacklist
+///   of goals it got stuck on.
+/// - GoalExclusions is the mission's knowledge the map does not show: places where a detection
+///   was rejected (validation said no, or the object could not be approached) and search goals
+///   reached and looked around at. The mission (MissionController) owns one per query.
+/// - GoalSelector::resolve() is the one rule that turns the proposal into the search goal the
+///   agent drives to: the proposal unless it is excluded, else the best remaining candidate. The
+///   mission applies it after its own step, so a place rejected in that step is already excluded
+///   (in lockstep the select stage decided earlier in the same step, without knowing it).
 
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "divnav/core/status.hpp"
 #include "divnav/nav/nav_candidate.hpp"
@@ -64,6 +77,44 @@ struct GoalDecision {
   int eligible_candidates = 0;     ///< Candidates after the blacklist filter.
 };
 
+/// The places a search must not go to for the rest of a query (see the file comment): rejected
+/// places, each with its radius (at least kMinRejectedRadiusM), and visited search goals (within
+/// kVisitedRadiusM). NOT thread safe. Room for kReserved of each is reserved up front; beyond that
+/// an addition allocates (nothing is forgotten).
+class GoalExclusions {
+ public:
+  static constexpr double kMinRejectedRadiusM = 0.5;
+  static constexpr double kVisitedRadiusM = 0.5;
+  static constexpr std::size_t kReserved = 64;
+
+  GoalExclusions();
+  /// Excludes the disc of max(radius_m, kMinRejectedRadiusM) around place. kInvalidArgument if
+  /// not finite (nothing changes).
+  Status reject(const Waypoint& place, double radius_m);
+  /// Excludes a reached search goal until clearVisited(). kInvalidArgument if not finite.
+  Status visit(const Waypoint& goal);
+  /// The search restarts (the searched map C was reset): visited goals are open again, rejected
+  /// places stay rejected.
+  void clearVisited() noexcept { visited_.clear(); }
+  /// New query: nothing excluded.
+  void clear() noexcept;
+
+  bool nearRejected(double x_m, double y_m) const noexcept;
+  /// Rejected or visited.
+  bool excluded(double x_m, double y_m) const noexcept;
+  bool excluded(const NavCandidate& c) const noexcept { return excluded(c.x_m, c.y_m); }
+  std::size_t rejectedCount() const noexcept { return rejected_.size(); }
+  std::size_t visitedCount() const noexcept { return visited_.size(); }
+
+ private:
+  struct Disc {
+    Waypoint place;
+    double radius_m = 0.0;
+  };
+  std::vector<Disc> rejected_;
+  std::vector<Waypoint> visited_;
+};
+
 /// NOT thread safe. Fixed-capacity state: select() does not allocate.
 class GoalSelector {
  public:
@@ -84,6 +135,16 @@ class GoalSelector {
   Status blacklist(double x_m, double y_m, double radius_m = 0.0) noexcept;
   bool isBlacklisted(double x_m, double y_m) const noexcept;
   int blacklistSize() const noexcept { return blacklist_count_; }
+
+  /// The search goal under the mission's exclusions (the one rule, see the file comment): the
+  /// index of candidates[chosen_index] (the select stage's choice; -1 or out of range: none)
+  /// unless it is excluded, else the index of the highest-scoring candidate not excluded (the
+  /// first of equal scores), else -1. Pure; does not allocate.
+  static int resolve(std::span<const NavCandidate> candidates, int chosen_index,
+                     const GoalExclusions& exclusions) noexcept;
+  /// Candidates not excluded (what the mission state machine counts as eligible).
+  static int eligibleCount(std::span<const NavCandidate> candidates,
+                           const GoalExclusions& exclusions) noexcept;
 
   /// New query: no goal, empty history and blacklist.
   void reset() noexcept;
