@@ -21,9 +21,13 @@
 ///   stage answers with Q = {T_hat} (S_comb = S_T_hat); no validation (OneMap has none): FOUND
 ///   once a detection that passed the consensus filter has been approached.
 ///
+/// The policy is nav::MissionController (mission_controller.hpp: who decides what); this stage is
+/// its plumbing: it waits for the products of a frame, converts the messages to the controller's
+/// step input, holds the frame of the approached object by reference for validation, and turns
+/// the step output into the instruction, validation request, path, action and status messages.
 /// Rejected places are not written into the map's searched layer C (the update stage owns it):
-/// the mission keeps them, ignores candidates within the rejection radius and chooses the best
-/// remaining candidate when the select stage's choice is one of them.
+/// the controller keeps them (nav::GoalExclusions), and the search goal is the select stage's
+/// choice unless excluded, else the best remaining candidate (nav::GoalSelector::resolve()).
 ///
 /// No ground truth: the stage never reads sim_ground_truth. Whether a FOUND was right is decided
 /// by the evaluation, which under the MultiON protocol stops the episode.
@@ -45,10 +49,7 @@
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/dataflow/validation_msgs.hpp"
 #include "divnav/map/map_config.hpp"
-#include "divnav/nav/a_star_planner.hpp"
-#include "divnav/nav/consensus_filter.hpp"
-#include "divnav/nav/mission_state_machine.hpp"
-#include "divnav/nav/path_follower.hpp"
+#include "divnav/nav/mission_controller.hpp"
 
 namespace divnav::graph {
 
@@ -90,6 +91,9 @@ struct MissionStageConfig {
   Status validate() const;
 };
 
+/// The controller's config from the stage's (the map's grid and agent radius, the method).
+nav::MissionControllerConfig missionControllerConfig(const MissionStageConfig& config);
+
 class MissionStage final : public dataflow::Stage {
  public:
   MissionStage(std::string name, const MissionStageConfig& config);
@@ -97,50 +101,33 @@ class MissionStage final : public dataflow::Stage {
   Status start() override;
   void tick(const dataflow::TickContext& ctx) override;
 
-  const nav::MissionStateMachine& machine() const noexcept { return machine_; }
-  bool finished() const noexcept { return finished_; }
-  int targetIndex() const noexcept { return target_index_; }
+  const nav::MissionController& controller() const noexcept { return controller_; }
+  const nav::MissionStateMachine& machine() const noexcept { return controller_.machine(); }
+  bool finished() const noexcept { return controller_.finished(); }
+  int targetIndex() const noexcept { return controller_.targetIndex(); }
   std::uint64_t queryId() const noexcept { return query_id_; }
   std::uint64_t validationsSent() const noexcept { return validations_sent_; }
-  std::uint64_t rejections() const noexcept { return rejections_; }
+  std::uint64_t rejections() const noexcept { return controller_.rejections(); }
   const std::vector<float>& combined() const noexcept { return s_comb_; }
 
  private:
-  struct Rejected {
-    nav::Waypoint place;
-    double radius_m = 0.0;
-  };
-
   void drainInputs();
   /// Released by input: whether the products of `frame` (or newer) are all here.
   bool inputsReadyFor(const dataflow::MsgHeader& frame) const noexcept;
   void onObservation(const dataflow::MessageRef<dataflow::ObservationMsg>& ref);
-  void sendInstruction(const std::string& text);
+  /// The controller started target `index`: send its instruction, forget the old query's inputs.
   void startTarget(int index);
-  void publishAction(dataflow::ActionKind kind, const dataflow::MsgHeader& h);
+  void sendInstruction(const std::string& text);
+  void publishAction(nav::MissionAction action, const dataflow::MsgHeader& h);
   /// `termination`: why the target was given up (state kTerminatedNotFound), else kNone.
   void publishStatus(const dataflow::MsgHeader& h, nav::MissionState state, double distance,
                      nav::TerminationReason termination = nav::TerminationReason::kNone);
-  void publishPath(const dataflow::MsgHeader& h, const std::optional<nav::Waypoint>& goal,
-                   bool is_object, const nav::PlanResult* plan);
-  bool nearRejected(double x_m, double y_m) const noexcept;
-  bool excluded(double x_m, double y_m) const noexcept;  ///< Rejected or visited.
-  void sendValidation(const dataflow::ObservationMsg& obs);
-  dataflow::ActionKind followTo(const nav::Waypoint& goal, bool is_object,
-                                const dataflow::MsgHeader& h, bool& blocked, bool& arrived);
-  /// The turn towards p, or nothing when p is within half a turn step of the heading.
-  std::optional<dataflow::ActionKind> turnToFace(const nav::Waypoint& p) const;
-  /// The planner's map: the layers' N and occupied plus the artificial obstacles.
-  Status setPlannerMap();
-  /// Counts forward actions that did not move the agent; after more than 5 (OneMap) the cell
-  /// ahead becomes an artificial obstacle for the rest of the episode and the path is replanned.
-  void noteStuck();
+  void publishPath(const dataflow::MsgHeader& h, const nav::PlanReport& plan);
+  void sendValidation(const dataflow::ObservationMsg& obs, const nav::ValidationOrder& order);
+  void logEvents(const nav::MissionStepOutput& out);
 
   MissionStageConfig config_;
-  nav::MissionStateMachine machine_;
-  nav::AStarPlanner planner_;  ///< Snap radius: max(planner, object_snap_radius_m).
-  nav::PathFollower follower_;
-  nav::ConsensusFilter consensus_;
+  nav::MissionController controller_;
 
   dataflow::Subscription<dataflow::QuerySetMsg> query_in_;
   dataflow::Subscription<dataflow::CandidatesMsg> candidates_in_;
@@ -157,30 +144,21 @@ class MissionStage final : public dataflow::Stage {
 
   // Per episode.
   bool started_ = false;
-  bool finished_ = false;
-  int target_index_ = -1;
-  int found_ = 0;
   std::uint64_t query_id_ = 0;  ///< Last instruction sent.
   std::uint64_t action_id_ = 0;
-  std::uint64_t global_step_ = 0;
-  bool next_pending_ = false;  ///< FOUND / TNF reported: move on at the next observation.
   std::uint64_t validations_sent_ = 0;
-  std::uint64_t rejections_ = 0;
 
-  // Per query.
+  // Inputs of the current query.
   bool query_ready_ = false;  ///< The query set of query_id_ arrived.
   Decomposition decomposition_;
   std::string instruction_;
   bool s_comb_complete_ = false;
-  bool consensus_dirty_ = false;
   std::vector<float> s_comb_;
-  dataflow::MessageRef<dataflow::LayersMsg> layers_;
-  bool have_map_ = false;
+  std::uint64_t s_comb_seq_ = 0;             ///< Source frame of the newest S_comb window applied.
+  std::optional<std::uint64_t> layers_seq_;  ///< Source frame of the newest layers (any query).
   dataflow::MessageRef<dataflow::CandidatesMsg> candidates_;
   dataflow::MessageRef<dataflow::DetectionsMsg> detections_;
-  std::vector<nav::MapDetection> map_detections_;
-  std::vector<double> detection_z_;
-  std::vector<Rejected> rejected_;
+  std::vector<nav::FrameDetection> frame_detections_;  ///< detections_' items, for the step.
   /// The latest frame in which the approached object was detected (a low object leaves the
   /// view when the robot is close: validation then uses this frame).
   struct HeldView {
@@ -188,47 +166,14 @@ class MissionStage final : public dataflow::Stage {
     PixelBox box;
   };
   HeldView held_;
-  /// The detection of the current frame within 0.75 m of the target (nullptr if none).
-  const dataflow::DetectionItem* targetDetection(const dataflow::ObservationMsg& obs) const;
-  std::vector<nav::Waypoint> visited_;  ///< Search goals reached and looked around at.
-  std::uint32_t checked_resets_ = 0;    ///< C resets asked for in this query (in the status).
-  int look_turns_ = 0;
-  /// Steps taken from a path end within reach of the object towards it (agent not yet within).
-  static constexpr int kMaxCreepSteps = 6;
-  int creep_steps_ = 0;
-  std::optional<nav::ValidationVerdict> verdict_;
-  bool request_open_ = false;      ///< Validating: the request is still to be sent (after facing).
   bool awaiting_verdict_ = false;  ///< A request was sent and its verdict has not arrived.
+
   // Released by input: the observation waiting for its frame's products, since when.
   dataflow::MessageRef<dataflow::ObservationMsg> pending_obs_;
   std::int64_t pending_since_ns_ = 0;
-  std::uint64_t s_comb_seq_ = 0;      ///< Source frame of the newest S_comb window applied.
   std::uint64_t query_set_seen_ = 0;  ///< Newest query set id received (any query).
   std::uint64_t last_acted_seq_ = 0;  ///< Newest frame the mission acted on.
   std::uint64_t stale_steps_ = 0;
-  std::uint64_t plan_failures_ = 0;
-  std::uint32_t request_id_ = 0;
-  double target_z_ = 0.5;
-  bool approach_blocked_ = false;
-  bool arrived_ = false;
-  nav::Pose2D pose_;
-  nav::Waypoint target_;
-
-  // Stuck handling (per episode: the obstacles are physical).
-  static constexpr std::size_t kMaxArtificialObstacles = 256;
-  std::vector<CellIndex> artificial_obstacles_;
-  std::vector<std::uint8_t> navigable_, occupied_;  ///< The planner's map with them.
-  nav::Pose2D last_pose_;
-  dataflow::ActionKind last_action_ = dataflow::ActionKind::kStop;
-  int stuck_steps_ = 0;
-
-  // Planning state.
-  std::optional<nav::Waypoint> planned_goal_;
-  bool planned_is_object_ = false;
-  nav::Path path_;
-  std::vector<nav::Waypoint> waypoints_;
-  std::uint64_t planned_map_seq_ = 0;
-  std::uint64_t map_seq_ = 0;
 };
 
 /// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
