@@ -329,6 +329,7 @@ Expected<MissionStepOutput> MissionController::step(const MissionStepInput& in) 
       break;
     }
     case MissionState::kSearching: {
+      out.search_goal = goal;
       if (goal >= 0) {
         const NavCandidate& c = in.candidates[static_cast<std::size_t>(goal)];
         const Waypoint search_goal{c.x_m, c.y_m};

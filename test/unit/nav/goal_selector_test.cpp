@@ -208,5 +208,52 @@ TEST(GoalSelector, BadInputChangesNothing) {
   EXPECT_FALSE(sel.setConfig(cfg).isOk());
 }
 
+TEST(GoalExclusions, RejectedDiscsAndVisitedGoals) {
+  GoalExclusions ex;
+  EXPECT_FALSE(ex.excluded(0.0, 0.0));
+  ASSERT_TRUE(ex.reject({1.0, 0.0}, 1.0).isOk());
+  ASSERT_TRUE(ex.reject({-3.0, 0.0}, 0.1).isOk());  // at least kMinRejectedRadiusM
+  EXPECT_TRUE(ex.nearRejected(1.9, 0.0));
+  EXPECT_FALSE(ex.nearRejected(2.1, 0.0));
+  EXPECT_TRUE(ex.nearRejected(-3.0, 0.45));
+  ASSERT_TRUE(ex.visit({0.0, 3.0}).isOk());
+  EXPECT_TRUE(ex.excluded(cand(0.0, 3.4, 1.0f)));
+  EXPECT_FALSE(ex.nearRejected(0.0, 3.4));
+  EXPECT_FALSE(ex.excluded(0.0, 3.6));
+  // A restarted search opens the visited goals again; rejected places stay.
+  ex.clearVisited();
+  EXPECT_FALSE(ex.excluded(0.0, 3.0));
+  EXPECT_TRUE(ex.excluded(1.0, 0.0));
+  EXPECT_EQ(ex.rejectedCount(), 2u);
+  ex.clear();
+  EXPECT_FALSE(ex.excluded(1.0, 0.0));
+  // Bad input changes nothing.
+  EXPECT_EQ(ex.reject({std::nan(""), 0.0}, 1.0).code(), ErrorCode::kInvalidArgument);
+  EXPECT_FALSE(ex.reject({0.0, 0.0}, std::numeric_limits<double>::infinity()).isOk());
+  EXPECT_FALSE(ex.visit({0.0, std::nan("")}).isOk());
+  EXPECT_EQ(ex.rejectedCount(), 0u);
+  EXPECT_EQ(ex.visitedCount(), 0u);
+}
+
+TEST(GoalSelector, ResolveKeepsTheChoiceUnlessExcludedElseTheBestRemaining) {
+  const std::vector<NavCandidate> c = {cand(1, 0, 1.2f), cand(3, 0, 1.5f), cand(0, 2, 1.5f),
+                                       cand(0, -2, 1.4f)};
+  GoalExclusions ex;
+  EXPECT_EQ(GoalSelector::resolve(c, 0, ex), 0);  // the select stage's choice, not the best
+  EXPECT_EQ(GoalSelector::eligibleCount(c, ex), 4);
+  ASSERT_TRUE(ex.reject({1.0, 0.1}, 0.5).isOk());
+  EXPECT_EQ(GoalSelector::resolve(c, 0, ex), 1);   // excluded: the best, first of equal scores
+  EXPECT_EQ(GoalSelector::resolve(c, -1, ex), 1);  // no choice
+  EXPECT_EQ(GoalSelector::resolve(c, 9, ex), 1);   // out of range: no choice
+  EXPECT_EQ(GoalSelector::eligibleCount(c, ex), 3);
+  ASSERT_TRUE(ex.visit({3.0, 0.0}).isOk());
+  ASSERT_TRUE(ex.visit({0.0, 2.0}).isOk());
+  EXPECT_EQ(GoalSelector::resolve(c, 1, ex), 3);
+  ASSERT_TRUE(ex.reject({0.0, -2.0}, 0.5).isOk());
+  EXPECT_EQ(GoalSelector::resolve(c, 3, ex), -1);  // nothing left
+  EXPECT_EQ(GoalSelector::eligibleCount(c, ex), 0);
+  EXPECT_EQ(GoalSelector::resolve({}, 0, ex), -1);
+}
+
 }  // namespace
 }  // namespace divnav::nav

@@ -141,6 +141,9 @@ struct MissionStepOutput {
   MissionState state = MissionState::kWaiting;
   double distance_m = -1.0;  ///< To the goal or the object, -1 if none.
   TerminationReason termination = TerminationReason::kNone;  ///< kTerminatedNotFound only.
+  /// Searching: the candidate driven to (GoalSelector::resolve() under the exclusions after this
+  /// step), -1 if none or not searching.
+  int search_goal = -1;
   /// A new target started (targetIndex()): send its instruction; the inputs of the previous
   /// target are void (the next steps wait until the new query's products arrive).
   bool target_started = false;
