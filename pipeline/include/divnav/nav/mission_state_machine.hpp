@@ -17,8 +17,9 @@
 /// A detection passes if its detector score >= min_detector_score, its cell's S_comb >= the
 /// consensus threshold of the input, and it is not within rejected_radius_m of a rejected place.
 /// Among passing detections the one with the highest S_comb is approached.
-/// A rejected place is reported once (MissionOutput::mark_searched) so the driver can blacklist it
-/// in the GoalSelector; detections near it are ignored for the rest of the query.
+/// A rejected place is reported once (MissionOutput::mark_searched) so the driver can exclude it
+/// from the search goals (MissionController: GoalExclusions; a driver owning the GoalSelector may
+/// blacklist it there); detections near it are ignored for the rest of the query.
 /// Step budget: steps in kSearching and kApproaching count; steps in kValidating do not (the agent
 /// waits for the validator). The budget is the only way a search gives up (as OneMap, whose search
 /// ends at its step limit); the termination reason says where it ran out: searching with
