@@ -1,4 +1,5 @@
 // Validation and views of the dataflow messages.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -131,6 +132,14 @@ void applyWindow(const MapWindowMsg& msg, std::vector<float>& dense) {
       std::memcpy(dst, src, sizeof(float) * w.size_x);
     }
   }
+}
+
+float* copyWindowOut(const float* dense, int grid_size_x, const CellWindow& w, float* dst) {
+  for (int iy = w.y_begin; iy < w.y_begin + w.size_y; ++iy) {
+    const float* row = dense + static_cast<std::size_t>(iy) * grid_size_x + w.x_begin;
+    dst = std::copy(row, row + w.size_x, dst);
+  }
+  return dst;
 }
 
 }  // namespace divnav::dataflow

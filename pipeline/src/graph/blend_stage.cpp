@@ -86,11 +86,7 @@ void BlendStage::tick(const TickContext& ctx) {
   msg->alpha = config_.alpha;
   msg->full = full;
   msg->values.resize(static_cast<std::size_t>(msg->window.cells()));
-  float* dst = msg->values.data();
-  for (int iy = y0; iy < y1; ++iy) {
-    const float* row = combined_.data() + static_cast<std::size_t>(iy) * size_x_ + x0;
-    dst = std::copy(row, row + width, dst);
-  }
+  (void)copyWindowOut(combined_.data(), size_x_, msg->window, msg->values.data());
   health().setLastSourceSeq(header.source_seq);
   out_.publish(std::move(msg));
 }

@@ -161,58 +161,43 @@ void QueryStage::tick(const TickContext& ctx) {
 }
 
 void QueryStage::publishWindow(int x0, int y0, int x1, int y1, bool full) {
-  Loan<MapWindowMsg> msg = out_.loan();
+  const CellWindow w{x0, y0, x1 - x0, y1 - y0};
+  const int n = engine_.queryCount();
+  for (int q = 0; q < n; ++q)
+    layer_ptrs_[static_cast<std::size_t>(q)] = engine_.similarity(q).data();
+  if (!publishLayers(out_, w, full, n, "similarity buffers (pool exhausted)")) return;
+  if (full) ticks_since_full_ = 0;
+  health().setLastSourceSeq(last_header_.source_seq);
+  if (!config_.combine) return;
+  // The same window of S_comb (the engine blended every recomputed cell as it went).
+  layer_ptrs_[0] = engine_.combined().data();
+  (void)publishLayers(combined_out_, w, full, 1, "combined-map buffers (pool exhausted)");
+}
+
+bool QueryStage::publishLayers(Publisher<MapWindowMsg>& out, const CellWindow& w, bool full,
+                               int layers, const char* what) {
+  Loan<MapWindowMsg> msg = out.loan();
   if (!msg) {
-    lost("similarity buffers (pool exhausted)", 1);
-    return;
+    lost(what, 1);
+    return false;
   }
   const GridGeometry& g = config_.map.grid;
-  const int n = engine_.queryCount();
   msg->header = last_header_;
   msg->query_id = query_id_;
   msg->map_epoch = map_epoch_;
   msg->grid_size_x = g.size_x;
   msg->grid_size_y = g.size_y;
-  msg->window = CellWindow{x0, y0, x1 - x0, y1 - y0};
-  msg->layers = n;
+  msg->window = w;
+  msg->layers = layers;
   msg->alpha = engine_.alpha();
   msg->full = full;
-  msg->values.resize(static_cast<std::size_t>(msg->window.cells()) * n);
+  msg->values.resize(static_cast<std::size_t>(w.cells()) * layers);
   float* dst = msg->values.data();
-  for (int q = 0; q < n; ++q) {
-    const float* src = engine_.similarity(q).data();
-    for (int iy = y0; iy < y1; ++iy) {
-      dst = std::copy(src + static_cast<std::size_t>(iy) * g.size_x + x0,
-                      src + static_cast<std::size_t>(iy) * g.size_x + x1, dst);
-    }
+  for (int l = 0; l < layers; ++l) {
+    dst = copyWindowOut(layer_ptrs_[static_cast<std::size_t>(l)], g.size_x, w, dst);
   }
-  if (full) ticks_since_full_ = 0;
-  health().setLastSourceSeq(last_header_.source_seq);
-  out_.publish(std::move(msg));
-  if (!config_.combine) return;
-  // The same window of S_comb (the engine blended every recomputed cell as it went).
-  Loan<MapWindowMsg> comb = combined_out_.loan();
-  if (!comb) {
-    lost("combined-map buffers (pool exhausted)", 1);
-    return;
-  }
-  comb->header = last_header_;
-  comb->query_id = query_id_;
-  comb->map_epoch = map_epoch_;
-  comb->grid_size_x = g.size_x;
-  comb->grid_size_y = g.size_y;
-  comb->window = CellWindow{x0, y0, x1 - x0, y1 - y0};
-  comb->layers = 1;
-  comb->alpha = engine_.alpha();
-  comb->full = full;
-  comb->values.resize(static_cast<std::size_t>(comb->window.cells()));
-  float* out = comb->values.data();
-  const float* src = engine_.combined().data();
-  for (int iy = y0; iy < y1; ++iy) {
-    out = std::copy(src + static_cast<std::size_t>(iy) * g.size_x + x0,
-                    src + static_cast<std::size_t>(iy) * g.size_x + x1, out);
-  }
-  combined_out_.publish(std::move(comb));
+  out.publish(std::move(msg));
+  return true;
 }
 
 }  // namespace divnav::graph

@@ -10,6 +10,12 @@
 namespace divnav {
 namespace {
 
+std::vector<float> precisionOf(const BeliefMap& map) {
+  std::vector<float> out;
+  map.densePrecision(out);
+  return out;
+}
+
 MapperConfig sequenceConfig() {
   MapperConfig c;
   c.map = testing::sequenceMap();
@@ -35,10 +41,8 @@ TEST(Mapper, EqualsThePartsWiredByHandBitwise) {
     }
   }
   EXPECT_EQ(mapper.framesFused(), 6u);
+  EXPECT_EQ(precisionOf(mapper.map()), precisionOf(map));
   std::vector<float> a, b;
-  mapper.map().densePrecision(a);
-  map.densePrecision(b);
-  EXPECT_EQ(a, b);
   mapper.map().denseCheckedPrecision(a);
   map.denseCheckedPrecision(b);
   EXPECT_EQ(a, b);
@@ -53,9 +57,7 @@ TEST(Mapper, EqualsThePartsWiredByHandBitwise) {
   mapper.resetChecked();
   mapper.map().denseCheckedPrecision(a);
   for (float v : a) ASSERT_EQ(v, 0.0f);
-  mapper.map().densePrecision(a);
-  map.densePrecision(b);
-  EXPECT_EQ(a, b);
+  EXPECT_EQ(precisionOf(mapper.map()), precisionOf(map));
 }
 
 TEST(Mapper, WithoutTheFootprintBonusTheFirstFrameIsAnyFrame) {
@@ -65,10 +67,7 @@ TEST(Mapper, WithoutTheFootprintBonusTheFirstFrameIsAnyFrame) {
   ASSERT_TRUE(mapper.integrateFrame(testing::sequenceFrame(0).input).isOk());
   BeliefMap map = std::move(*BeliefMap::create(cfg.map));
   ASSERT_TRUE(map.integrate(mapper.lastMeasurements()).isOk());
-  std::vector<float> a, b;
-  mapper.map().densePrecision(a);
-  map.densePrecision(b);
-  EXPECT_EQ(a, b);
+  EXPECT_EQ(precisionOf(mapper.map()), precisionOf(map));
 }
 
 TEST(Mapper, ABadFrameOrConfigIsRefusedAndChangesNothing) {

@@ -37,7 +37,10 @@ struct MapWindowMsg {
   Status validate() const;
 };
 
-/// Copies a window into a dense grid-sized layer set (layers x grid cells), and back.
+/// Copies a window into a dense grid-sized layer set (layers x grid cells).
 void applyWindow(const MapWindowMsg& msg, std::vector<float>& dense_layers);
+/// The other way: copies window `w` of one dense layer (rows of grid_size_x cells) to `dst`, row
+/// by row (w.cells() floats), and returns the end of what it wrote.
+float* copyWindowOut(const float* dense_layer, int grid_size_x, const CellWindow& w, float* dst);
 
 }  // namespace divnav::dataflow
