@@ -1,5 +1,8 @@
 #include "divnav/dataflow/stage_thread.hpp"
 
+#include <chrono>
+#include <thread>
+
 namespace divnav::dataflow {
 
 StageThread::StageThread(Stage& stage, runtime::Clock& clock) : stage_(stage), clock_(clock) {
@@ -18,6 +21,10 @@ void StageThread::run() {
                                         &stage_.wake());
   scheduler.run(
       [this](const runtime::Tick& t) {
+        // TEST ONLY: a known extra time before the work (its outputs come that much later).
+        if (const std::int64_t delay = stage_.testDelayNs(); delay > 0) {
+          std::this_thread::sleep_for(std::chrono::nanoseconds(delay));
+        }
         stage_.tick(TickContext{t.index, clock_.nowNs(), t.skipped_before, t.by_input});
       },
       &stop_);

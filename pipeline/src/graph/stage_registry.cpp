@@ -24,7 +24,7 @@ ConfigFields::ConfigFields(const YAML::Node& node, std::string where)
     : node_(node),
       where_(std::move(where)),
       known_{"type",    "name",          "period_ms",        "phase_ms",
-             "release", "min_period_ms", "max_input_age_ms", "max_wait_ms"} {}
+             "release", "min_period_ms", "max_input_age_ms", "max_wait_ms", "test_delay_ms"} {}
 
 template <typename T>
 Status ConfigFields::getAs(const char* key, T& out, const char* type_name) {
@@ -162,11 +162,13 @@ Expected<std::unique_ptr<dataflow::Stage>> StageRegistry::create(const std::stri
   double min_period_ms = 0.0;
   double max_input_age_ms = 0.0;
   double max_wait_ms = 0.0;
+  double test_delay_ms = 0.0;
   std::string release = "timer";
   for (Status s :
        {common.get("period_ms", period_ms), common.get("phase_ms", phase_ms),
         common.get("release", release), common.get("min_period_ms", min_period_ms),
-        common.get("max_input_age_ms", max_input_age_ms), common.get("max_wait_ms", max_wait_ms)}) {
+        common.get("max_input_age_ms", max_input_age_ms), common.get("max_wait_ms", max_wait_ms),
+        common.get("test_delay_ms", test_delay_ms)}) {
     if (!s) return s;
   }
   runtime::SchedulerConfig sched;
@@ -185,12 +187,16 @@ Expected<std::unique_ptr<dataflow::Stage>> StageRegistry::create(const std::stri
     return bad("stage '" + type + "'",
                "max_input_age_ms and max_wait_ms must be >= 0 (0: two / four periods)");
   }
+  if (!(test_delay_ms >= 0.0 && test_delay_ms <= 60'000.0)) {
+    return bad("stage '" + type + "'", "test_delay_ms must be in [0, 60000]");
+  }
   auto stage = it->second(config);
   if (!stage) return stage.status();
   if (!*stage) return Status(ErrorCode::kInternal, "stage '" + type + "': factory returned null");
   (*stage)->setSchedule(sched);
   (*stage)->setMaxInputAgeNs(static_cast<std::int64_t>(std::llround(max_input_age_ms * 1e6)));
   (*stage)->setMaxWaitNs(static_cast<std::int64_t>(std::llround(max_wait_ms * 1e6)));
+  (*stage)->setTestDelayNs(static_cast<std::int64_t>(std::llround(test_delay_ms * 1e6)));
   return stage;
 }
 

@@ -64,6 +64,11 @@ class Stage {
   std::int64_t maxWaitNs() const noexcept {
     return max_wait_ns_ > 0 ? max_wait_ns_ : 4 * schedule_.period_ns;
   }
+  /// TEST ONLY (stage key test_delay_ms): the wall-clock runner (StageThread) sleeps this long
+  /// before every tick, inside the tick's measured time (so its outputs come that much later), so
+  /// a benchmark harness can be checked against a known delay. Lockstep ignores it. 0: none.
+  void setTestDelayNs(std::int64_t ns) noexcept { test_delay_ns_ = ns; }
+  std::int64_t testDelayNs() const noexcept { return test_delay_ns_; }
   /// Whether the stage is released by its inputs (and so may wait for them).
   bool releasedByInput() const noexcept { return schedule_.release == runtime::Release::kInput; }
 
@@ -91,6 +96,7 @@ class Stage {
   runtime::WakeSignal wake_;
   std::int64_t max_input_age_ns_ = 0;
   std::int64_t max_wait_ns_ = 0;
+  std::int64_t test_delay_ns_ = 0;
   std::uint64_t rejected_logged_ = 0;
   std::uint64_t lost_logged_ = 0;
   std::uint64_t stale_logged_ = 0;

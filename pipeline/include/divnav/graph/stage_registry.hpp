@@ -14,6 +14,8 @@
 ///   max_input_age_ms: 0    # inputs older than this are counted stale (0: two periods)
 ///   max_wait_ms: 0         # release: input: longest wait for what an input depends on
 ///                          # (0: four periods)
+///   test_delay_ms: 0       # TEST ONLY: sleep this long before every wall-clock tick (to check
+///                          # a latency harness against a known delay; lockstep ignores it)
 /// Every other key belongs to the type; an unknown key or a value of the wrong type is an error
 /// that names the key (nothing is silently ignored).
 

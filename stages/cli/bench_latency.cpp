@@ -1,0 +1,674 @@
+#include "bench_latency.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "divnav/bridge/bridge.hpp"
+#include "divnav/core/hash_uniform.hpp"
+#include "divnav/dataflow/candidates_msg.hpp"
+#include "divnav/dataflow/map_window_msg.hpp"
+#include "divnav/dataflow/observation_msg.hpp"
+#include "divnav/dataflow/patch_embeddings_msg.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
+#include "divnav/dataflow/query_set_msg.hpp"
+#include "divnav/dataflow/stage_thread.hpp"
+#include "divnav/dataflow/topics.hpp"
+#include "divnav/dds/health_monitor.hpp"
+#include "divnav/dds/participant.hpp"
+#include "divnav/graph/stage_registry.hpp"
+#include "health_json.hpp"
+
+extern char** environ;
+
+namespace divnav::cli {
+
+using namespace dataflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kStageTypes[] = {"integrate", "update", "query", "select"};
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// CPU seconds (user + system) and peak resident set (MiB) of a process (0: this one), from
+/// /proc; zeros if it is gone.
+struct ProcSample {
+  double cpu_s = 0.0;
+  double peak_rss_mib = 0.0;
+};
+ProcSample procSample(pid_t pid) {
+  const std::string base = pid == 0 ? std::string("/proc/self") : "/proc/" + std::to_string(pid);
+  ProcSample u;
+  const std::string text = readFile(base + "/stat");
+  const auto close = text.rfind(')');
+  if (close != std::string::npos && close + 2 < text.size()) {
+    std::istringstream in(text.substr(close + 2));
+    std::vector<std::string> f;
+    for (std::string field; in >> field;) f.push_back(field);
+    // After the command: state is field 3, utime 14 and stime 15 (1-based, man proc).
+    if (f.size() > 13) {
+      const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+      u.cpu_s = (std::stod(f[11]) + std::stod(f[12])) / tick;
+    }
+  }
+  std::ifstream status(base + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) u.peak_rss_mib = std::stod(line.substr(6)) / 1024.0;
+  }
+  return u;
+}
+
+double threadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// The core stages' configs (YAML flow maps), in graph order.
+std::vector<std::string> stageYaml(const LatencyBenchConfig& c) {
+  const std::string map = "map: {preset: sim, size_x: " + std::to_string(c.map_size) +
+                          ", size_y: " + std::to_string(c.map_size) +
+                          ", feature_dim: " + std::to_string(c.feature_dim) + "}";
+  const std::string period = "period_ms: " + std::to_string(c.periodMs());
+  const double phases[] = {0.0, 0.16, 0.32, 0.64};  // the pre-issue-11 grid (blend was 0.48)
+  std::vector<std::string> out;
+  for (int i = 0; i < 4; ++i) {
+    std::string s = std::string("{type: ") + kStageTypes[i] + ", " + period + ", ";
+    s += c.release == "input" ? std::string("release: input")
+                              : "phase_ms: " + std::to_string(phases[i] * c.periodMs());
+    if (c.delay_ms > 0.0 && c.delay_stage == kStageTypes[i]) {
+      s += ", test_delay_ms: " + std::to_string(c.delay_ms);
+    }
+    if (std::string(kStageTypes[i]) == "query") s += ", full_refresh_ticks: 8";
+    out.push_back(s + ", " + map + "}");
+  }
+  return out;
+}
+
+/// The harness's end of the graph: inputs out; S_comb and candidates in, stamped by a collector
+/// thread woken by each delivery.
+struct Endpoint {
+  Publisher<ObservationMsg> obs;
+  Publisher<PoseMsg> pose;
+  Publisher<PatchEmbeddingsMsg> patches;
+  Publisher<QuerySetMsg> qset;
+  Subscription<MapWindowMsg> combined_in;
+  Subscription<CandidatesMsg> candidates_in;
+  runtime::WakeSignal wake;
+  std::thread collector;
+  std::atomic<bool> stop{false};
+  std::vector<std::int64_t> combined_ns;  // written by the collector thread only
+  std::vector<std::int64_t> candidates_ns;
+  std::vector<std::uint8_t> seen_combined, seen_candidates;
+  std::atomic<std::uint64_t> last_seq{0};
+  std::atomic<int> combined_back{0};  ///< Frames with an S_comb back (for the progress line)
+  double feed_cpu_s = 0.0;  ///< CPU the feeding thread spent making frames (not the graph's)
+
+  void connect(Bus& bus, int frames) {
+    obs = *bus.advertise<ObservationMsg>(topics::kObservation.name, topics::kObservation.kind,
+                                         "bench");
+    pose = *bus.advertise<PoseMsg>(topics::kPose.name, topics::kPose.kind, "bench");
+    patches = *bus.advertise<PatchEmbeddingsMsg>(topics::kPatchEmbeddings.name,
+                                                 topics::kPatchEmbeddings.kind, "bench");
+    qset = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "bench");
+    bus.setSubscriber(&wake, nullptr);
+    combined_in = *bus.subscribe<MapWindowMsg>(topics::kCombined.name, topics::kCombined.kind,
+                                               Delivery::kQueue);
+    candidates_in = *bus.subscribe<CandidatesMsg>(topics::kCandidates.name,
+                                                  topics::kCandidates.kind, Delivery::kQueue);
+    bus.setSubscriber(nullptr, nullptr);
+    seen_combined.assign(static_cast<std::size_t>(frames) + 2, 0);
+    seen_candidates.assign(static_cast<std::size_t>(frames) + 2, 0);
+    combined_ns.reserve(static_cast<std::size_t>(frames));
+    candidates_ns.reserve(static_cast<std::size_t>(frames));
+  }
+
+  static bool note(std::uint64_t seq, std::int64_t stamp_ns, std::vector<std::uint8_t>& seen,
+                   std::vector<std::int64_t>& out) {
+    if (seq == 0 || seq >= seen.size() || seen[seq]) return false;  // the first of each frame
+    seen[seq] = 1;
+    out.push_back(monotonicNowNs() - stamp_ns);
+    return true;
+  }
+
+  /// After bus.freeze().
+  void startCollector() {
+    collector = std::thread([this] {
+      while (!stop.load(std::memory_order_acquire)) {
+        const std::uint32_t seen_count = wake.current();
+        while (auto m = combined_in.take()) {
+          if (note(m->header.source_seq, m->header.source_stamp_ns, seen_combined, combined_ns)) {
+            combined_back.fetch_add(1, std::memory_order_relaxed);
+          }
+        }
+        while (auto m = candidates_in.take()) {
+          note(m->header.source_seq, m->header.source_stamp_ns, seen_candidates, candidates_ns);
+          last_seq.store(m->header.source_seq, std::memory_order_release);
+        }
+        (void)wake.waitChangedUntilNs(seen_count, monotonicNowNs() + 100'000'000, &stop);
+      }
+    });
+  }
+  void stopCollector() {
+    stop.store(true, std::memory_order_release);
+    wake.notify();
+    if (collector.joinable()) collector.join();
+  }
+
+  void publishQuery(const LatencyBenchConfig& c) {
+    Loan<QuerySetMsg> l = qset.loan();
+    if (!l) return;
+    l->query_id = 1;
+    l->texts.assign(c.queries, "thing");
+    l->embedding_dim = c.feature_dim;
+    l->embeddings.resize(static_cast<std::size_t>(c.queries) * c.feature_dim);
+    for (int q = 0; q < c.queries; ++q) {
+      double n2 = 0;
+      for (int k = 0; k < c.feature_dim; ++k) {
+        const float v = hashUniform(7000 + q * c.feature_dim + k);
+        l->embeddings[q * c.feature_dim + k] = v;
+        n2 += v * v;
+      }
+      for (int k = 0; k < c.feature_dim; ++k) {
+        l->embeddings[q * c.feature_dim + k] /= static_cast<float>(std::sqrt(n2));
+      }
+    }
+    qset.publish(std::move(l));
+  }
+
+  /// Frame k: a camera walking and turning in front of a wall 2-2.4 m away.
+  void publishFrame(const LatencyBenchConfig& c, int k, bool drop_patches) {
+    Loan<ObservationMsg> o = obs.loan();
+    Loan<PatchEmbeddingsMsg> p = patches.loan();
+    Loan<PoseMsg> q = pose.loan();
+    if (!o || !p || !q) return;
+    const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
+    o->header.source_seq = seq;
+    o->width_px = c.width_px;
+    o->height_px = c.height_px;
+    o->depth_m.assign(static_cast<std::size_t>(c.width_px) * c.height_px, 2.0f + 0.2f * (k % 3));
+    o->rgb.assign(static_cast<std::size_t>(c.width_px) * c.height_px * 3, 128);
+    o->intrinsics = CameraIntrinsics::fromHorizontalFov(c.width_px, c.height_px, 90.0);
+    const double yaw = 0.25 * k;
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    // Optical axis (camera z) horizontal along the yaw direction; camera y points down.
+    const Eigen::Vector3d z(std::cos(yaw), std::sin(yaw), 0.0);
+    const Eigen::Vector3d y(0.0, 0.0, -1.0);
+    T.block<3, 1>(0, 0) = y.cross(z);
+    T.block<3, 1>(0, 1) = y;
+    T.block<3, 1>(0, 2) = z;
+    T.block<3, 1>(0, 3) = Eigen::Vector3d(0.3 * k, 0.1 * k, 1.2);
+    o->T_W_C = T;
+    p->header = o->header;
+    p->rows = c.patch_rows;
+    p->cols = c.patch_cols;
+    p->dim = c.feature_dim;
+    p->data.resize(static_cast<std::size_t>(c.patch_rows) * c.patch_cols * c.feature_dim);
+    for (std::size_t i = 0; i < p->data.size(); ++i) p->data[i] = hashUniform(seq * 1000003 + i);
+    // The frame's stamp when it enters the graph (making the synthetic frame is not the graph's).
+    o->header.source_stamp_ns = monotonicNowNs();
+    p->header.source_stamp_ns = o->header.source_stamp_ns;
+    q->header = o->header;  // the camera pose of the frame (what select steers by)
+    q->T_W_C = o->T_W_C;
+    obs.publish(std::move(o));
+    pose.publish(std::move(q));
+    if (!drop_patches) patches.publish(std::move(p));
+  }
+};
+
+bool dropped(const LatencyBenchConfig& c, int k) {
+  return std::find(c.drop_frames.begin(), c.drop_frames.end(), k) != c.drop_frames.end();
+}
+
+int framesExpected(const LatencyBenchConfig& c) {
+  int n = 0;
+  for (int k = 0; k < c.frames; ++k) n += dropped(c, k) ? 0 : 1;
+  return n;
+}
+
+/// Sends the query set and the frames at the rate, then waits for the last frame to come out.
+void feed(Endpoint& e, const LatencyBenchConfig& c) {
+  e.publishQuery(c);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(c.periodMs() * 1e6));
+  // Timer release: frames lead_ms before the integrate stage's tick (phase 0 on the absolute
+  // CLOCK_MONOTONIC grid all stages share), so the latency is the graph's, not a random wait.
+  const auto now = std::chrono::steady_clock::now().time_since_epoch();
+  auto next = std::chrono::steady_clock::time_point((now / period + 1) * period) -
+              std::chrono::microseconds(static_cast<std::int64_t>(c.lead_ms * 1e3));
+  for (int k = 0; k < c.frames; ++k) {
+    std::this_thread::sleep_until(next);
+    const double t0 = threadCpuS();
+    e.publishFrame(c, k, dropped(c, k));
+    e.feed_cpu_s += threadCpuS() - t0;
+    next += period;
+    if (c.progress) {
+      std::fprintf(stderr, "\r  frame %d/%d sent, %d S_comb back", k + 1, c.frames,
+                   e.combined_back.load(std::memory_order_relaxed));
+      std::fflush(stderr);
+    }
+  }
+  if (c.progress) std::fprintf(stderr, "\n");
+  // The last frame's way out: at most a few periods (wait up to 8).
+  const auto deadline = std::chrono::steady_clock::now() + 8 * period;
+  std::uint64_t last = static_cast<std::uint64_t>(c.frames);
+  while (last > 0 && dropped(c, static_cast<int>(last) - 1)) --last;
+  while (e.last_seq.load(std::memory_order_acquire) < last &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // stragglers of the last frame
+}
+
+void finishLatencies(const LatencyBenchConfig& c, Endpoint& e, LayoutReport& r) {
+  const int expected = framesExpected(c);
+  r.to_combined = latencyStats(e.combined_ns, expected);
+  r.to_candidates = latencyStats(e.candidates_ns, expected);
+}
+
+Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
+  graph::StageRegistry reg;
+  if (Status s = graph::registerCoreStages(reg); !s) return s;
+  Bus bus;
+  Endpoint e;
+  std::vector<std::unique_ptr<Stage>> stages;
+  for (const auto& y : stageYaml(c)) {
+    const YAML::Node n = YAML::Load(y);
+    auto s = reg.create(n["type"].as<std::string>(), n);
+    if (!s) return s.status();
+    stages.push_back(std::move(*s));
+  }
+  e.connect(bus, c.frames);
+  for (auto& s : stages) {
+    if (Status st = connectStage(*s, bus); !st) return st;
+  }
+  bus.freeze();
+  e.startCollector();
+  runtime::SteadyClock clock;
+  std::vector<std::unique_ptr<StageThread>> threads;
+  for (auto& s : stages) {
+    if (Status st = s->start(); !st) {
+      for (auto& t : threads) t->stopAndJoin();
+      e.stopCollector();
+      return st;
+    }
+    threads.push_back(std::make_unique<StageThread>(*s, clock));
+  }
+  const ProcSample before = procSample(0);
+  feed(e, c);
+  const ProcSample after = procSample(0);
+  for (auto& t : threads) t->stopAndJoin();
+  e.stopCollector();
+  LayoutReport r;
+  r.layout = BenchLayout::kInProcess;
+  for (auto& s : stages) r.stages.push_back({"in-process", s->name(), s->health().snapshot()});
+  const double cpu_ms = (after.cpu_s - before.cpu_s - e.feed_cpu_s) * 1e3 / c.frames;
+  r.processes.push_back({"in-process (less making the frames)", cpu_ms, cpu_ms / c.periodMs(),
+                         after.peak_rss_mib});
+  finishLatencies(c, e, r);
+  return r;
+}
+
+std::string selfExe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("divnav") : p.string();
+}
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  std::string log;
+};
+
+Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string& cyclone,
+                             const std::string& name, const std::vector<std::string>& stages) {
+  Child child;
+  child.name = name;
+  const std::string cfg = (dir / (name + ".yaml")).string();
+  {
+    std::ofstream out(cfg);
+    out << "name: " << name << "\ndds: {domain: " << domain << ", config: " << cyclone
+        << "}\nstages:\n";
+    for (const auto& s : stages) out << "  - " << s << "\n";
+  }
+  child.log = (dir / (name + ".log")).string();
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, child.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::string exe = selfExe();
+  std::vector<std::string> args = {exe, "process", "--config", cfg};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int rc = posix_spawn(&child.pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return Status(ErrorCode::kIo, "cannot start " + exe + " process for " + name);
+  return child;
+}
+
+void stopChildren(std::vector<Child>& children) {
+  for (auto& ch : children) {
+    if (ch.pid > 0) kill(ch.pid, SIGTERM);
+  }
+  for (auto& ch : children) {
+    int st = 0;
+    if (ch.pid > 0) waitpid(ch.pid, &st, 0);
+    ch.pid = -1;
+  }
+}
+
+/// The children's hop lines: "[proc] hop divnav/X: n=.. p50_us=.. p99_us=.. max_us=..
+/// mean_bytes=..".
+void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
+  static const std::regex re(
+      R"(\[([\w.-]+)\] hop divnav/(\w+): n=(\d+) p50_us=([\d.]+) p99_us=([\d.]+) max_us=[\d.]+ mean_bytes=(\d+))");
+  for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) {
+    const int n = std::stoi((*it)[3]);
+    if (n == 0) continue;
+    HopFigure h;
+    h.into = (*it)[1];
+    h.topic = (*it)[2];
+    h.n = n;
+    h.p50_us = std::stod((*it)[4]);
+    h.p99_us = std::stod((*it)[5]);
+    h.bytes = std::stod((*it)[6]);
+    hops.push_back(h);
+  }
+}
+
+Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout) {
+  std::random_device rd;
+  const std::string tag = "divnav-bench-" + std::to_string(getpid()) + "-" + std::to_string(rd());
+  const int domain = 1 + static_cast<int>((static_cast<unsigned>(getpid()) + rd()) % 200);
+  setenv("DIVNAV_DDS_TAG", tag.c_str(), 1);
+  const fs::path dir = fs::temp_directory_path() / tag;
+  fs::create_directories(dir);
+  auto dom = dds::Domain::create(domain, readFile(c.cyclone_config));
+  if (!dom) return dom.status();
+  auto participant = dds::Participant::create(domain);
+  if (!participant) return participant.status();
+  const auto stages = stageYaml(c);
+  std::vector<Child> children;
+  auto start = [&](const std::string& name, const std::vector<std::string>& list) -> Status {
+    auto ch = spawnProcess(dir, domain, c.cyclone_config, name, list);
+    if (!ch) return ch.status();
+    children.push_back(*ch);
+    return Status::ok();
+  };
+  Status started = Status::ok();
+  if (layout == BenchLayout::kPerStage) {
+    for (std::size_t i = 0; i < stages.size() && started; ++i) {
+      started = start(kStageTypes[i], {stages[i]});
+    }
+  } else {
+    started = start("all-in-one", stages);
+  }
+  auto fail = [&](Status s) -> Expected<LayoutReport> {
+    stopChildren(children);
+    return s;
+  };
+  if (!started) return fail(started);
+  Bus bus;
+  Endpoint e;
+  e.connect(bus, c.frames);
+  auto bridges = bridge::BridgeSet::attach(bus, *participant, bridge::BridgeOptions{}, nullptr);
+  if (!bridges) return fail(bridges.status());
+  auto health = dds::HealthMonitor::create(*participant);
+  if (!health) return fail(health.status());
+  bus.freeze();
+  if (Status s = (*bridges)->start(); !s) return fail(s);
+  e.startCollector();
+  // Discovery: every input and S_comb matched, then a second for the inner hops.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline &&
+         !((*bridges)->find(topics::kObservation.name)->matched() > 0 &&
+           (*bridges)->find(topics::kCombined.name)->matched() > 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  std::vector<ProcSample> before;
+  for (auto& ch : children) before.push_back(procSample(ch.pid));
+  feed(e, c);
+  LayoutReport r;
+  r.layout = layout;
+  for (std::size_t i = 0; i < children.size(); ++i) {
+    const ProcSample u = procSample(children[i].pid);
+    const double cpu_ms = (u.cpu_s - before[i].cpu_s) * 1e3 / c.frames;
+    r.processes.push_back({children[i].name, cpu_ms, cpu_ms / c.periodMs(), u.peak_rss_mib});
+  }
+  stopChildren(children);  // they publish their final health and log their hops as they stop
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  (*health)->poll();
+  for (const auto& row : (*health)->rows()) {
+    if (row.stage.find(".bridge") == std::string::npos) r.stages.push_back(row);
+  }
+  (*bridges)->stop(200);
+  e.stopCollector();
+  for (auto& ch : children) collectHops(readFile(ch.log), r.hops);
+  const bridge::HopSummary own = (*bridges)->find(topics::kCombined.name)->hopSummary();
+  if (own.count > 0) {
+    r.hops.push_back({topics::kCombined.name, "bench", static_cast<int>(own.count), own.p50_us,
+                      own.p99_us, own.mean_bytes, 0.0});
+  }
+  finishLatencies(c, e, r);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  return r;
+}
+
+nlohmann::json statsJson(const LatencyStats& s) {
+  return {{"sent", s.sent},     {"received", s.received}, {"lost", s.lost},
+          {"min_ms", s.min_ms}, {"p50_ms", s.p50_ms},     {"p90_ms", s.p90_ms},
+          {"p99_ms", s.p99_ms}, {"max_ms", s.max_ms},     {"mean_ms", s.mean_ms}};
+}
+
+}  // namespace
+
+const char* benchLayoutName(BenchLayout layout) noexcept {
+  switch (layout) {
+    case BenchLayout::kInProcess:
+      return "in-process";
+    case BenchLayout::kAllInOne:
+      return "all-in-one";
+    case BenchLayout::kPerStage:
+      return "per-stage";
+  }
+  return "?";
+}
+
+Expected<BenchLayout> benchLayoutFromName(const std::string& name) {
+  for (BenchLayout l : {BenchLayout::kInProcess, BenchLayout::kAllInOne, BenchLayout::kPerStage}) {
+    if (name == benchLayoutName(l)) return l;
+  }
+  return Status(ErrorCode::kInvalidArgument,
+                "layout '" + name + "': in-process, all-in-one or per-stage");
+}
+
+Status LatencyBenchConfig::validate() const {
+  auto bad = [](const std::string& what) { return Status(ErrorCode::kInvalidArgument, what); };
+  if (frames < 1) return bad("frames must be >= 1");
+  if (!(rate_hz > 0.0 && rate_hz <= 1000.0)) return bad("rate must be in (0, 1000] Hz");
+  if (map_size < 16 || map_size > 4096) return bad("map size must be in [16, 4096] cells");
+  if (feature_dim < 1 || feature_dim > 4096) return bad("feature dim must be in [1, 4096]");
+  if (queries < 1 || queries > 64) return bad("queries must be in [1, 64]");
+  if (width_px < 8 || height_px < 8 || width_px > 8192 || height_px > 8192) {
+    return bad("image size must be in [8, 8192] px a side");
+  }
+  if (patch_rows < 1 || patch_cols < 1 || patch_rows > height_px || patch_cols > width_px) {
+    return bad("patch grid must be at least 1 x 1 and at most the image");
+  }
+  if (release != "input" && release != "timer") return bad("release must be input or timer");
+  if (!(delay_ms >= 0.0)) return bad("the test delay must be >= 0");
+  if (delay_ms > 0.0 && std::find(std::begin(kStageTypes), std::end(kStageTypes), delay_stage) ==
+                            std::end(kStageTypes)) {
+    return bad("the delayed stage must be integrate, update, query or select");
+  }
+  for (int k : drop_frames) {
+    if (k < 0 || k >= frames) return bad("a dropped frame must be in [0, frames)");
+  }
+  return Status::ok();
+}
+
+LatencyStats latencyStats(std::vector<std::int64_t> lat, int sent) {
+  LatencyStats s;
+  s.sent = sent;
+  s.received = static_cast<int>(lat.size());
+  s.lost = std::max(0, sent - s.received);
+  if (lat.empty()) return s;
+  std::sort(lat.begin(), lat.end());
+  auto at = [&](double q) {
+    // Nearest rank: the smallest value with at least q of the samples at or below it.
+    const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(lat.size())));
+    return static_cast<double>(lat[std::clamp<std::size_t>(rank, 1, lat.size()) - 1]) / 1e6;
+  };
+  s.min_ms = static_cast<double>(lat.front()) / 1e6;
+  s.p50_ms = at(0.5);
+  s.p90_ms = at(0.9);
+  s.p99_ms = at(0.99);
+  s.max_ms = static_cast<double>(lat.back()) / 1e6;
+  double sum = 0.0;
+  for (std::int64_t v : lat) sum += static_cast<double>(v);
+  s.mean_ms = sum / static_cast<double>(lat.size()) / 1e6;
+  return s;
+}
+
+Expected<LayoutReport> runLatencyLayout(const LatencyBenchConfig& config, BenchLayout layout) {
+  if (Status s = config.validate(); !s) return s;
+  if (layout == BenchLayout::kInProcess) return runInProcess(config);
+  if (config.cyclone_config.empty() || !fs::exists(config.cyclone_config)) {
+    return Status(ErrorCode::kNotFound, "Cyclone config '" + config.cyclone_config + "' not found");
+  }
+  return runDds(config, layout);
+}
+
+void measureDdsperf(const LatencyBenchConfig& config, std::vector<HopFigure>& hops) {
+  const std::string uri = "file://" + config.cyclone_config;
+  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  std::map<long, double> by_size;
+  for (HopFigure& h : hops) {
+    const long bytes = std::max(16L, static_cast<long>(h.bytes) / 8 * 8);
+    if (!by_size.count(bytes)) {
+      // ping/pong on one host; the mean round trip over 4 s, halved (one way).
+      const std::string cmd =
+          "ddsperf -i 8 -D 6 pong >/dev/null 2>&1 & sleep 0.5; ddsperf -i 8 -D 4 ping 10Hz size " +
+          std::to_string(bytes) + " 2>&1 | grep -oE 'mean [0-9.]+us' | tail -1; wait";
+      double us = 0.0;
+      if (FILE* p = popen(cmd.c_str(), "r")) {
+        char buf[128] = {};
+        if (std::fgets(buf, sizeof buf, p) != nullptr) us = std::atof(buf + 5) / 2.0;
+        pclose(p);
+      }
+      by_size[bytes] = us;
+    }
+    h.ddsperf_us = by_size[bytes];
+  }
+}
+
+std::string formatLayoutReport(const LatencyBenchConfig& c, const LayoutReport& r) {
+  std::ostringstream o;
+  char line[512];
+  const char* name = benchLayoutName(r.layout);
+  auto stat = [&](const char* what, const LatencyStats& s) {
+    std::snprintf(line, sizeof line,
+                  "%-11s obs -> %-10s %3d/%-3d lost %-3d min %7.2f  p50 %7.2f  p90 %7.2f  p99 "
+                  "%7.2f  max %7.2f ms\n",
+                  name, what, s.received, s.sent, s.lost, s.min_ms, s.p50_ms, s.p90_ms, s.p99_ms,
+                  s.max_ms);
+    o << line;
+  };
+  stat("S_comb", r.to_combined);
+  stat("candidates", r.to_candidates);
+  for (const auto& p : r.processes) {
+    std::snprintf(line, sizeof line,
+                  "%-11s process %-36s cpu %6.1f ms/frame (%4.1f %% of the %.0f ms period), peak "
+                  "RSS %6.0f MiB\n",
+                  name, p.name.c_str(), p.cpu_ms_per_frame, 100.0 * p.period_share, c.periodMs(),
+                  p.peak_rss_mib);
+    o << line;
+  }
+  o << runtime::formatHealthTable(r.stages);
+  for (const auto& h : r.hops) {
+    std::snprintf(line, sizeof line,
+                  "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg", name,
+                  h.topic.c_str(), h.into.c_str(), h.n, h.p50_us, h.p99_us, h.bytes);
+    o << line;
+    if (h.ddsperf_us > 0.0) {
+      std::snprintf(line, sizeof line, "  ddsperf %8.1f us (x%.1f)", h.ddsperf_us,
+                    h.p50_us / h.ddsperf_us);
+      o << line;
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
+                                 const std::vector<LayoutReport>& reports) {
+  nlohmann::json j;
+  j["config"] = {{"frames", c.frames},
+                 {"rate_hz", c.rate_hz},
+                 {"period_ms", c.periodMs()},
+                 {"map_size", c.map_size},
+                 {"feature_dim", c.feature_dim},
+                 {"queries", c.queries},
+                 {"image", std::to_string(c.width_px) + "x" + std::to_string(c.height_px)},
+                 {"patch_grid", std::to_string(c.patch_rows) + "x" + std::to_string(c.patch_cols)},
+                 {"release", c.release}};
+  if (c.delay_ms > 0.0) j["config"]["test_delay"] = {{"stage", c.delay_stage}, {"ms", c.delay_ms}};
+  if (!c.drop_frames.empty()) j["config"]["test_drop_frames"] = c.drop_frames;
+  j["layouts"] = nlohmann::json::array();
+  for (const auto& r : reports) {
+    nlohmann::json l;
+    l["layout"] = benchLayoutName(r.layout);
+    l["obs_to_combined"] = statsJson(r.to_combined);
+    l["obs_to_candidates"] = statsJson(r.to_candidates);
+    l["processes"] = nlohmann::json::array();
+    for (const auto& p : r.processes) {
+      l["processes"].push_back({{"name", p.name},
+                                {"cpu_ms_per_frame", p.cpu_ms_per_frame},
+                                {"period_share", p.period_share},
+                                {"peak_rss_mib", p.peak_rss_mib}});
+    }
+    l["stages"] = healthToJson(r.stages);
+    l["hops"] = nlohmann::json::array();
+    for (const auto& h : r.hops) {
+      l["hops"].push_back({{"topic", h.topic},
+                           {"into", h.into},
+                           {"n", h.n},
+                           {"p50_us", h.p50_us},
+                           {"p99_us", h.p99_us},
+                           {"bytes", h.bytes},
+                           {"ddsperf_us", h.ddsperf_us}});
+    }
+    j["layouts"].push_back(l);
+  }
+  return j;
+}
+
+}  // namespace divnav::cli

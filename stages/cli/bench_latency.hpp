@@ -1,0 +1,104 @@
+#pragma once
+/// @file bench_latency.hpp
+/// `divnav bench latency`: drives the real core stage graph (integrate, update, query, select)
+/// with synthetic posed RGB-D frames at a fixed rate and measures, per frame, the time from the
+/// frame's stamp (CLOCK_MONOTONIC when the harness publishes it) to the first S_comb window and
+/// the first candidates message derived from it arriving back at the harness; per stage the
+/// health counters (tick p50 / p99, overruns, dropped / lost / rejected / stale inputs); per
+/// process CPU time and peak RSS; lost frames from the gaps in the source sequence numbers that
+/// came back. Three deployments: in-process (StageThreads on one Bus), all-in-one (one
+/// `divnav process` child, inputs and outputs over DDS), per-stage (one child per stage, every
+/// topic over DDS); the children's per-hop latencies (bridge to bridge) are collected from their
+/// logs. Anchors: Apex.AI performance_test (stamp in the message, loss from sequence gaps, CPU
+/// and memory per run) and Cyclone's ddsperf (run at each hop's payload size with --ddsperf).
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "divnav/core/status.hpp"
+#include "divnav/runtime/health_table.hpp"
+
+namespace divnav::cli {
+
+enum class BenchLayout { kInProcess, kAllInOne, kPerStage };
+const char* benchLayoutName(BenchLayout layout) noexcept;
+/// "in-process", "all-in-one", "per-stage" (kInvalidArgument otherwise).
+Expected<BenchLayout> benchLayoutFromName(const std::string& name);
+
+struct LatencyBenchConfig {
+  int frames = 40;
+  double rate_hz = 1.6;  ///< Frames per second, and the stages' period (1 / rate).
+  int map_size = 128;    ///< Map cells per side.
+  int feature_dim = 16;
+  int queries = 3;
+  int width_px = 64;
+  int height_px = 48;
+  int patch_rows = 6;
+  int patch_cols = 8;
+  std::string release = "input";  ///< input (stages released by their inputs) | timer (phases)
+  double lead_ms = 50.0;          ///< timer release: frames this long before integrate's tick
+  bool ddsperf = false;           ///< also ddsperf ping/pong at each hop's payload size
+  /// TEST ONLY: a stage ("integrate", "update", "query", "select") that sleeps this long before
+  /// every tick (stage key test_delay_ms), so a known delay can be seen in the figures.
+  std::string delay_stage;
+  double delay_ms = 0.0;
+  /// TEST ONLY: frames (0-based) whose patch embeddings are not sent, so they never produce an
+  /// S_comb: each must show up as lost.
+  std::vector<int> drop_frames;
+  /// The Cyclone config of the DDS layouts (loopback.xml of the source tree by default).
+  std::string cyclone_config;
+  bool progress = true;  ///< A progress line on stderr while frames are sent.
+
+  double periodMs() const noexcept { return 1000.0 / rate_hz; }
+  Status validate() const;
+};
+
+/// Distribution of one end-to-end latency (ms) over the frames that came back.
+struct LatencyStats {
+  int sent = 0;      ///< Frames sent that could come back (dropped ones excluded).
+  int received = 0;  ///< Distinct source frames that came back.
+  int lost = 0;      ///< sent - received: gaps in the source sequence numbers that came back.
+  double min_ms = 0.0, p50_ms = 0.0, p90_ms = 0.0, p99_ms = 0.0, max_ms = 0.0, mean_ms = 0.0;
+};
+/// Nearest-rank percentiles of `latency_ns` (sorted inside); `sent` frames were expected.
+LatencyStats latencyStats(std::vector<std::int64_t> latency_ns, int sent);
+
+struct ProcessUsage {
+  std::string name;
+  double cpu_ms_per_frame = 0.0;
+  double period_share = 0.0;  ///< cpu_ms_per_frame / period
+  double peak_rss_mib = 0.0;
+};
+
+struct HopFigure {
+  std::string topic;
+  std::string into;  ///< The receiving process.
+  int n = 0;
+  double p50_us = 0.0, p99_us = 0.0, bytes = 0.0;
+  double ddsperf_us = 0.0;  ///< ddsperf's one-way mean at that size (0: not run).
+};
+
+struct LayoutReport {
+  BenchLayout layout = BenchLayout::kInProcess;
+  LatencyStats to_combined;    ///< observation -> S_comb
+  LatencyStats to_candidates;  ///< observation -> candidates
+  std::vector<ProcessUsage> processes;
+  std::vector<runtime::HealthRow> stages;
+  std::vector<HopFigure> hops;
+};
+
+/// Runs one layout. Errors: a stage that cannot be made or connected, DDS set-up, a child that
+/// cannot be started; a run in which nothing came back is a report with received 0, not an error.
+Expected<LayoutReport> runLatencyLayout(const LatencyBenchConfig& config, BenchLayout layout);
+
+/// ddsperf ping/pong (cyclonedds-tools) at each hop's size: fills HopFigure::ddsperf_us.
+void measureDdsperf(const LatencyBenchConfig& config, std::vector<HopFigure>& hops);
+
+/// The console table of one layout, and the JSON of a whole run.
+std::string formatLayoutReport(const LatencyBenchConfig& config, const LayoutReport& report);
+nlohmann::json benchReportToJson(const LatencyBenchConfig& config,
+                                 const std::vector<LayoutReport>& reports);
+
+}  // namespace divnav::cli

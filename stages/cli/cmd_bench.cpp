@@ -1,0 +1,144 @@
+// `divnav bench latency`: the latency harness of bench_latency.hpp on the command line.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "bench_latency.hpp"
+#include "command_registry.hpp"
+
+namespace {
+
+using divnav::cli::BenchLayout;
+
+struct BenchOptions {
+  divnav::cli::LatencyBenchConfig config;
+  std::string layouts = "in-process,all-in-one,per-stage";
+  double duration_s = 0.0;
+  std::string image = "64x48";
+  std::string patch_grid = "6x8";
+  std::string json_path;
+  std::string delay;  // STAGE:MS
+  std::vector<int> drop_frames;
+};
+
+bool parseSize(const std::string& text, int& a, int& b) {
+  const auto x = text.find('x');
+  if (x == std::string::npos) return false;
+  try {
+    std::size_t used = 0;
+    a = std::stoi(text.substr(0, x), &used);
+    if (used != x) return false;
+    b = std::stoi(text.substr(x + 1), &used);
+    return used == text.size() - x - 1;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+int runBench(BenchOptions& o) {
+  auto& c = o.config;
+  if (!parseSize(o.image, c.width_px, c.height_px)) {
+    spdlog::error("bench latency: --image must be WxH, not '{}'", o.image);
+    return 2;
+  }
+  if (!parseSize(o.patch_grid, c.patch_rows, c.patch_cols)) {
+    spdlog::error("bench latency: --patch-grid must be ROWSxCOLS, not '{}'", o.patch_grid);
+    return 2;
+  }
+  if (o.duration_s > 0.0) c.frames = std::max(1, static_cast<int>(o.duration_s * c.rate_hz));
+  if (!o.delay.empty()) {
+    const auto colon = o.delay.find(':');
+    c.delay_stage = o.delay.substr(0, colon);
+    try {
+      c.delay_ms = colon == std::string::npos ? -1.0 : std::stod(o.delay.substr(colon + 1));
+    } catch (const std::exception&) {
+      c.delay_ms = -1.0;
+    }
+  }
+  c.drop_frames = o.drop_frames;
+  if (c.cyclone_config.empty()) c.cyclone_config = DIVNAV_DEFAULT_DDS_CONFIG;
+  if (divnav::Status s = c.validate(); !s) {
+    spdlog::error("bench latency: {}", s.message());
+    return 2;
+  }
+  std::vector<BenchLayout> layouts;
+  std::stringstream ls(o.layouts);
+  for (std::string name; std::getline(ls, name, ',');) {
+    auto l = divnav::cli::benchLayoutFromName(name);
+    if (!l) {
+      spdlog::error("bench latency: {}", l.status().message());
+      return 2;
+    }
+    layouts.push_back(*l);
+  }
+  std::printf(
+      "# bench latency: map %dx%d, dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at "
+      "%.2f Hz (period %.0f ms), release %s\n",
+      c.map_size, c.map_size, c.feature_dim, c.width_px, c.height_px, c.patch_rows, c.patch_cols,
+      c.queries, c.frames, c.rate_hz, c.periodMs(), c.release.c_str());
+  std::fflush(stdout);
+  std::vector<divnav::cli::LayoutReport> reports;
+  for (BenchLayout l : layouts) {
+    std::fprintf(stderr, "layout %s\n", divnav::cli::benchLayoutName(l));
+    auto r = divnav::cli::runLatencyLayout(c, l);
+    if (!r) {
+      spdlog::error("bench latency: layout {}: {}", divnav::cli::benchLayoutName(l),
+                    r.status().toString());
+      return 1;
+    }
+    if (c.ddsperf) divnav::cli::measureDdsperf(c, r->hops);
+    std::printf("%s", divnav::cli::formatLayoutReport(c, *r).c_str());
+    std::fflush(stdout);
+    reports.push_back(std::move(*r));
+  }
+  if (!o.json_path.empty()) {
+    std::ofstream out(o.json_path);
+    out << divnav::cli::benchReportToJson(c, reports).dump(2) << "\n";
+    if (!out) {
+      spdlog::error("bench latency: cannot write {}", o.json_path);
+      return 1;
+    }
+  }
+  return 0;
+}
+
+void setupBench(CLI::App& app) {
+  auto opt = std::make_shared<BenchOptions>();
+  auto* bench = app.add_subcommand("bench", "Benchmarks of the product (latency)");
+  bench->require_subcommand(1);
+  auto* cmd = bench->add_subcommand(
+      "latency",
+      "End-to-end and per-stage latency of the core stage graph (integrate, update, query, "
+      "select) on synthetic frames, in process and over DDS, with CPU, memory and hops");
+  auto& c = opt->config;
+  cmd->add_option("--layout", opt->layouts,
+                  "comma list of in-process, all-in-one (one divnav process), per-stage (one "
+                  "process per stage)")
+      ->capture_default_str();
+  cmd->add_option("--frames", c.frames, "frames per layout")->capture_default_str();
+  cmd->add_option("--duration", opt->duration_s, "seconds per layout (instead of --frames)");
+  cmd->add_option("--rate", c.rate_hz, "frames per second, and the stages' rate")
+      ->capture_default_str();
+  cmd->add_option("--map-size", c.map_size, "map cells per side")->capture_default_str();
+  cmd->add_option("--feature-dim", c.feature_dim, "feature dimension")->capture_default_str();
+  cmd->add_option("--queries", c.queries, "texts in the query set")->capture_default_str();
+  cmd->add_option("--image", opt->image, "RGB-D image WxH")->capture_default_str();
+  cmd->add_option("--patch-grid", opt->patch_grid, "patch grid ROWSxCOLS")->capture_default_str();
+  cmd->add_option("--release", c.release, "input (stages released by their inputs) | timer")
+      ->capture_default_str();
+  cmd->add_option("--dds-config", c.cyclone_config, "Cyclone XML (default: loopback.xml)");
+  cmd->add_flag("--ddsperf", c.ddsperf, "also run ddsperf at each hop's payload size");
+  cmd->add_flag("!--no-progress", c.progress, "no progress line on stderr");
+  cmd->add_option("--json", opt->json_path, "write the report as JSON");
+  cmd->add_option("--test-delay", opt->delay,
+                  "TEST ONLY: STAGE:MS, the stage sleeps MS before every tick");
+  cmd->add_option("--test-drop-frame", opt->drop_frames,
+                  "TEST ONLY: a frame (0-based) whose patch embeddings are not sent");
+  cmd->callback([opt] { divnav::cli::setExitCode(runBench(*opt)); });
+}
+
+}  // namespace
+
+DIVNAV_CLI_COMMAND(setupBench);

@@ -1,0 +1,111 @@
+// The latency harness is checked against what it must see: a known delay injected into one stage
+// (test_delay_ms) shows up in that stage's tick time and in the end-to-end figure behind it, not in
+// the one before it; a frame that is not sent whole shows up as lost; the DDS layouts report every
+// stage, process and hop. Generous bounds: the machine may be loaded (this is not a speed test).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json runBench(const std::string& args) {
+  const fs::path out = fs::temp_directory_path() / ("divnav_bench_" + std::to_string(getpid()) +
+                                                    "_" + std::to_string(std::rand()) + ".json");
+  const std::string cmd = std::string(DIVNAV_CLI) +
+                          " bench latency --no-progress --rate 10 --map-size 64 --feature-dim 16 " +
+                          args + " --json " + out.string() + " > " + out.string() + ".log 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(out);
+  std::string log;
+  {
+    std::ifstream l(out.string() + ".log");
+    log.assign(std::istreambuf_iterator<char>(l), {});
+  }
+  EXPECT_EQ(rc, 0) << cmd << "\n" << log;
+  if (!in) {
+    ADD_FAILURE() << "no JSON from " << cmd << "\n" << log;
+    return json::object();
+  }
+  json j = json::parse(in);
+  std::error_code ec;
+  fs::remove(out, ec);
+  fs::remove(out.string() + ".log", ec);
+  return j;
+}
+
+const json& stage(const json& layout, const std::string& name) {
+  for (const auto& s : layout.at("stages")) {
+    if (s.at("stage") == name) return s;
+  }
+  static const json none = json::object();
+  ADD_FAILURE() << "no stage " << name << " in " << layout.dump(1);
+  return none;
+}
+
+TEST(BenchLatency, AnInjectedDelayShowsUpWhereItIsAndADroppedFrameAsLost) {
+  const json base = runBench("--layout in-process --frames 16");
+  const json slow =
+      runBench("--layout in-process --frames 16 --test-delay select:40 --test-drop-frame 5");
+  ASSERT_EQ(base.at("layouts").size(), 1u);
+  ASSERT_EQ(slow.at("layouts").size(), 1u);
+  const json& b = base.at("layouts")[0];
+  const json& s = slow.at("layouts")[0];
+  // Every frame came back without the faults; the dropped one (no patch embeddings) is lost.
+  EXPECT_EQ(b.at("obs_to_combined").at("sent"), 16);
+  EXPECT_EQ(b.at("obs_to_combined").at("lost"), 0);
+  EXPECT_EQ(b.at("obs_to_candidates").at("lost"), 0);
+  EXPECT_EQ(s.at("obs_to_combined").at("sent"), 15);
+  EXPECT_EQ(s.at("obs_to_combined").at("received"), 15);
+  EXPECT_EQ(s.at("obs_to_combined").at("lost"), 0);
+  EXPECT_EQ(s.at("obs_to_candidates").at("lost"), 0);
+  EXPECT_EQ(slow.at("config").at("test_drop_frames"), json::array({5}));
+  // The delay is select's: its tick takes it, and the candidates (after select) come that much
+  // later; S_comb (before select) does not.
+  const double select_tick = stage(s, "select").at("tick_p50_ms").get<double>();
+  EXPECT_GE(select_tick, 0.6 * 40) << s.dump(1);
+  EXPECT_LT(stage(b, "select").at("tick_p50_ms").get<double>(), 20.0) << b.dump(1);
+  const double extra = s.at("obs_to_candidates").at("p50_ms").get<double>() -
+                       b.at("obs_to_candidates").at("p50_ms").get<double>();
+  EXPECT_GE(extra, 0.6 * 40) << s.dump(1);
+  EXPECT_LE(extra, 40 + 60) << s.dump(1);
+  const double comb_extra = s.at("obs_to_combined").at("p50_ms").get<double>() -
+                            b.at("obs_to_combined").at("p50_ms").get<double>();
+  EXPECT_LT(comb_extra, 0.6 * 40) << s.dump(1);
+}
+
+TEST(BenchLatency, PerStageLayoutReportsEveryStageProcessAndHop) {
+  const json j = runBench("--layout per-stage --frames 8");
+  ASSERT_EQ(j.at("layouts").size(), 1u);
+  const json& l = j.at("layouts")[0];
+  EXPECT_EQ(l.at("layout"), "per-stage");
+  EXPECT_EQ(l.at("obs_to_combined").at("received"), 8) << l.dump(1);
+  EXPECT_EQ(l.at("processes").size(), 4u);
+  for (const char* name : {"integrate", "update", "query", "select"}) {
+    EXPECT_GT(stage(l, name).at("ticks").get<int>(), 0) << name;
+  }
+  bool tiles = false;
+  for (const auto& h : l.at("hops")) tiles = tiles || h.at("topic") == "map_tiles";
+  EXPECT_TRUE(tiles) << l.at("hops").dump(1);
+  for (const auto& p : l.at("processes")) EXPECT_GT(p.at("peak_rss_mib").get<double>(), 0.0);
+}
+
+TEST(BenchLatency, BadOptionsAreRefusedNamingThem) {
+  const std::string cmd = std::string(DIVNAV_CLI) +
+                          " bench latency --layout nowhere --frames 2 > /dev/null 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  const std::string bad_delay = std::string(DIVNAV_CLI) +
+                                " bench latency --layout in-process --test-delay mission:5 "
+                                "> /dev/null 2>&1";
+  EXPECT_NE(std::system(bad_delay.c_str()), 0);
+}
+
+}  // namespace
