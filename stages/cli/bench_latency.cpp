@@ -244,11 +244,6 @@ bool dropped(const LatencyBenchConfig& c, int k) {
   return std::find(c.drop_frames.begin(), c.drop_frames.end(), k) != c.drop_frames.end();
 }
 
-int framesExpected(const LatencyBenchConfig& c) {
-  int n = 0;
-  for (int k = 0; k < c.frames; ++k) n += dropped(c, k) ? 0 : 1;
-  return n;
-}
 
 /// Sends the query set and the frames at the rate, then waits for the last frame to come out.
 void feed(Endpoint& e, const LatencyBenchConfig& c) {
@@ -285,9 +280,10 @@ void feed(Endpoint& e, const LatencyBenchConfig& c) {
 }
 
 void finishLatencies(const LatencyBenchConfig& c, Endpoint& e, LayoutReport& r) {
-  const int expected = framesExpected(c);
-  r.to_combined = latencyStats(e.combined_ns, expected);
-  r.to_candidates = latencyStats(e.candidates_ns, expected);
+  // Every observation sent counts: a frame the graph did not carry through (a test drop
+  // included: the harness does not excuse its own faults) is a gap in what came back.
+  r.to_combined = latencyStats(e.combined_ns, c.frames);
+  r.to_candidates = latencyStats(e.candidates_ns, c.frames);
 }
 
 Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
@@ -327,8 +323,8 @@ Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
   r.layout = BenchLayout::kInProcess;
   for (auto& s : stages) r.stages.push_back({"in-process", s->name(), s->health().snapshot()});
   const double cpu_ms = (after.cpu_s - before.cpu_s - e.feed_cpu_s) * 1e3 / c.frames;
-  r.processes.push_back({"in-process (less making the frames)", cpu_ms, cpu_ms / c.periodMs(),
-                         after.peak_rss_mib});
+  r.processes.push_back(
+      {"in-process (less making the frames)", cpu_ms, cpu_ms / c.periodMs(), after.peak_rss_mib});
   finishLatencies(c, e, r);
   return r;
 }
@@ -464,8 +460,8 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout) {
   }
   stopChildren(children);  // they publish their final health and log their hops as they stop
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  (*health)->poll();
-  for (const auto& row : (*health)->rows()) {
+  health->poll();
+  for (const auto& row : health->rows()) {
     if (row.stage.find(".bridge") == std::string::npos) r.stages.push_back(row);
   }
   (*bridges)->stop(200);
@@ -562,7 +558,7 @@ Expected<LayoutReport> runLatencyLayout(const LatencyBenchConfig& config, BenchL
   if (Status s = config.validate(); !s) return s;
   if (layout == BenchLayout::kInProcess) return runInProcess(config);
   if (config.cyclone_config.empty() || !fs::exists(config.cyclone_config)) {
-    return Status(ErrorCode::kNotFound, "Cyclone config '" + config.cyclone_config + "' not found");
+    return Status(ErrorCode::kIo, "Cyclone config '" + config.cyclone_config + "' not found");
   }
   return runDds(config, layout);
 }
@@ -615,8 +611,8 @@ std::string formatLayoutReport(const LatencyBenchConfig& c, const LayoutReport& 
   o << runtime::formatHealthTable(r.stages);
   for (const auto& h : r.hops) {
     std::snprintf(line, sizeof line,
-                  "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg", name,
-                  h.topic.c_str(), h.into.c_str(), h.n, h.p50_us, h.p99_us, h.bytes);
+                  "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg",
+                  name, h.topic.c_str(), h.into.c_str(), h.n, h.p50_us, h.p99_us, h.bytes);
     o << line;
     if (h.ddsperf_us > 0.0) {
       std::snprintf(line, sizeof line, "  ddsperf %8.1f us (x%.1f)", h.ddsperf_us,

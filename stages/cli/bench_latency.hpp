@@ -44,8 +44,8 @@ struct LatencyBenchConfig {
   /// every tick (stage key test_delay_ms), so a known delay can be seen in the figures.
   std::string delay_stage;
   double delay_ms = 0.0;
-  /// TEST ONLY: frames (0-based) whose patch embeddings are not sent, so they never produce an
-  /// S_comb: each must show up as lost.
+  /// TEST ONLY: frames (0-based) whose patch embeddings are not sent (the observation is), so
+  /// the graph cannot carry them through: each must show up as lost.
   std::vector<int> drop_frames;
   /// The Cyclone config of the DDS layouts (loopback.xml of the source tree by default).
   std::string cyclone_config;
@@ -57,7 +57,7 @@ struct LatencyBenchConfig {
 
 /// Distribution of one end-to-end latency (ms) over the frames that came back.
 struct LatencyStats {
-  int sent = 0;      ///< Frames sent that could come back (dropped ones excluded).
+  int sent = 0;      ///< Observations sent.
   int received = 0;  ///< Distinct source frames that came back.
   int lost = 0;      ///< sent - received: gaps in the source sequence numbers that came back.
   double min_ms = 0.0, p50_ms = 0.0, p90_ms = 0.0, p99_ms = 0.0, max_ms = 0.0, mean_ms = 0.0;

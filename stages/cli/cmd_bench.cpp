@@ -1,5 +1,6 @@
 // `divnav bench latency`: the latency harness of bench_latency.hpp on the command line.
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -59,6 +60,7 @@ int runBench(BenchOptions& o) {
   }
   c.drop_frames = o.drop_frames;
   if (c.cyclone_config.empty()) c.cyclone_config = DIVNAV_DEFAULT_DDS_CONFIG;
+  c.progress = c.progress && isatty(STDERR_FILENO) != 0;  // a progress line on a terminal only
   if (divnav::Status s = c.validate(); !s) {
     spdlog::error("bench latency: {}", s.message());
     return 2;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -25,11 +26,9 @@ json runBench(const std::string& args) {
                           args + " --json " + out.string() + " > " + out.string() + ".log 2>&1";
   const int rc = std::system(cmd.c_str());
   std::ifstream in(out);
-  std::string log;
-  {
-    std::ifstream l(out.string() + ".log");
-    log.assign(std::istreambuf_iterator<char>(l), {});
-  }
+  std::stringstream log_text;
+  log_text << std::ifstream(out.string() + ".log").rdbuf();
+  const std::string log = log_text.str();
   EXPECT_EQ(rc, 0) << cmd << "\n" << log;
   if (!in) {
     ADD_FAILURE() << "no JSON from " << cmd << "\n" << log;
@@ -63,10 +62,10 @@ TEST(BenchLatency, AnInjectedDelayShowsUpWhereItIsAndADroppedFrameAsLost) {
   EXPECT_EQ(b.at("obs_to_combined").at("sent"), 16);
   EXPECT_EQ(b.at("obs_to_combined").at("lost"), 0);
   EXPECT_EQ(b.at("obs_to_candidates").at("lost"), 0);
-  EXPECT_EQ(s.at("obs_to_combined").at("sent"), 15);
+  EXPECT_EQ(s.at("obs_to_combined").at("sent"), 16);
   EXPECT_EQ(s.at("obs_to_combined").at("received"), 15);
-  EXPECT_EQ(s.at("obs_to_combined").at("lost"), 0);
-  EXPECT_EQ(s.at("obs_to_candidates").at("lost"), 0);
+  EXPECT_EQ(s.at("obs_to_combined").at("lost"), 1);
+  EXPECT_EQ(s.at("obs_to_candidates").at("lost"), 1);
   EXPECT_EQ(slow.at("config").at("test_drop_frames"), json::array({5}));
   // The delay is select's: its tick takes it, and the candidates (after select) come that much
   // later; S_comb (before select) does not.
@@ -99,8 +98,8 @@ TEST(BenchLatency, PerStageLayoutReportsEveryStageProcessAndHop) {
 }
 
 TEST(BenchLatency, BadOptionsAreRefusedNamingThem) {
-  const std::string cmd = std::string(DIVNAV_CLI) +
-                          " bench latency --layout nowhere --frames 2 > /dev/null 2>&1";
+  const std::string cmd =
+      std::string(DIVNAV_CLI) + " bench latency --layout nowhere --frames 2 > /dev/null 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
   const std::string bad_delay = std::string(DIVNAV_CLI) +
                                 " bench latency --layout in-process --test-delay mission:5 "
