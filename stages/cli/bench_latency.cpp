@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
@@ -244,7 +246,6 @@ bool dropped(const LatencyBenchConfig& c, int k) {
   return std::find(c.drop_frames.begin(), c.drop_frames.end(), k) != c.drop_frames.end();
 }
 
-
 /// Sends the query set and the frames at the rate, then waits for the last frame to come out.
 void feed(Endpoint& e, const LatencyBenchConfig& c) {
   e.publishQuery(c);
@@ -321,6 +322,7 @@ Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
   e.stopCollector();
   LayoutReport r;
   r.layout = BenchLayout::kInProcess;
+  r.name = benchLayoutName(r.layout);
   for (auto& s : stages) r.stages.push_back({"in-process", s->name(), s->health().snapshot()});
   const double cpu_ms = (after.cpu_s - before.cpu_s - e.feed_cpu_s) * 1e3 / c.frames;
   r.processes.push_back(
@@ -398,7 +400,62 @@ void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
   }
 }
 
-Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout) {
+/// The stages of a layout file's processes, with the harness's map, rate and test delay put in.
+Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> layoutFileProcesses(
+    const LatencyBenchConfig& c, const std::string& file, const fs::path& dir) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const std::exception& e) {
+    return Status(ErrorCode::kParse, "layout " + file + ": " + e.what());
+  }
+  if (!root["processes"] || !root["processes"].IsSequence() || root["processes"].size() == 0) {
+    return Status(ErrorCode::kParse, "layout " + file + ": no 'processes' list");
+  }
+  YAML::Node map;
+  map["preset"] = "sim";
+  map["size_x"] = c.map_size;
+  map["size_y"] = c.map_size;
+  map["feature_dim"] = c.feature_dim;
+  std::vector<std::pair<std::string, std::vector<std::string>>> out;
+  for (const auto& p : root["processes"]) {
+    if (!p["name"] || !p["stages"] || !p["stages"].IsSequence()) {
+      return Status(ErrorCode::kParse, "layout " + file + ": a process needs name and stages");
+    }
+    std::vector<std::string> stages;
+    for (const auto& st : p["stages"]) {
+      if (!st.IsMap() || !st["type"]) {
+        return Status(ErrorCode::kParse, "layout " + file + ": a stage needs a type");
+      }
+      YAML::Node s = YAML::Clone(st);
+      const std::string type = s["type"].as<std::string>();
+      if (s["map"]) s["map"] = YAML::Clone(map);
+      const double file_period = s["period_ms"] ? s["period_ms"].as<double>() : 625.0;
+      s["period_ms"] = c.periodMs();
+      if (c.release == "input") {
+        s.remove("phase_ms");
+        s["release"] = "input";
+      } else if (s["phase_ms"]) {
+        s["phase_ms"] = s["phase_ms"].as<double>() * c.periodMs() / file_period;
+      }
+      if (s["checkpoint_path"]) {
+        s["checkpoint_path"] =
+            (dir / (p["name"].as<std::string>() + "-" + type + ".ckpt.d")).string();
+      }
+      if (c.delay_ms > 0.0 && c.delay_stage == type) s["test_delay_ms"] = c.delay_ms;
+      YAML::Emitter e;
+      e.SetMapFormat(YAML::Flow);
+      e.SetSeqFormat(YAML::Flow);
+      e << s;
+      stages.push_back(e.c_str());
+    }
+    out.emplace_back(p["name"].as<std::string>(), std::move(stages));
+  }
+  return out;
+}
+
+Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
+                              const std::string& file) {
   std::random_device rd;
   const std::string tag = "divnav-bench-" + std::to_string(getpid()) + "-" + std::to_string(rd());
   const int domain = 1 + static_cast<int>((static_cast<unsigned>(getpid()) + rd()) % 200);
@@ -418,7 +475,13 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout) {
     return Status::ok();
   };
   Status started = Status::ok();
-  if (layout == BenchLayout::kPerStage) {
+  if (layout == BenchLayout::kFile) {
+    auto processes = layoutFileProcesses(c, file, dir);
+    if (!processes) return processes.status();
+    for (const auto& [name, list] : *processes) {
+      if (started) started = start(name, list);
+    }
+  } else if (layout == BenchLayout::kPerStage) {
     for (std::size_t i = 0; i < stages.size() && started; ++i) {
       started = start(kStageTypes[i], {stages[i]});
     }
@@ -453,6 +516,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout) {
   feed(e, c);
   LayoutReport r;
   r.layout = layout;
+  r.name = layout == BenchLayout::kFile ? file : benchLayoutName(layout);
   for (std::size_t i = 0; i < children.size(); ++i) {
     const ProcSample u = procSample(children[i].pid);
     const double cpu_ms = (u.cpu_s - before[i].cpu_s) * 1e3 / c.frames;
@@ -494,6 +558,8 @@ const char* benchLayoutName(BenchLayout layout) noexcept {
       return "all-in-one";
     case BenchLayout::kPerStage:
       return "per-stage";
+    case BenchLayout::kFile:
+      return "file";
   }
   return "?";
 }
@@ -502,8 +568,12 @@ Expected<BenchLayout> benchLayoutFromName(const std::string& name) {
   for (BenchLayout l : {BenchLayout::kInProcess, BenchLayout::kAllInOne, BenchLayout::kPerStage}) {
     if (name == benchLayoutName(l)) return l;
   }
+  const auto ends = [&](const std::string& ext) {
+    return name.size() > ext.size() && name.compare(name.size() - ext.size(), ext.size(), ext) == 0;
+  };
+  if (ends(".yaml") || ends(".yml")) return BenchLayout::kFile;
   return Status(ErrorCode::kInvalidArgument,
-                "layout '" + name + "': in-process, all-in-one or per-stage");
+                "layout '" + name + "': in-process, all-in-one, per-stage or a layout .yaml file");
 }
 
 Status LatencyBenchConfig::validate() const {
@@ -554,13 +624,17 @@ LatencyStats latencyStats(std::vector<std::int64_t> lat, int sent) {
   return s;
 }
 
-Expected<LayoutReport> runLatencyLayout(const LatencyBenchConfig& config, BenchLayout layout) {
+Expected<LayoutReport> runLatencyLayout(const LatencyBenchConfig& config, BenchLayout layout,
+                                        const std::string& file) {
   if (Status s = config.validate(); !s) return s;
   if (layout == BenchLayout::kInProcess) return runInProcess(config);
+  if (layout == BenchLayout::kFile && !fs::exists(file)) {
+    return Status(ErrorCode::kIo, "layout file '" + file + "' not found");
+  }
   if (config.cyclone_config.empty() || !fs::exists(config.cyclone_config)) {
     return Status(ErrorCode::kIo, "Cyclone config '" + config.cyclone_config + "' not found");
   }
-  return runDds(config, layout);
+  return runDds(config, layout, file);
 }
 
 void measureDdsperf(const LatencyBenchConfig& config, std::vector<HopFigure>& hops) {
@@ -589,7 +663,7 @@ void measureDdsperf(const LatencyBenchConfig& config, std::vector<HopFigure>& ho
 std::string formatLayoutReport(const LatencyBenchConfig& c, const LayoutReport& r) {
   std::ostringstream o;
   char line[512];
-  const char* name = benchLayoutName(r.layout);
+  const char* name = r.name.c_str();
   auto stat = [&](const char* what, const LatencyStats& s) {
     std::snprintf(line, sizeof line,
                   "%-11s obs -> %-10s %3d/%-3d lost %-3d min %7.2f  p50 %7.2f  p90 %7.2f  p99 "
@@ -641,7 +715,7 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
   j["layouts"] = nlohmann::json::array();
   for (const auto& r : reports) {
     nlohmann::json l;
-    l["layout"] = benchLayoutName(r.layout);
+    l["layout"] = r.name;
     l["obs_to_combined"] = statsJson(r.to_combined);
     l["obs_to_candidates"] = statsJson(r.to_candidates);
     l["processes"] = nlohmann::json::array();

@@ -22,9 +22,11 @@
 
 namespace divnav::cli {
 
-enum class BenchLayout { kInProcess, kAllInOne, kPerStage };
+/// kFile: the processes of a layout file (deploy/layouts/*.yaml, the `divnav launch` format).
+enum class BenchLayout { kInProcess, kAllInOne, kPerStage, kFile };
 const char* benchLayoutName(BenchLayout layout) noexcept;
-/// "in-process", "all-in-one", "per-stage" (kInvalidArgument otherwise).
+/// "in-process", "all-in-one", "per-stage", or a layout file's path (kFile) ending in .yaml or
+/// .yml (kInvalidArgument otherwise).
 Expected<BenchLayout> benchLayoutFromName(const std::string& name);
 
 struct LatencyBenchConfig {
@@ -82,6 +84,7 @@ struct HopFigure {
 
 struct LayoutReport {
   BenchLayout layout = BenchLayout::kInProcess;
+  std::string name;            ///< The layout's name, or the file's path.
   LatencyStats to_combined;    ///< observation -> S_comb
   LatencyStats to_candidates;  ///< observation -> candidates
   std::vector<ProcessUsage> processes;
@@ -89,9 +92,13 @@ struct LayoutReport {
   std::vector<HopFigure> hops;
 };
 
-/// Runs one layout. Errors: a stage that cannot be made or connected, DDS set-up, a child that
-/// cannot be started; a run in which nothing came back is a report with received 0, not an error.
-Expected<LayoutReport> runLatencyLayout(const LatencyBenchConfig& config, BenchLayout layout);
+/// Runs one layout (`file`: the layout file of kFile). A layout file's processes run as they are
+/// written, with the harness's map size, feature dim and rate put into every stage (a checkpoint
+/// folder moves into the run's temporary folder). Errors: a stage that cannot be made or
+/// connected, a bad layout file, DDS set-up, a child that cannot be started; a run in which
+/// nothing came back is a report with received 0, not an error.
+Expected<LayoutReport> runLatencyLayout(const LatencyBenchConfig& config, BenchLayout layout,
+                                        const std::string& file = "");
 
 /// ddsperf ping/pong (cyclonedds-tools) at each hop's size: fills HopFigure::ddsperf_us.
 void measureDdsperf(const LatencyBenchConfig& config, std::vector<HopFigure>& hops);

@@ -65,7 +65,7 @@ int runBench(BenchOptions& o) {
     spdlog::error("bench latency: {}", s.message());
     return 2;
   }
-  std::vector<BenchLayout> layouts;
+  std::vector<std::pair<BenchLayout, std::string>> layouts;
   std::stringstream ls(o.layouts);
   for (std::string name; std::getline(ls, name, ',');) {
     auto l = divnav::cli::benchLayoutFromName(name);
@@ -73,7 +73,7 @@ int runBench(BenchOptions& o) {
       spdlog::error("bench latency: {}", l.status().message());
       return 2;
     }
-    layouts.push_back(*l);
+    layouts.emplace_back(*l, name);
   }
   std::printf(
       "# bench latency: map %dx%d, dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at "
@@ -82,12 +82,11 @@ int runBench(BenchOptions& o) {
       c.queries, c.frames, c.rate_hz, c.periodMs(), c.release.c_str());
   std::fflush(stdout);
   std::vector<divnav::cli::LayoutReport> reports;
-  for (BenchLayout l : layouts) {
-    std::fprintf(stderr, "layout %s\n", divnav::cli::benchLayoutName(l));
-    auto r = divnav::cli::runLatencyLayout(c, l);
+  for (const auto& [l, name] : layouts) {
+    std::fprintf(stderr, "layout %s\n", name.c_str());
+    auto r = divnav::cli::runLatencyLayout(c, l, name);
     if (!r) {
-      spdlog::error("bench latency: layout {}: {}", divnav::cli::benchLayoutName(l),
-                    r.status().toString());
+      spdlog::error("bench latency: layout {}: {}", name, r.status().toString());
       return 1;
     }
     if (c.ddsperf) divnav::cli::measureDdsperf(c, r->hops);
@@ -117,7 +116,7 @@ void setupBench(CLI::App& app) {
   auto& c = opt->config;
   cmd->add_option("--layout", opt->layouts,
                   "comma list of in-process, all-in-one (one divnav process), per-stage (one "
-                  "process per stage)")
+                  "process per stage), or layout files (deploy/layouts/*.yaml)")
       ->capture_default_str();
   cmd->add_option("--frames", c.frames, "frames per layout")->capture_default_str();
   cmd->add_option("--duration", opt->duration_s, "seconds per layout (instead of --frames)");

@@ -97,6 +97,20 @@ TEST(BenchLatency, PerStageLayoutReportsEveryStageProcessAndHop) {
   for (const auto& p : l.at("processes")) EXPECT_GT(p.at("peak_rss_mib").get<double>(), 0.0);
 }
 
+// A layout file runs as written (here the five stages of the design, blend its own process), with
+// the harness's map and rate put into its stages.
+TEST(BenchLatency, ALayoutFileRunsItsProcesses) {
+  const std::string file = std::string(DIVNAV_SOURCE_DIR) + "/deploy/layouts/per-process.yaml";
+  const json j = runBench("--layout " + file + " --frames 8");
+  ASSERT_EQ(j.at("layouts").size(), 1u);
+  const json& l = j.at("layouts")[0];
+  EXPECT_EQ(l.at("layout"), file);
+  EXPECT_EQ(l.at("processes").size(), 5u);
+  EXPECT_EQ(l.at("obs_to_combined").at("received"), 8) << l.dump(1);
+  EXPECT_EQ(l.at("obs_to_candidates").at("received"), 8) << l.dump(1);
+  EXPECT_GT(stage(l, "blend").at("ticks").get<int>(), 0);
+}
+
 TEST(BenchLatency, BadOptionsAreRefusedNamingThem) {
   const std::string cmd =
       std::string(DIVNAV_CLI) + " bench latency --layout nowhere --frames 2 > /dev/null 2>&1";
@@ -105,6 +119,10 @@ TEST(BenchLatency, BadOptionsAreRefusedNamingThem) {
                                 " bench latency --layout in-process --test-delay mission:5 "
                                 "> /dev/null 2>&1";
   EXPECT_NE(std::system(bad_delay.c_str()), 0);
+  const std::string no_file = std::string(DIVNAV_CLI) +
+                              " bench latency --layout /nonexistent/layout.yaml --frames 2 "
+                              "> /dev/null 2>&1";
+  EXPECT_NE(std::system(no_file.c_str()), 0);
 }
 
 }  // namespace
