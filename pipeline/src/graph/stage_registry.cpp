@@ -23,8 +23,9 @@ Status bad(const std::string& where, const std::string& what) {
 ConfigFields::ConfigFields(const YAML::Node& node, std::string where)
     : node_(node),
       where_(std::move(where)),
-      known_{"type",    "name",          "period_ms",        "phase_ms",
-             "release", "min_period_ms", "max_input_age_ms", "max_wait_ms", "test_delay_ms"} {}
+      known_{"type",         "name",          "period_ms",        "phase_ms",
+             "release",      "min_period_ms", "max_input_age_ms", "max_wait_ms",
+             "test_delay_ms"} {}
 
 template <typename T>
 Status ConfigFields::getAs(const char* key, T& out, const char* type_name) {
