@@ -19,7 +19,6 @@
 #include <fstream>
 #include <map>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -382,21 +381,46 @@ void stopChildren(std::vector<Child>& children) {
 }
 
 /// The children's hop lines: "[proc] hop divnav/X: n=.. p50_us=.. p99_us=.. max_us=..
-/// mean_bytes=..".
+/// mean_bytes=..". (A hand parser: std::regex trips gcc 12's maybe-uninitialized warning under
+/// the sanitizers.)
 void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
-  static const std::regex re(
-      R"(\[([\w.-]+)\] hop divnav/(\w+): n=(\d+) p50_us=([\d.]+) p99_us=([\d.]+) max_us=[\d.]+ mean_bytes=(\d+))");
-  for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) {
-    const int n = std::stoi((*it)[3]);
-    if (n == 0) continue;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const std::string mark = "] hop divnav/";
+    const auto at = line.find(mark);
+    if (at == std::string::npos) continue;
+    const auto open = line.rfind('[', at);
+    const auto colon = line.find(':', at + mark.size());
+    if (open == std::string::npos || colon == std::string::npos) continue;
     HopFigure h;
-    h.into = (*it)[1];
-    h.topic = (*it)[2];
-    h.n = n;
-    h.p50_us = std::stod((*it)[4]);
-    h.p99_us = std::stod((*it)[5]);
-    h.bytes = std::stod((*it)[6]);
-    hops.push_back(h);
+    h.into = line.substr(open + 1, at - open - 1);
+    h.topic = line.substr(at + mark.size(), colon - at - mark.size());
+    std::istringstream fields(line.substr(colon + 1));
+    bool complete = true;
+    int found = 0;
+    for (std::string f; fields >> f;) {
+      const auto eq = f.find('=');
+      if (eq == std::string::npos) continue;
+      const std::string key = f.substr(0, eq);
+      const std::string value = f.substr(eq + 1);
+      try {
+        if (key == "n") {
+          h.n = std::stoi(value);
+        } else if (key == "p50_us") {
+          h.p50_us = std::stod(value);
+        } else if (key == "p99_us") {
+          h.p99_us = std::stod(value);
+        } else if (key == "mean_bytes") {
+          h.bytes = std::stod(value);
+        } else {
+          continue;
+        }
+        ++found;
+      } catch (const std::exception&) {
+        complete = false;
+      }
+    }
+    if (complete && found == 4 && h.n > 0) hops.push_back(h);
   }
 }
 
