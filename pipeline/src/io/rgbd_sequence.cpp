@@ -102,11 +102,10 @@ Status checkPose(const Eigen::Matrix4d& T, const fs::path& path, int line) {
 }
 
 /// pose.txt: one `tx ty tz qx qy qz qw` line per frame.
-Expected<std::vector<Eigen::Matrix4d>> readSlambook2Poses(const fs::path& path) {
-  auto text = readTextFile(path, "slambook2 poses, one 'tx ty tz qx qy qz qw' line per frame");
-  if (!text) return text.status();
+Expected<std::vector<Eigen::Matrix4d>> parseSlambook2Poses(const std::string& text,
+                                                           const fs::path& path) {
   std::vector<Eigen::Matrix4d> poses;
-  for (const TextLine& line : contentLines(*text)) {
+  for (const TextLine& line : contentLines(text)) {
     if (line.tokens.size() != 7) {
       return Status{ErrorCode::kParse, location(path, line.number) + " has " +
                                            std::to_string(line.tokens.size()) +
@@ -133,10 +132,9 @@ Expected<std::vector<Eigen::Matrix4d>> readSlambook2Poses(const fs::path& path) 
 }
 
 /// Open3D .log: per frame a metadata line `i j k`, then the 4x4 matrix row by row.
-Expected<std::vector<Eigen::Matrix4d>> readOpen3dTrajectory(const fs::path& path) {
-  auto text = readTextFile(path, "Open3D trajectory: per frame 'i j k' then a 4x4 matrix");
-  if (!text) return text.status();
-  const std::vector<TextLine> lines = contentLines(*text);
+Expected<std::vector<Eigen::Matrix4d>> parseOpen3dTrajectory(const std::string& text,
+                                                             const fs::path& path) {
+  const std::vector<TextLine> lines = contentLines(text);
   if (lines.size() % 5 != 0) {
     return Status{ErrorCode::kParse,
                   path.filename().string() + " has " + std::to_string(lines.size()) +
@@ -289,7 +287,18 @@ CameraIntrinsics slambook2DefaultIntrinsics() {
 Expected<CameraIntrinsics> readCameraIntrinsicsJson(const std::filesystem::path& path) {
   auto text = readTextFile(path, "camera intrinsics JSON");
   if (!text) return text.status();
-  nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  return parseCameraIntrinsicsJson(*text, path);
+}
+
+Expected<std::vector<Eigen::Matrix4d>> parseRgbdPoses(RgbdFormat format, const std::string& text,
+                                                      const std::filesystem::path& path) {
+  return format == RgbdFormat::kSlambook2 ? parseSlambook2Poses(text, path)
+                                          : parseOpen3dTrajectory(text, path);
+}
+
+Expected<CameraIntrinsics> parseCameraIntrinsicsJson(std::string_view text,
+                                                     const std::filesystem::path& path) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) {
     return Status{ErrorCode::kParse, path.string() + " is not a JSON object"};
   }
@@ -407,8 +416,13 @@ Expected<RgbdSequence> RgbdSequence::open(RgbdFormat format, const std::filesyst
   // Poses.
   const fs::path pose_path =
       dir / (format == RgbdFormat::kSlambook2 ? kSlambook2PoseFile : kOpen3dTrajectoryFile);
-  auto poses = format == RgbdFormat::kSlambook2 ? readSlambook2Poses(pose_path)
-                                                : readOpen3dTrajectory(pose_path);
+  auto pose_text = readTextFile(pose_path, format == RgbdFormat::kSlambook2
+                                               ? "slambook2 poses, one 'tx ty tz qx qy qz qw' line "
+                                                 "per frame"
+                                               : "Open3D trajectory: per frame 'i j k' then a 4x4 "
+                                                 "matrix");
+  if (!pose_text) return pose_text.status();
+  auto poses = parseRgbdPoses(format, *pose_text, pose_path);
   if (!poses) return poses.status();
   if (poses->size() != seq.file_numbers_.size()) {
     return Status{ErrorCode::kSizeMismatch,

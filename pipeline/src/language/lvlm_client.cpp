@@ -18,8 +18,9 @@ bool retryableError(ErrorCode code) {
   return code == ErrorCode::kTimeout || code == ErrorCode::kUnavailable || code == ErrorCode::kIo;
 }
 
-/// The content string of a chat completion, strictly.
-Expected<std::string> extractContent(const std::string& body) {
+}  // namespace
+
+Expected<std::string> extractChatContent(const std::string& body) {
   const json reply = json::parse(body, nullptr, false);
   if (reply.is_discarded()) return Status(ErrorCode::kParse, "reply body is not valid JSON");
   if (!reply.is_object()) return Status(ErrorCode::kParse, "reply body is not a JSON object");
@@ -43,8 +44,6 @@ Expected<std::string> extractContent(const std::string& body) {
   }
   return content->get<std::string>();
 }
-
-}  // namespace
 
 LvlmClient::LvlmClient(LvlmConfig config, CircuitBreaker::Clock clock, SleepFn sleep)
     : config_(std::move(config)),
@@ -115,7 +114,7 @@ Expected<std::string> LvlmClient::complete(const json& messages, const std::stri
     } else {
       st.last_http_status = response->status;
       if (response->status == 200) {
-        auto content = extractContent(response->body);
+        auto content = extractChatContent(response->body);
         if (content) {
           breaker_.recordSuccess();
           return content;

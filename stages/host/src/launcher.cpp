@@ -105,34 +105,25 @@ bool forward(ChildProc& c) {
 
 }  // namespace
 
-Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
+Expected<Layout> parseLayout(const YAML::Node& layout) {
   if (!layout || !layout.IsMap()) return bad("layout must be a YAML map");
+  Layout out;
   graph::ConfigFields f(layout, "layout");
-  std::string name = "layout";
-  int restart_limit = 3;
-  int stop_timeout_ms = 10000;
-  for (Status s : {f.get("name", name), f.get("restart_limit", restart_limit),
-                   f.get("stop_timeout_ms", stop_timeout_ms)}) {
+  for (Status s : {f.get("name", out.name), f.get("restart_limit", out.restart_limit),
+                   f.get("stop_timeout_ms", out.stop_timeout_ms)}) {
     if (!s) return s;
   }
   (void)f.child("dds");
   (void)f.child("bridge");
   (void)f.child("processes");
   if (Status s = f.finish(); !s) return s;
-  if (restart_limit < 0 || stop_timeout_ms < 0) {
+  if (out.restart_limit < 0 || out.stop_timeout_ms < 0) {
     return bad("layout: restart_limit and stop_timeout_ms must be >= 0");
   }
   const YAML::Node procs = layout["processes"];
   if (!procs || !procs.IsSequence() || procs.size() == 0) {
     return bad("layout: 'processes' must be a non-empty list");
   }
-  const fs::path dir = options.work_dir.empty() ? fs::temp_directory_path() /
-                                                      ("divnav-launch-" + std::to_string(getpid()))
-                                                : fs::path(options.work_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) return Status(ErrorCode::kIo, "cannot create " + dir.string());
-  std::vector<ChildProc> children;
   for (const YAML::Node& p : procs) {
     graph::ConfigFields pf(p, "layout process");
     std::string pname, host;
@@ -156,11 +147,36 @@ Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
     if (p["health_period_ms"]) cfg["health_period_ms"] = p["health_period_ms"];
     if (p["rt"]) cfg["rt"] = p["rt"];
     cfg["stages"] = p["stages"];
+    out.processes.push_back(Layout::Process{pname, cfg});
+  }
+  if (layout["dds"]) {
+    auto o = parseDdsOptions(layout["dds"], "layout dds");
+    if (!o) return o.status();
+    out.dds = *o;
+  }
+  return out;
+}
+
+Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
+  auto parsed = parseLayout(layout_node);
+  if (!parsed) return parsed.status();
+  const Layout& layout = *parsed;
+  const std::string& name = layout.name;
+  const int restart_limit = layout.restart_limit;
+  const int stop_timeout_ms = layout.stop_timeout_ms;
+  const fs::path dir = options.work_dir.empty() ? fs::temp_directory_path() /
+                                                      ("divnav-launch-" + std::to_string(getpid()))
+                                                : fs::path(options.work_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Status(ErrorCode::kIo, "cannot create " + dir.string());
+  std::vector<ChildProc> children;
+  for (const Layout::Process& p : layout.processes) {
     ChildProc c;
-    c.name = pname;
-    c.config_path = (dir / (pname + ".yaml")).string();
+    c.name = p.name;
+    c.config_path = (dir / (p.name + ".yaml")).string();
     std::ofstream out(c.config_path);
-    out << cfg << "\n";
+    out << p.config << "\n";
     if (!out) return Status(ErrorCode::kIo, "cannot write " + c.config_path);
     children.push_back(std::move(c));
   }
@@ -169,12 +185,7 @@ Status runLayout(const YAML::Node& layout, const LaunchOptions& options) {
   std::optional<DdsSession> session;
   std::optional<dds::HealthMonitor> health;
   {
-    DdsOptions dds_options;
-    if (layout["dds"]) {
-      auto o = parseDdsOptions(layout["dds"], "layout dds");
-      if (!o) return o.status();
-      dds_options = *o;
-    }
+    const DdsOptions& dds_options = layout.dds;
     if (dds_options.enabled) {
       auto s = openDdsSession(dds_options, "launch");
       if (s) {

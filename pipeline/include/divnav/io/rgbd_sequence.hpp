@@ -44,6 +44,15 @@ CameraIntrinsics slambook2DefaultIntrinsics();
 /// - explicit: {"width", "height", "fx", "fy", "cx", "cy"}.
 /// Errors (kIo, kParse, kInvalidArgument) name the file and what to change. Thread safe.
 Expected<CameraIntrinsics> readCameraIntrinsicsJson(const std::filesystem::path& path);
+/// readCameraIntrinsicsJson() of a file's text; `path` only names the file in errors.
+Expected<CameraIntrinsics> parseCameraIntrinsicsJson(std::string_view text,
+                                                     const std::filesystem::path& path);
+
+/// The poses of a format's pose file (slambook2 pose.txt or Open3D trajectory.log) from the file's
+/// text, validated as RgbdSequence::open() does; `path` only names the file in errors (kParse
+/// with the line number, kBadPose / kNonFinite). Thread safe.
+Expected<std::vector<Eigen::Matrix4d>> parseRgbdPoses(RgbdFormat format, const std::string& text,
+                                                      const std::filesystem::path& path);
 
 struct RgbdSequenceOptions {
   /// Optional JSON file (see readCameraIntrinsicsJson) replacing the format's intrinsics.

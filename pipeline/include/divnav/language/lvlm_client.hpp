@@ -40,6 +40,11 @@ struct LvlmCallStats {
   long last_http_status = 0;
 };
 
+/// The content string of a chat-completions reply body (choices[0].message.content), strictly:
+/// kParse naming what is missing (not JSON, no choices, cut off at max_tokens, no string content).
+/// Thread safe.
+Expected<std::string> extractChatContent(const std::string& body);
+
 /// NOT thread safe (one request at a time); the breaker inside is thread safe.
 class LvlmClient {
  public:

@@ -18,10 +18,12 @@
 ///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt.d}]
 
 #include <string>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 #include "divnav/core/status.hpp"
+#include "divnav/host/process_host.hpp"
 
 namespace divnav::host {
 
@@ -29,6 +31,23 @@ struct LaunchOptions {
   std::string executable;  ///< The `divnav` binary to run (default: /proc/self/exe).
   std::string work_dir;    ///< Where process configs are written (default: a temp folder).
 };
+
+/// A checked layout: what runLayout() starts.
+struct Layout {
+  struct Process {
+    std::string name;
+    YAML::Node config;  ///< The `divnav process` config of this process (name, dds, bridge, ...).
+  };
+  std::string name = "layout";
+  int restart_limit = 3;
+  int stop_timeout_ms = 10000;
+  DdsOptions dds;  ///< The layout's dds map (the launcher reads health on it).
+  std::vector<Process> processes;
+};
+
+/// Checks a layout (unknown keys, types, bounds, process names, hosts) without starting anything.
+/// Errors: kInvalidArgument naming the key. The stages are checked by each process, not here.
+Expected<Layout> parseLayout(const YAML::Node& layout);
 
 /// Runs the layout until shutdown is requested or every process has exited for good. Returns ok if
 /// every child finally exited with status 0.
