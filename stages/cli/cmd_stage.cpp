@@ -59,7 +59,12 @@ void setupStage(CLI::App& app) {
     YAML::Node process(YAML::NodeType::Map);
     YAML::Node stage_only(YAML::NodeType::Map);
     for (const auto& kv : stage) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) {
+        spdlog::error("{}: every key must be a name (found a key that is not)", config_path);
+        divnav::cli::setExitCode(2);
+        return;
+      }
+      const std::string& key = kv.first.Scalar();
       if (key == "dds" || key == "bridge" || key == "health_period_ms") {
         process[key] = kv.second;
       } else {

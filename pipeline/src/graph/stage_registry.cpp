@@ -82,7 +82,11 @@ Status ConfigFields::finish() const {
   if (!node_.IsMap()) return bad(where_, "config must be a map");
   std::string unknown;
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    // A list, map or null as a key (`[a]: 1`, `: 1`) cannot be a field name; as<std::string>()
+    // would throw.
+    if (!kv.first.IsScalar())
+      return bad(where_, "every key must be a name (found a key that is not)");
+    const std::string& k = kv.first.Scalar();
     if (std::find(known_.begin(), known_.end(), k) == known_.end()) {
       unknown += (unknown.empty() ? "'" : ", '") + k + "'";
     }

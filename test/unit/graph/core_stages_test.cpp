@@ -325,5 +325,22 @@ TEST(StageConfigs, QueryBlendsByDefaultAndABlendStageBesideItIsRefused) {
   }
 }
 
+// Found by the layout_yaml fuzz target (test/fuzz/corpus/layout_yaml/crash-non-scalar-key): a key
+// that is a list, a map or null made ConfigFields::finish() throw out of the parser.
+TEST(StageConfigs, AKeyThatIsNotANameIsAClearError) {
+  StageRegistry r;
+  ASSERT_TRUE(registerCoreStages(r).isOk());
+  for (const char* config : {"{[a, b]: 1}", "{{x: 1}: 2}", "{: 3}", "{&a : 4}"}) {
+    auto stage = r.create("blend", YAML::Load(config));
+    ASSERT_FALSE(stage.hasValue()) << config;
+    EXPECT_EQ(stage.status().code(), ErrorCode::kInvalidArgument) << config;
+    EXPECT_NE(stage.status().message().find("key"), std::string::npos) << config;
+  }
+  ConfigFields f(YAML::Load("{alpha: 1, [x]: 2}"), "test");
+  float alpha = 0.0f;
+  EXPECT_TRUE(f.get("alpha", alpha).isOk());
+  EXPECT_FALSE(f.finish().isOk());
+}
+
 }  // namespace
 }  // namespace divnav::graph
