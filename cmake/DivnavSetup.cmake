@@ -41,6 +41,20 @@ if(DIVNAV_SANITIZE)
     -fno-sanitize-recover=all)
   target_link_options(divnav_options INTERFACE -fsanitize=${DIVNAV_SANITIZE})
 endif()
+# DIVNAV_FUZZ: libFuzzer builds of test/fuzz (clang only). Every library gets coverage
+# instrumentation (fuzzer-no-link) and ASan + UBSan; the fuzz executables link libFuzzer's main.
+option(DIVNAV_FUZZ "Build test/fuzz with libFuzzer + ASan + UBSan (clang; deploy/fuzz.sh)" OFF)
+if(DIVNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DIVNAV_FUZZ=ON needs clang (-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  if(DIVNAV_SANITIZE)
+    message(FATAL_ERROR "DIVNAV_FUZZ=ON brings its own sanitizers: leave DIVNAV_SANITIZE empty")
+  endif()
+  target_compile_options(divnav_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(divnav_options INTERFACE -fsanitize=address,undefined)
+endif()
 
 # divnav_module(NAME SOURCES... DEPS...) : a library of pipeline/ or stages/ with the project's flags.
 function(divnav_library name)

@@ -14,3 +14,5 @@ foreach(dir ${integration_dirs})
     add_subdirectory(${dir})
   endif()
 endforeach()
+# Fuzz targets (label fuzz; DIVNAV_FUZZ=ON: libFuzzer builds for deploy/fuzz.sh).
+add_subdirectory(fuzz)
