@@ -53,7 +53,7 @@ for t in "${targets[@]}"; do
   if ! "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
       "${parallel[@]}" -print_final_stats=1 -artifact_prefix="$dir/" \
       "$dir/corpus" "test/fuzz/corpus/$t" 2>&1 | tee "$dir/log.txt" | grep -E \
-      '^#[0-9]+ *(INITED|DONE|pulse)|^stat::|ERROR|SUMMARY|^artifact|Test unit written'; then
+      '^#[0-9]+[[:space:]]+(INITED|DONE)|^stat::|ERROR|SUMMARY|^artifact|Test unit written'; then
     :
   fi
   if compgen -G "$dir/crash-*" > /dev/null || compgen -G "$dir/leak-*" > /dev/null ||
