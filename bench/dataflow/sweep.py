@@ -1,7 +1,7 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Latency sweep over `divnav bench latency`: map size and feature dimension (and optionally
 queries), every layout; writes a Markdown table and, when matplotlib is installed
-(apt install python3-matplotlib), PNG plots of obs -> S_comb p50/p99 against map size and against
+(apt install python3-matplotlib; run with /usr/bin/python3), PNG plots of obs -> S_comb p50/p99 against map size and against
 feature dimension, one line per layout.
 
     bench/dataflow/sweep.py [--build build-release] [--frames 40] [--out docs/images]
@@ -40,6 +40,8 @@ def main():
     p.add_argument("--queries", default="3", help="comma list (each with map 600, dim 768)")
     p.add_argument("--layouts", default="in-process,all-in-one,per-stage")
     p.add_argument("--out", default="docs/images")
+    p.add_argument("--replot", action="store_true",
+                   help="use the JSON of an earlier sweep in OUT/sweep_json instead of running")
     args = p.parse_args()
     jdir = os.path.join(args.out, "sweep_json")
     os.makedirs(jdir, exist_ok=True)
@@ -52,7 +54,11 @@ def main():
     points += [("queries", q, 600, 768, q) for q in queries if q != 3]
     for axis, value, size, dim, q in points:
         path = os.path.join(jdir, f"{axis.replace(' ', '_')}_{value}.json")
-        report = run_point(args, size, dim, q, path)
+        if args.replot:
+            with open(path) as f:
+                report = json.load(f)
+        else:
+            report = run_point(args, size, dim, q, path)
         for layout in report["layouts"]:
             rows.append((axis, value, layout["layout"], layout))
     table = ["| sweep | value | layout | obs -> S_comb p50 / p99 (ms) | obs -> candidates p50 / p99 "
@@ -61,6 +67,10 @@ def main():
         c, k = l["obs_to_combined"], l["obs_to_candidates"]
         cpu = sum(p["cpu_ms_per_frame"] for p in l["processes"])
         rss = sum(p["peak_rss_mib"] for p in l["processes"])
+        if c["received"] == 0:  # nothing came back: no latency to show
+            table.append(f"| {axis} | {value} | {layout} | nothing back | nothing back | "
+                         f"{c['lost']} of {c['sent']} | {cpu:.1f} | {rss:.0f} |")
+            continue
         table.append(f"| {axis} | {value} | {layout} | {c['p50_ms']:.1f} / {c['p99_ms']:.1f} | "
                      f"{k['p50_ms']:.1f} / {k['p99_ms']:.1f} | {c['lost']} | {cpu:.1f} | {rss:.0f} |")
     md = os.path.join(args.out, "latency_sweep.md")
@@ -72,13 +82,15 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        print("matplotlib not installed (apt install python3-matplotlib): no plots", file=sys.stderr)
+        print("matplotlib not installed (apt install python3-matplotlib; run with /usr/bin/python3): no plots", file=sys.stderr)
         return 0
     for axis, name in (("map size", "latency_vs_map_size.png"),
                        ("feature dim", "latency_vs_feature_dim.png")):
         fig, ax = plt.subplots(figsize=(6, 4))
         for layout in args.layouts.split(","):
-            pts = sorted((v, l) for a, v, lay, l in rows if a == axis and lay == layout)
+            pts = sorted(((v, l) for a, v, lay, l in rows
+                          if a == axis and lay == layout and l["obs_to_combined"]["received"] > 0),
+                         key=lambda p: p[0])
             if not pts:
                 continue
             xs = [v for v, _ in pts]

@@ -124,6 +124,9 @@ struct Endpoint {
   std::atomic<bool> stop{false};
   std::vector<std::int64_t> combined_ns;  // written by the collector thread only
   std::vector<std::int64_t> candidates_ns;
+  std::vector<std::int64_t> combined_at_ns,
+      candidates_at_ns;                ///< Per source seq: arrival (0: none)
+  std::vector<std::int64_t> stamp_ns;  ///< Per source seq: the frame's stamp (the feeder's)
   std::vector<std::uint8_t> seen_combined, seen_candidates;
   std::atomic<std::uint64_t> last_seq{0};
   std::atomic<int> combined_back{0};  ///< Frames with an S_comb back (for the progress line)
@@ -144,15 +147,20 @@ struct Endpoint {
     bus.setSubscriber(nullptr, nullptr);
     seen_combined.assign(static_cast<std::size_t>(frames) + 2, 0);
     seen_candidates.assign(static_cast<std::size_t>(frames) + 2, 0);
+    combined_at_ns.assign(static_cast<std::size_t>(frames) + 2, 0);
+    candidates_at_ns.assign(static_cast<std::size_t>(frames) + 2, 0);
+    stamp_ns.assign(static_cast<std::size_t>(frames) + 2, 0);
     combined_ns.reserve(static_cast<std::size_t>(frames));
     candidates_ns.reserve(static_cast<std::size_t>(frames));
   }
 
-  static bool note(std::uint64_t seq, std::int64_t stamp_ns, std::vector<std::uint8_t>& seen,
-                   std::vector<std::int64_t>& out) {
+  static bool note(std::uint64_t seq, std::int64_t stamp, std::vector<std::uint8_t>& seen,
+                   std::vector<std::int64_t>& out, std::vector<std::int64_t>& at) {
     if (seq == 0 || seq >= seen.size() || seen[seq]) return false;  // the first of each frame
     seen[seq] = 1;
-    out.push_back(monotonicNowNs() - stamp_ns);
+    const std::int64_t now = monotonicNowNs();
+    out.push_back(now - stamp);
+    at[seq] = now;
     return true;
   }
 
@@ -162,12 +170,14 @@ struct Endpoint {
       while (!stop.load(std::memory_order_acquire)) {
         const std::uint32_t seen_count = wake.current();
         while (auto m = combined_in.take()) {
-          if (note(m->header.source_seq, m->header.source_stamp_ns, seen_combined, combined_ns)) {
+          if (note(m->header.source_seq, m->header.source_stamp_ns, seen_combined, combined_ns,
+                   combined_at_ns)) {
             combined_back.fetch_add(1, std::memory_order_relaxed);
           }
         }
         while (auto m = candidates_in.take()) {
-          note(m->header.source_seq, m->header.source_stamp_ns, seen_candidates, candidates_ns);
+          note(m->header.source_seq, m->header.source_stamp_ns, seen_candidates, candidates_ns,
+               candidates_at_ns);
           last_seq.store(m->header.source_seq, std::memory_order_release);
         }
         (void)wake.waitChangedUntilNs(seen_count, monotonicNowNs() + 100'000'000, &stop);
@@ -232,6 +242,7 @@ struct Endpoint {
     for (std::size_t i = 0; i < p->data.size(); ++i) p->data[i] = hashUniform(seq * 1000003 + i);
     // The frame's stamp when it enters the graph (making the synthetic frame is not the graph's).
     o->header.source_stamp_ns = monotonicNowNs();
+    stamp_ns[seq] = o->header.source_stamp_ns;
     p->header.source_stamp_ns = o->header.source_stamp_ns;
     q->header = o->header;  // the camera pose of the frame (what select steers by)
     q->T_W_C = o->T_W_C;
@@ -279,6 +290,30 @@ void feed(Endpoint& e, const LatencyBenchConfig& c) {
   std::this_thread::sleep_for(std::chrono::milliseconds(50));  // stragglers of the last frame
 }
 
+/// The timeline of the frame whose candidates came back with the median latency.
+FrameTimeline frameTimeline(const Endpoint& e, const std::vector<std::unique_ptr<Stage>>& stages) {
+  std::vector<std::pair<std::int64_t, std::uint64_t>> by_latency;
+  for (std::uint64_t seq = 1; seq < e.candidates_at_ns.size(); ++seq) {
+    if (e.candidates_at_ns[seq] > 0 && e.combined_at_ns[seq] > 0 && e.stamp_ns[seq] > 0) {
+      by_latency.emplace_back(e.candidates_at_ns[seq] - e.stamp_ns[seq], seq);
+    }
+  }
+  FrameTimeline t;
+  if (by_latency.empty()) return t;
+  std::sort(by_latency.begin(), by_latency.end());
+  t.frame = by_latency[by_latency.size() / 2].second;
+  const std::int64_t stamp = e.stamp_ns[t.frame];
+  auto ms = [&](std::int64_t ns) { return static_cast<double>(ns - stamp) / 1e6; };
+  for (const auto& s : stages) {
+    const runtime::TickTrace* trace = s->tickTrace();
+    const runtime::TickTrace::Entry* entry = trace ? trace->find(t.frame) : nullptr;
+    if (entry != nullptr) t.stages.push_back({s->name(), ms(entry->start_ns), ms(entry->end_ns)});
+  }
+  t.combined_ms = ms(e.combined_at_ns[t.frame]);
+  t.candidates_ms = ms(e.candidates_at_ns[t.frame]);
+  return t;
+}
+
 void finishLatencies(const LatencyBenchConfig& c, Endpoint& e, LayoutReport& r) {
   // Every observation sent counts: a frame the graph did not carry through (a test drop
   // included: the harness does not excuse its own faults) is a gap in what came back.
@@ -306,6 +341,7 @@ Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
   e.startCollector();
   runtime::SteadyClock clock;
   std::vector<std::unique_ptr<StageThread>> threads;
+  for (auto& s : stages) s->enableTickTrace();
   for (auto& s : stages) {
     if (Status st = s->start(); !st) {
       for (auto& t : threads) t->stopAndJoin();
@@ -327,6 +363,7 @@ Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
   r.processes.push_back(
       {"in-process (less making the frames)", cpu_ms, cpu_ms / c.periodMs(), after.peak_rss_mib});
   finishLatencies(c, e, r);
+  r.timeline = frameTimeline(e, stages);
   return r;
 }
 
@@ -707,6 +744,20 @@ std::string formatLayoutReport(const LatencyBenchConfig& c, const LayoutReport& 
     o << line;
   }
   o << runtime::formatHealthTable(r.stages);
+  if (r.timeline.frame > 0) {
+    std::snprintf(line, sizeof line,
+                  "%-11s frame %llu (median candidates latency), ms from its stamp:", name,
+                  static_cast<unsigned long long>(r.timeline.frame));
+    o << line;
+    for (const auto& span : r.timeline.stages) {
+      std::snprintf(line, sizeof line, "  %s %.2f-%.2f", span.stage.c_str(), span.start_ms,
+                    span.end_ms);
+      o << line;
+    }
+    std::snprintf(line, sizeof line, "  S_comb back %.2f, candidates back %.2f\n",
+                  r.timeline.combined_ms, r.timeline.candidates_ms);
+    o << line;
+  }
   for (const auto& h : r.hops) {
     std::snprintf(line, sizeof line,
                   "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg",
@@ -759,6 +810,17 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                            {"p99_us", h.p99_us},
                            {"bytes", h.bytes},
                            {"ddsperf_us", h.ddsperf_us}});
+    }
+    if (r.timeline.frame > 0) {
+      nlohmann::json spans = nlohmann::json::array();
+      for (const auto& span : r.timeline.stages) {
+        spans.push_back(
+            {{"stage", span.stage}, {"start_ms", span.start_ms}, {"end_ms", span.end_ms}});
+      }
+      l["timeline"] = {{"frame", r.timeline.frame},
+                       {"stages", spans},
+                       {"combined_back_ms", r.timeline.combined_ms},
+                       {"candidates_back_ms", r.timeline.candidates_ms}};
     }
     j["layouts"].push_back(l);
   }

@@ -9,8 +9,10 @@
 /// came back. Three deployments: in-process (StageThreads on one Bus), all-in-one (one
 /// `divnav process` child, inputs and outputs over DDS), per-stage (one child per stage, every
 /// topic over DDS); the children's per-hop latencies (bridge to bridge) are collected from their
-/// logs. Anchors: Apex.AI performance_test (stamp in the message, loss from sequence gaps, CPU
-/// and memory per run) and Cyclone's ddsperf (run at each hop's payload size with --ddsperf).
+/// logs. In process, the stages' tick traces (runtime/tick_trace.hpp) give the timeline of one
+/// frame (FrameTimeline; bench/dataflow/gantt.py draws it). Anchors: Apex.AI performance_test
+/// (stamp in the message, loss from sequence gaps, CPU and memory per run) and Cyclone's ddsperf
+/// (run at each hop's payload size with --ddsperf).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -82,6 +84,21 @@ struct HopFigure {
   double ddsperf_us = 0.0;  ///< ddsperf's one-way mean at that size (0: not run).
 };
 
+/// Where one frame's time went (in-process layout only: the stages' tick traces): for the frame
+/// with the median obs -> candidates latency, each stage's tick that carried it, relative to the
+/// frame's stamp, and when S_comb and the candidates arrived back.
+struct FrameTimeline {
+  std::uint64_t frame = 0;  ///< Source sequence number (0: no timeline).
+  struct StageSpan {
+    std::string stage;
+    double start_ms = 0.0;
+    double end_ms = 0.0;
+  };
+  std::vector<StageSpan> stages;
+  double combined_ms = 0.0;
+  double candidates_ms = 0.0;
+};
+
 struct LayoutReport {
   BenchLayout layout = BenchLayout::kInProcess;
   std::string name;            ///< The layout's name, or the file's path.
@@ -90,6 +107,7 @@ struct LayoutReport {
   std::vector<ProcessUsage> processes;
   std::vector<runtime::HealthRow> stages;
   std::vector<HopFigure> hops;
+  FrameTimeline timeline;
 };
 
 /// Runs one layout (`file`: the layout file of kFile). A layout file's processes run as they are

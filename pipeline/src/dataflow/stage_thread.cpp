@@ -21,11 +21,18 @@ void StageThread::run() {
                                         &stage_.wake());
   scheduler.run(
       [this](const runtime::Tick& t) {
+        runtime::TickTrace* trace = stage_.tickTrace();
+        const std::uint64_t seq_before = trace ? stage_.health().lastSourceSeq() : 0;
+        const std::int64_t start_ns = trace ? runtime::monotonicNowNs() : 0;
         // TEST ONLY: a known extra time before the work (its outputs come that much later).
         if (const std::int64_t delay = stage_.testDelayNs(); delay > 0) {
           std::this_thread::sleep_for(std::chrono::nanoseconds(delay));
         }
         stage_.tick(TickContext{t.index, clock_.nowNs(), t.skipped_before, t.by_input});
+        if (trace) {
+          const std::uint64_t seq = stage_.health().lastSourceSeq();
+          if (seq != seq_before) trace->record(seq, start_ns, runtime::monotonicNowNs());
+        }
       },
       &stop_);
   stage_.stop();

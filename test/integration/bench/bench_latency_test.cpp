@@ -79,6 +79,20 @@ TEST(BenchLatency, AnInjectedDelayShowsUpWhereItIsAndADroppedFrameAsLost) {
   const double comb_extra = s.at("obs_to_combined").at("p50_ms").get<double>() -
                             b.at("obs_to_combined").at("p50_ms").get<double>();
   EXPECT_LT(comb_extra, 0.6 * 40) << s.dump(1);
+  // The timeline of one frame: every stage's tick that carried it (a tick may start before the
+  // frame reaches the stage: released by another input, here select by the pose), select's
+  // holding the delay, and the candidates back after select's tick ended.
+  const json& t = s.at("timeline");
+  ASSERT_EQ(t.at("stages").size(), 4u) << t.dump(1);
+  for (const auto& span : t.at("stages")) {
+    EXPECT_GE(span.at("start_ms").get<double>(), 0.0) << t.dump(1);  // after the frame's stamp
+    EXPECT_GE(span.at("end_ms").get<double>(), span.at("start_ms").get<double>());
+  }
+  const json& select = t.at("stages")[3];
+  EXPECT_EQ(select.at("stage"), "select");
+  EXPECT_GE(select.at("end_ms").get<double>() - select.at("start_ms").get<double>(), 0.9 * 40)
+      << t.dump(1);
+  EXPECT_GE(t.at("candidates_back_ms").get<double>(), select.at("end_ms").get<double>() - 1.0);
 }
 
 TEST(BenchLatency, PerStageLayoutReportsEveryStageProcessAndHop) {

@@ -9,6 +9,7 @@
 /// except through topics.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -17,6 +18,7 @@
 #include "divnav/dataflow/msg_header.hpp"
 #include "divnav/runtime/fixed_rate_scheduler.hpp"
 #include "divnav/runtime/stage_health.hpp"
+#include "divnav/runtime/tick_trace.hpp"
 #include "divnav/runtime/wake_signal.hpp"
 
 namespace divnav::dataflow {
@@ -69,6 +71,11 @@ class Stage {
   /// a benchmark harness can be checked against a known delay. Lockstep ignores it. 0: none.
   void setTestDelayNs(std::int64_t ns) noexcept { test_delay_ns_ = ns; }
   std::int64_t testDelayNs() const noexcept { return test_delay_ns_; }
+  /// Benchmarks only: keep per-frame tick times (runtime/tick_trace.hpp) when the stage runs on
+  /// a StageThread. Set up before the thread starts; read tickTrace() after it stopped.
+  void enableTickTrace() { tick_trace_ = std::make_unique<runtime::TickTrace>(); }
+  runtime::TickTrace* tickTrace() noexcept { return tick_trace_.get(); }
+  const runtime::TickTrace* tickTrace() const noexcept { return tick_trace_.get(); }
   /// Whether the stage is released by its inputs (and so may wait for them).
   bool releasedByInput() const noexcept { return schedule_.release == runtime::Release::kInput; }
 
@@ -97,6 +104,7 @@ class Stage {
   std::int64_t max_input_age_ns_ = 0;
   std::int64_t max_wait_ns_ = 0;
   std::int64_t test_delay_ns_ = 0;
+  std::unique_ptr<runtime::TickTrace> tick_trace_;
   std::uint64_t rejected_logged_ = 0;
   std::uint64_t lost_logged_ = 0;
   std::uint64_t stale_logged_ = 0;

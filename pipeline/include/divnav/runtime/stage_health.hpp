@@ -60,6 +60,9 @@ class StageHealth {
   void addDeadlineMissed(std::uint64_t n) noexcept {
     deadline_missed_.fetch_add(n, std::memory_order_relaxed);
   }
+  std::uint64_t lastSourceSeq() const noexcept {
+    return last_source_seq_.load(std::memory_order_relaxed);
+  }
   void setLastSourceSeq(std::uint64_t seq) noexcept {
     last_source_seq_.store(seq, std::memory_order_relaxed);
   }
