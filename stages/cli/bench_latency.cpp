@@ -36,6 +36,7 @@
 #include "divnav/dds/participant.hpp"
 #include "divnav/graph/stage_registry.hpp"
 #include "health_json.hpp"
+#include "text_file.hpp"
 
 extern char** environ;
 
@@ -48,13 +49,6 @@ namespace {
 
 constexpr const char* kStageTypes[] = {"integrate", "update", "query", "select"};
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 /// CPU seconds (user + system) and peak resident set (MiB) of a process (0: this one), from
 /// /proc; zeros if it is gone.
 struct ProcSample {
@@ -64,7 +58,7 @@ struct ProcSample {
 ProcSample procSample(pid_t pid) {
   const std::string base = pid == 0 ? std::string("/proc/self") : "/proc/" + std::to_string(pid);
   ProcSample u;
-  const std::string text = readFile(base + "/stat");
+  const std::string text = readTextFile(base + "/stat");
   const auto close = text.rfind(')');
   if (close != std::string::npos && close + 2 < text.size()) {
     std::istringstream in(text.substr(close + 2));
@@ -523,7 +517,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   setenv("DIVNAV_DDS_TAG", tag.c_str(), 1);
   const fs::path dir = fs::temp_directory_path() / tag;
   fs::create_directories(dir);
-  auto dom = dds::Domain::create(domain, readFile(c.cyclone_config));
+  auto dom = dds::Domain::create(domain, readTextFile(c.cyclone_config));
   if (!dom) return dom.status();
   auto participant = dds::Participant::create(domain);
   if (!participant) return participant.status();
@@ -591,7 +585,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   }
   (*bridges)->stop(200);
   e.stopCollector();
-  for (auto& ch : children) collectHops(readFile(ch.log), r.hops);
+  for (auto& ch : children) collectHops(readTextFile(ch.log), r.hops);
   const bridge::HopSummary own = (*bridges)->find(topics::kCombined.name)->hopSummary();
   if (own.count > 0) {
     r.hops.push_back({topics::kCombined.name, "bench", static_cast<int>(own.count), own.p50_us,

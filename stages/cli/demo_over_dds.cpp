@@ -40,6 +40,7 @@
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/shutdown.hpp"
 #include "divnav/sim/sim_random.hpp"
+#include "text_file.hpp"
 
 #ifndef DIVNAV_DEFAULT_DDS_CONFIG
 #define DIVNAV_DEFAULT_DDS_CONFIG ""
@@ -184,13 +185,6 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
   return layout;
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 /// `divnav launch LAYOUT` as a child in its own process group (a terminal's Ctrl-C reaches only
 /// the demo, which stops the launcher), SIGINT to it if the demo dies, output to `log`.
 Expected<pid_t> spawnLauncher(const std::string& layout, const std::string& work_dir,
@@ -294,7 +288,7 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   inf.processes = static_cast<int>(layout["processes"].size());
 
   // The monitor: our own bus whose topics are all bridged from DDS.
-  auto dom = dds::Domain::create(static_cast<dds_domainid_t>(domain), readFile(cyclone));
+  auto dom = dds::Domain::create(static_cast<dds_domainid_t>(domain), readTextFile(cyclone));
   if (!dom) return dom.status();
   auto participant = dds::Participant::create(static_cast<dds_domainid_t>(domain));
   if (!participant) return participant.status();

@@ -11,7 +11,7 @@
 #include "divnav/graph/stage_registry.hpp"
 #include "divnav/host/process_host.hpp"
 #include "divnav/sim_stages/simulated_stages.hpp"
-#include "fuzz_support.hpp"
+#include "fuzz_yaml.hpp"
 
 namespace {
 
@@ -51,14 +51,10 @@ bool harmless(const YAML::Node& n, int& budget) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   divnav::fuzz::quietLogs();
-  YAML::Node node;
-  try {
-    node = YAML::Load(std::string(divnav::fuzz::asText(data, size)));
-  } catch (const YAML::Exception&) {
-    return 0;  // loadYamlFile: kParse
-  }
+  const auto node = divnav::fuzz::asYaml(data, size);
+  if (!node) return 0;
   int budget = 4096;
-  if (!harmless(node, budget)) return 0;
-  (void)divnav::host::ProcessHost::create(node, registry());
+  if (!harmless(*node, budget)) return 0;
+  (void)divnav::host::ProcessHost::create(*node, registry());
   return 0;
 }

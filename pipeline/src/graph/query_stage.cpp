@@ -45,7 +45,7 @@ Status QueryStage::connect(Bus& bus) {
 
 void QueryStage::tick(const TickContext& ctx) {
   const GridGeometry& g = config_.map.grid;
-  const int tiles_x = (g.size_x + config_.map.tile_size_cells - 1) / config_.map.tile_size_cells;
+  const int tiles_x = config_.map.tilesX();
   const std::uint64_t lost_before = tiles_.dropped();
   bool batch_done = false;  // a whole batch (a frame's tiles) arrived, or a newer one started
   while (auto t = tiles_.take()) {
@@ -165,17 +165,20 @@ void QueryStage::publishWindow(int x0, int y0, int x1, int y1, bool full) {
   const int n = engine_.queryCount();
   for (int q = 0; q < n; ++q)
     layer_ptrs_[static_cast<std::size_t>(q)] = engine_.similarity(q).data();
-  if (!publishLayers(out_, w, full, n, "similarity buffers (pool exhausted)")) return;
+  if (!publishLayers(out_, w, full, std::span(layer_ptrs_.data(), static_cast<std::size_t>(n)),
+                     "similarity buffers (pool exhausted)")) {
+    return;
+  }
   if (full) ticks_since_full_ = 0;
   health().setLastSourceSeq(last_header_.source_seq);
   if (!config_.combine) return;
   // The same window of S_comb (the engine blended every recomputed cell as it went).
-  layer_ptrs_[0] = engine_.combined().data();
-  (void)publishLayers(combined_out_, w, full, 1, "combined-map buffers (pool exhausted)");
+  const float* combined[] = {engine_.combined().data()};
+  (void)publishLayers(combined_out_, w, full, combined, "combined-map buffers (pool exhausted)");
 }
 
 bool QueryStage::publishLayers(Publisher<MapWindowMsg>& out, const CellWindow& w, bool full,
-                               int layers, const char* what) {
+                               std::span<const float* const> layers, const char* what) {
   Loan<MapWindowMsg> msg = out.loan();
   if (!msg) {
     lost(what, 1);
@@ -188,14 +191,12 @@ bool QueryStage::publishLayers(Publisher<MapWindowMsg>& out, const CellWindow& w
   msg->grid_size_x = g.size_x;
   msg->grid_size_y = g.size_y;
   msg->window = w;
-  msg->layers = layers;
+  msg->layers = static_cast<int>(layers.size());
   msg->alpha = engine_.alpha();
   msg->full = full;
-  msg->values.resize(static_cast<std::size_t>(w.cells()) * layers);
+  msg->values.resize(static_cast<std::size_t>(w.cells()) * layers.size());
   float* dst = msg->values.data();
-  for (int l = 0; l < layers; ++l) {
-    dst = copyWindowOut(layer_ptrs_[static_cast<std::size_t>(l)], g.size_x, w, dst);
-  }
+  for (const float* layer : layers) dst = copyWindowOut(layer, g.size_x, w, dst);
   out.publish(std::move(msg));
   return true;
 }

@@ -5,9 +5,10 @@ namespace divnav::graph {
 using namespace dataflow;
 
 TileReplica::TileReplica(const BeliefMapConfig& config) : config_(config) {
-  const int t = config.tile_size_cells > 0 ? config.tile_size_cells : 1;
-  const std::size_t n = static_cast<std::size_t>((config.grid.size_x + t - 1) / t) *
-                        static_cast<std::size_t>((config.grid.size_y + t - 1) / t);
+  // An invalid config (the query stage refuses one before this) holds no tiles.
+  const std::size_t n = config.validate() ? static_cast<std::size_t>(config.tilesX()) *
+                                                static_cast<std::size_t>(config.tilesY())
+                                          : 0;
   held_.resize(n);
   position_.assign(n, -1);
   tiles_.reserve(n);
@@ -18,8 +19,7 @@ Status TileReplica::put(MessageRef<MapTileMsg> msg) {
     return {ErrorCode::kInvalidArgument, "not a tile (empty or a batch marker)"};
   }
   if (Status s = checkTileShape(msg->tile, config_); !s) return s;
-  const int t = config_.tile_size_cells;
-  const int index = msg->tile.tile_y * ((config_.grid.size_x + t - 1) / t) + msg->tile.tile_x;
+  const int index = msg->tile.tile_y * config_.tilesX() + msg->tile.tile_x;
   int& pos = position_[static_cast<std::size_t>(index)];
   if (pos < 0) {
     pos = static_cast<int>(tiles_.size());

@@ -14,9 +14,8 @@ Expected<BeliefMap> BeliefMap::create(const BeliefMapConfig& config) {
 }
 
 BeliefMap::BeliefMap(const BeliefMapConfig& config) : config_(config) {
-  const int t = config_.tile_size_cells;
-  tiles_x_ = (config_.grid.size_x + t - 1) / t;
-  tiles_y_ = (config_.grid.size_y + t - 1) / t;
+  tiles_x_ = config_.tilesX();
+  tiles_y_ = config_.tilesY();
   tiles_.resize(static_cast<std::size_t>(tiles_x_) * tiles_y_);
   scratch_.resize(config_.feature_dim);
   cell_mark_.assign(static_cast<std::size_t>(config_.grid.cellCount()), 0);

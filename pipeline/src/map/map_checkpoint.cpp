@@ -147,8 +147,8 @@ Status readIndex(const std::string& dir, const BeliefMapConfig& c, Index& out) {
                                           std::to_string(cell) + " m, f=" + std::to_string(dim) +
                                           "); use the same config or delete the folder"};
   }
-  const int tiles_x = (c.grid.size_x + c.tile_size_cells - 1) / c.tile_size_cells;
-  const int tiles_y = (c.grid.size_y + c.tile_size_cells - 1) / c.tile_size_cells;
+  const int tiles_x = c.tilesX();
+  const int tiles_y = c.tilesY();
   if (count > static_cast<std::uint32_t>(tiles_x * tiles_y)) {
     return {ErrorCode::kParse, path + ": more tiles than the map has"};
   }
@@ -184,9 +184,9 @@ Expected<CheckpointStore> CheckpointStore::open(const std::string& dir,
   CheckpointStore s;
   s.dir_ = dir;
   s.config_ = config;
-  s.tiles_x_ = (config.grid.size_x + config.tile_size_cells - 1) / config.tile_size_cells;
-  const int tiles_y = (config.grid.size_y + config.tile_size_cells - 1) / config.tile_size_cells;
-  const auto n_tiles = static_cast<std::size_t>(s.tiles_x_) * static_cast<std::size_t>(tiles_y);
+  s.tiles_x_ = config.tilesX();
+  const auto n_tiles =
+      static_cast<std::size_t>(s.tiles_x_) * static_cast<std::size_t>(config.tilesY());
   s.committed_.assign(n_tiles, 0);
   s.written_.assign(n_tiles, 0);
   if (exists(dir)) {
@@ -343,7 +343,7 @@ Status CheckpointStore::load(const std::string& dir, BeliefMap& map, CheckpointM
   Index idx;
   if (Status s = readIndex(dir, c, idx); !s) return s;
   const std::size_t n = static_cast<std::size_t>(c.tile_size_cells) * c.tile_size_cells;
-  const int tiles_x = (c.grid.size_x + c.tile_size_cells - 1) / c.tile_size_cells;
+  const int tiles_x = c.tilesX();
   std::vector<MapTile> tiles(idx.entries.size());
   std::vector<std::uint8_t> bytes;
   for (std::size_t k = 0; k < idx.entries.size(); ++k) {

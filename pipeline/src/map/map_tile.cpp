@@ -4,9 +4,8 @@ namespace divnav {
 
 Status checkTileShape(const MapTile& in, const BeliefMapConfig& config) {
   const int t = config.tile_size_cells;
-  const int tiles_x = (config.grid.size_x + t - 1) / t;
-  const int tiles_y = (config.grid.size_y + t - 1) / t;
-  if (in.tile_x < 0 || in.tile_y < 0 || in.tile_x >= tiles_x || in.tile_y >= tiles_y) {
+  if (in.tile_x < 0 || in.tile_y < 0 || in.tile_x >= config.tilesX() ||
+      in.tile_y >= config.tilesY()) {
     return {ErrorCode::kOutOfRange, "tile coordinates outside the map"};
   }
   const std::size_t n = static_cast<std::size_t>(t) * t;

@@ -14,6 +14,7 @@
 /// stages know the frame is done ("not yet" is never mistaken for "nothing").
 
 #include <array>
+#include <span>
 #include <vector>
 
 #include "divnav/dataflow/map_tile_msg.hpp"
@@ -51,10 +52,11 @@ class QueryStage final : public dataflow::Stage {
  private:
   QueryStage(std::string name, const QueryStageConfig& config);
   void publishWindow(int x0, int y0, int x1, int y1, bool full);
-  /// Publishes window w of the first `layers` maps of layer_ptrs_ on `out`; false (counted lost)
-  /// when no buffer is free.
+  /// Publishes window w of the dense maps `layers` (grid-sized each) on `out`; false (counted
+  /// lost) when no buffer is free.
   bool publishLayers(dataflow::Publisher<dataflow::MapWindowMsg>& out,
-                     const dataflow::CellWindow& w, bool full, int layers, const char* what);
+                     const dataflow::CellWindow& w, bool full, std::span<const float* const> layers,
+                     const char* what);
 
   QueryStageConfig config_;
   TileReplica replica_;
@@ -62,7 +64,7 @@ class QueryStage final : public dataflow::Stage {
   dataflow::Subscription<dataflow::MapTileMsg> tiles_;
   dataflow::Subscription<dataflow::QuerySetMsg> queries_;
   QueryInbox inbox_;
-  std::array<const float*, 64> layer_ptrs_{};  ///< The dense maps of a window (S_i or S_comb).
+  std::array<const float*, 64> layer_ptrs_{};  ///< The S_i maps of a window (scratch).
   dataflow::Publisher<dataflow::MapWindowMsg> out_;
   dataflow::Publisher<dataflow::MapWindowMsg> combined_out_;
   dataflow::MsgHeader last_header_;

@@ -30,6 +30,10 @@ struct BeliefMapConfig {
   static BeliefMapConfig simulation();
   /// Real-robot preset (Spot): 300 x 300 @ 0.2 m, occupied 0.5, radius 0.32 m.
   static BeliefMapConfig realRobot();
+  /// Tiles per row and per column of the map's tile grid (edge tiles may stick out of the grid);
+  /// tile index = tile_y * tilesX() + tile_x. For a valid config (validate()).
+  int tilesX() const noexcept { return (grid.size_x + tile_size_cells - 1) / tile_size_cells; }
+  int tilesY() const noexcept { return (grid.size_y + tile_size_cells - 1) / tile_size_cells; }
   /// One line for logs.
   std::string describe() const;
   /// kInvalidArgument on a non-positive or too large grid (> 2^30 cells), cell size, feature dim,
