@@ -13,7 +13,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # test tools (network isolation for DDS tests)
-  iproute2 util-linux
+  iproute2 util-linux nftables
 )
 
 missing=()

@@ -8,7 +8,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -23,7 +22,6 @@
 #include <thread>
 
 #include "divnav/bridge/bridge.hpp"
-#include "divnav/core/hash_uniform.hpp"
 #include "divnav/dataflow/candidates_msg.hpp"
 #include "divnav/dataflow/map_window_msg.hpp"
 #include "divnav/dataflow/observation_msg.hpp"
@@ -36,6 +34,8 @@
 #include "divnav/dds/participant.hpp"
 #include "divnav/graph/stage_registry.hpp"
 #include "health_json.hpp"
+#include "proc_stats.hpp"
+#include "synthetic_stream.hpp"
 #include "text_file.hpp"
 
 extern char** environ;
@@ -48,40 +48,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kStageTypes[] = {"integrate", "update", "query", "select"};
-
-/// CPU seconds (user + system) and peak resident set (MiB) of a process (0: this one), from
-/// /proc; zeros if it is gone.
-struct ProcSample {
-  double cpu_s = 0.0;
-  double peak_rss_mib = 0.0;
-};
-ProcSample procSample(pid_t pid) {
-  const std::string base = pid == 0 ? std::string("/proc/self") : "/proc/" + std::to_string(pid);
-  ProcSample u;
-  const std::string text = readTextFile(base + "/stat");
-  const auto close = text.rfind(')');
-  if (close != std::string::npos && close + 2 < text.size()) {
-    std::istringstream in(text.substr(close + 2));
-    std::vector<std::string> f;
-    for (std::string field; in >> field;) f.push_back(field);
-    // After the command: state is field 3, utime 14 and stime 15 (1-based, man proc).
-    if (f.size() > 13) {
-      const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
-      u.cpu_s = (std::stod(f[11]) + std::stod(f[12])) / tick;
-    }
-  }
-  std::ifstream status(base + "/status");
-  for (std::string line; std::getline(status, line);) {
-    if (line.rfind("VmHWM:", 0) == 0) u.peak_rss_mib = std::stod(line.substr(6)) / 1024.0;
-  }
-  return u;
-}
-
-double threadCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 /// The core stages' configs (YAML flow maps), in graph order.
 std::vector<std::string> stageYaml(const LatencyBenchConfig& c) {
@@ -187,59 +153,23 @@ struct Endpoint {
   void publishQuery(const LatencyBenchConfig& c) {
     Loan<QuerySetMsg> l = qset.loan();
     if (!l) return;
-    l->query_id = 1;
-    l->texts.assign(c.queries, "thing");
-    l->embedding_dim = c.feature_dim;
-    l->embeddings.resize(static_cast<std::size_t>(c.queries) * c.feature_dim);
-    for (int q = 0; q < c.queries; ++q) {
-      double n2 = 0;
-      for (int k = 0; k < c.feature_dim; ++k) {
-        const float v = hashUniform(7000 + q * c.feature_dim + k);
-        l->embeddings[q * c.feature_dim + k] = v;
-        n2 += v * v;
-      }
-      for (int k = 0; k < c.feature_dim; ++k) {
-        l->embeddings[q * c.feature_dim + k] /= static_cast<float>(std::sqrt(n2));
-      }
-    }
+    fillSyntheticQuerySet(c.shape(), *l);
     qset.publish(std::move(l));
   }
 
-  /// Frame k: a camera walking and turning in front of a wall 2-2.4 m away.
+  /// Frame k of the synthetic stream, stamped as it enters the graph.
   void publishFrame(const LatencyBenchConfig& c, int k, bool drop_patches) {
     Loan<ObservationMsg> o = obs.loan();
     Loan<PatchEmbeddingsMsg> p = patches.loan();
     Loan<PoseMsg> q = pose.loan();
     if (!o || !p || !q) return;
-    const std::uint64_t seq = static_cast<std::uint64_t>(k) + 1;
-    o->header.source_seq = seq;
-    o->width_px = c.width_px;
-    o->height_px = c.height_px;
-    o->depth_m.assign(static_cast<std::size_t>(c.width_px) * c.height_px, 2.0f + 0.2f * (k % 3));
-    o->rgb.assign(static_cast<std::size_t>(c.width_px) * c.height_px * 3, 128);
-    o->intrinsics = CameraIntrinsics::fromHorizontalFov(c.width_px, c.height_px, 90.0);
-    const double yaw = 0.25 * k;
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    // Optical axis (camera z) horizontal along the yaw direction; camera y points down.
-    const Eigen::Vector3d z(std::cos(yaw), std::sin(yaw), 0.0);
-    const Eigen::Vector3d y(0.0, 0.0, -1.0);
-    T.block<3, 1>(0, 0) = y.cross(z);
-    T.block<3, 1>(0, 1) = y;
-    T.block<3, 1>(0, 2) = z;
-    T.block<3, 1>(0, 3) = Eigen::Vector3d(0.3 * k, 0.1 * k, 1.2);
-    o->T_W_C = T;
-    p->header = o->header;
-    p->rows = c.patch_rows;
-    p->cols = c.patch_cols;
-    p->dim = c.feature_dim;
-    p->data.resize(static_cast<std::size_t>(c.patch_rows) * c.patch_cols * c.feature_dim);
-    for (std::size_t i = 0; i < p->data.size(); ++i) p->data[i] = hashUniform(seq * 1000003 + i);
+    fillSyntheticFrame(c.shape(), k, *o, *p, *q);
+    const std::uint64_t seq = o->header.source_seq;
     // The frame's stamp when it enters the graph (making the synthetic frame is not the graph's).
     o->header.source_stamp_ns = monotonicNowNs();
     stamp_ns[seq] = o->header.source_stamp_ns;
     p->header.source_stamp_ns = o->header.source_stamp_ns;
-    q->header = o->header;  // the camera pose of the frame (what select steers by)
-    q->T_W_C = o->T_W_C;
+    q->header.source_stamp_ns = o->header.source_stamp_ns;
     obs.publish(std::move(o));
     pose.publish(std::move(q));
     if (!drop_patches) patches.publish(std::move(p));
@@ -361,12 +291,6 @@ Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
   return r;
 }
 
-std::string selfExe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("divnav") : p.string();
-}
-
 struct Child {
   std::string name;
   pid_t pid = -1;
@@ -455,9 +379,10 @@ void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
   }
 }
 
-/// The stages of a layout file's processes, with the harness's map, rate and test delay put in.
-Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> layoutFileProcesses(
-    const LatencyBenchConfig& c, const std::string& file, const fs::path& dir) {
+}  // namespace
+
+Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> benchLayoutFileProcesses(
+    const LatencyBenchConfig& c, const std::string& file, const std::filesystem::path& dir) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);
@@ -509,6 +434,8 @@ Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> layoutFi
   return out;
 }
 
+namespace {
+
 Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
                               const std::string& file) {
   std::random_device rd;
@@ -531,7 +458,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   };
   Status started = Status::ok();
   if (layout == BenchLayout::kFile) {
-    auto processes = layoutFileProcesses(c, file, dir);
+    auto processes = benchLayoutFileProcesses(c, file, dir);
     if (!processes) return processes.status();
     for (const auto& [name, list] : *processes) {
       if (started) started = start(name, list);

@@ -15,12 +15,14 @@
 /// (run at each hop's payload size with --ddsperf).
 
 #include <cstdint>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "divnav/core/status.hpp"
 #include "divnav/runtime/health_table.hpp"
+#include "synthetic_stream.hpp"
 
 namespace divnav::cli {
 
@@ -56,8 +58,16 @@ struct LatencyBenchConfig {
   bool progress = true;  ///< A progress line on stderr while frames are sent.
 
   double periodMs() const noexcept { return 1000.0 / rate_hz; }
+  SyntheticStreamShape shape() const noexcept {
+    return {width_px, height_px, patch_rows, patch_cols, feature_dim, queries};
+  }
   Status validate() const;
 };
+
+/// The stages of a layout file's processes (name -> stage YAML flow maps), with the harness's map,
+/// rate, release and test delay put in and checkpoints under `dir`.
+Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> benchLayoutFileProcesses(
+    const LatencyBenchConfig& c, const std::string& file, const std::filesystem::path& dir);
 
 /// Distribution of one end-to-end latency (ms) over the frames that came back.
 struct LatencyStats {

@@ -34,6 +34,9 @@ struct FaultRunOptions {
   std::string work_dir;        ///< Where runs keep their files (default: a temp folder).
   bool progress = true;        ///< Progress lines on stderr.
   bool keep_files = false;     ///< Keep the run folders (logs, layouts) for a look afterwards.
+  /// The time bounds of the verdicts (detection <= 1 s, recovery <= 3 periods, stall noticed in
+  /// <= 2 periods) times this: 1 for the acceptance figures, more for a loaded test machine.
+  double bound_scale = 1.0;
 };
 
 /// What one scenario measured. Times are wall-clock milliseconds on CLOCK_MONOTONIC; -1: not

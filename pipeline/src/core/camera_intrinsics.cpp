@@ -32,6 +32,12 @@ Status CameraIntrinsics::validate() const {
                                              std::to_string(width_px) + "x" +
                                              std::to_string(height_px) + ")"};
   }
+  if (cx_px < 0.0 || cx_px > width_px || cy_px < 0.0 || cy_px > height_px) {
+    return {ErrorCode::kInvalidArgument,
+            "principal point (" + std::to_string(cx_px) + ", " + std::to_string(cy_px) +
+                ") outside the " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+                " image (intrinsics of another camera or resolution?)"};
+  }
   return Status::ok();
 }
 

@@ -1,5 +1,9 @@
 #include "divnav/graph/integrate_stage.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
 #include "divnav/dataflow/topics.hpp"
 
 namespace divnav::graph {
@@ -16,6 +20,33 @@ Status IntegrateStage::connect(Bus& bus) {
     return s;
   if (Status s = bus.subscribe(patches_, topics::kPatchEmbeddings, Delivery::kLatest); !s) return s;
   return bus.advertise(out_, topics::kCellMeasurements, name());
+}
+
+Status IntegrateStage::checkJump(const Eigen::Vector3d& p, std::int64_t stamp_ns) {
+  if (config_.max_pose_jump_m <= 0.0 || !have_position_) return Status::ok();
+  auto allowed = [&](std::int64_t from_ns) {
+    const double gap_s = std::abs(static_cast<double>(stamp_ns - from_ns)) * 1e-9;
+    return config_.max_pose_jump_m + config_.max_speed_mps * gap_s;
+  };
+  const double jump = (p - last_position_).norm();
+  if (jump <= allowed(last_stamp_ns_)) {
+    jumped_run_ = 0;
+    return Status::ok();
+  }
+  // A run of jumped frames that agree with each other: the robot is really there.
+  const bool continues = jumped_run_ > 0 && (p - jumped_position_).norm() <= allowed(jumped_stamp_ns_);
+  jumped_run_ = continues ? jumped_run_ + 1 : 1;
+  jumped_position_ = p;
+  jumped_stamp_ns_ = stamp_ns;
+  if (config_.relocalise_after > 0 && jumped_run_ >= config_.relocalise_after) {
+    spdlog::warn("[{}] relocalised: {} frames in a row {:.2f} m from the last integrated one",
+                 name(), jumped_run_, jump);
+    jumped_run_ = 0;
+    return Status::ok();
+  }
+  return Status(ErrorCode::kBadPose, "camera jumped " + std::to_string(jump) +
+                                         " m since the last integrated frame (allowed " +
+                                         std::to_string(allowed(last_stamp_ns_)) + " m)");
 }
 
 void IntegrateStage::tick(const TickContext& ctx) {
@@ -53,7 +84,15 @@ void IntegrateStage::tick(const TickContext& ctx) {
   const ObservationMsg& obs = *held_observation_;
   (void)noteInputAge(obs.header, ctx.now_ns, "observation");
   FrameInput frame{obs.depthView(), obs.intrinsics, obs.T_W_C, held_patches_->view()};
-  Loan<CellMeasurementsMsg> msg = out_.loan();
+  const Eigen::Vector3d position = obs.T_W_C.block<3, 1>(0, 3);
+  Loan<CellMeasurementsMsg> msg;
+  if (Status s = checkJump(position, obs.header.source_stamp_ns); !s) {
+    reject("frame " + std::to_string(so), s);
+    held_observation_.reset();
+    held_patches_.reset();
+    return;
+  }
+  msg = out_.loan();
   if (!msg) {
     lost("measurement buffers (pool exhausted)", 1);
   } else if (Status s = integrator_.integrate(frame, msg->cells); !s) {
@@ -65,6 +104,9 @@ void IntegrateStage::tick(const TickContext& ctx) {
     msg->cell_size_m = config_.map.grid.cell_size_m;
     health().setLastSourceSeq(so);
     ++frames_;
+    have_position_ = true;
+    last_position_ = position;
+    last_stamp_ns_ = obs.header.source_stamp_ns;
     out_.publish(std::move(msg));
   }
   held_observation_.reset();

@@ -71,6 +71,7 @@ Status UpdateStage::start() {
   batch_id_ = meta.batch_id;
   adopt_checked_resets_ = true;  // C came back as it was: the next frame gives the count
   last_header_.source_seq = last_source_seq_;
+  last_header_.source_stamp_ns = meta.last_source_stamp_ns;  // the republished tiles' true age
   writer_->start();
   std::fill(published_version_.begin(), published_version_.end(), 0);
   republish_ = true;
@@ -239,7 +240,8 @@ void UpdateStage::publishLayers() {
 CheckpointMark UpdateStage::mark() const noexcept {
   CheckpointMark m;
   m.batch_id = batch_id_;
-  m.meta = CheckpointMeta{last_source_seq_, map_epoch_, query_id_, batch_id_};
+  m.meta = CheckpointMeta{last_source_seq_, map_epoch_, query_id_, batch_id_,
+                          last_header_.source_stamp_ns};
   m.generation = map_.generation();
   return m;
 }

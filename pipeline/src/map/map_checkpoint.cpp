@@ -14,7 +14,8 @@ namespace {
 
 constexpr char kIndexMagic[8] = {'D', 'I', 'V', 'N', 'A', 'V', 'C', 'K'};
 constexpr char kTileMagic[8] = {'D', 'I', 'V', 'N', 'A', 'V', 'T', 'L'};
-constexpr std::uint32_t kIndexVersion = 3;
+constexpr std::uint32_t kIndexVersion = 4;
+constexpr std::uint32_t kOldestIndexVersion = 3;  ///< Without last_source_stamp_ns.
 constexpr std::uint32_t kTileVersion = 1;
 
 std::uint64_t fnv1a(const std::uint8_t* data, std::size_t n) {
@@ -131,14 +132,15 @@ Status readIndex(const std::string& dir, const BeliefMapConfig& c, Index& out) {
   double cell = 0;
   std::uint8_t storage = 0;
   std::uint32_t count = 0;
-  if (!r.get(version) || version != kIndexVersion) {
+  if (!r.get(version) || version < kOldestIndexVersion || version > kIndexVersion) {
     return {ErrorCode::kParse,
             path + ": unsupported checkpoint version " + std::to_string(version)};
   }
   const bool ok = r.get(sx) && r.get(sy) && r.get(cell) && r.get(dim) && r.get(tile) &&
                   r.get(storage) && r.get(out.generation) && r.get(out.meta.last_source_seq) &&
                   r.get(out.meta.map_epoch) && r.get(out.meta.query_id) &&
-                  r.get(out.meta.batch_id) && r.get(count);
+                  r.get(out.meta.batch_id) &&
+                  (version < 4 || r.get(out.meta.last_source_stamp_ns)) && r.get(count);
   if (!ok) return {ErrorCode::kParse, path + ": truncated header"};
   if (sx != c.grid.size_x || sy != c.grid.size_y || cell != c.grid.cell_size_m ||
       dim != c.feature_dim || tile != c.tile_size_cells || storage != storageCode(c)) {
@@ -309,6 +311,7 @@ Status CheckpointStore::commit(const CheckpointMeta& meta, std::uint64_t generat
   w.put(meta.map_epoch);
   w.put(meta.query_id);
   w.put(meta.batch_id);
+  w.put(meta.last_source_stamp_ns);
   std::uint32_t count = 0;
   for (std::uint64_t b : written_) count += b != 0 ? 1 : 0;
   w.put(count);

@@ -3,6 +3,8 @@
 /// Feature integration (dataflow.md): pairs each observation with its patch embeddings (same
 /// source_seq) and publishes the frame's sparse cell measurements. Stateless apart from scratch.
 
+#include <Eigen/Core>
+
 #include "divnav/dataflow/cell_measurements_msg.hpp"
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
@@ -15,6 +17,13 @@ namespace divnav::graph {
 struct IntegrateStageConfig {
   BeliefMapConfig map = BeliefMapConfig::simulation();
   IntegrationConfig integration = IntegrationConfig::simulation();
+  /// A frame whose camera moved more than max_pose_jump_m + max_speed_mps x (the stamp gap to the
+  /// last integrated frame) is a teleport (a relocalisation jump, a corrupt pose): rejected and
+  /// counted. relocalise_after such frames in a row that agree with each other are taken as the
+  /// new position (logged). 0 turns the check off.
+  double max_pose_jump_m = 2.0;
+  double max_speed_mps = 2.0;
+  int relocalise_after = 3;
 };
 
 class IntegrateStage final : public dataflow::Stage {
@@ -34,6 +43,16 @@ class IntegrateStage final : public dataflow::Stage {
   dataflow::MessageRef<dataflow::ObservationMsg> held_observation_;
   dataflow::MessageRef<dataflow::PatchEmbeddingsMsg> held_patches_;
   std::uint64_t frames_ = 0;
+  // The teleport check: the last integrated camera position and the run of jumped frames.
+  bool have_position_ = false;
+  Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
+  std::int64_t last_stamp_ns_ = 0;
+  int jumped_run_ = 0;
+  Eigen::Vector3d jumped_position_ = Eigen::Vector3d::Zero();
+  std::int64_t jumped_stamp_ns_ = 0;
+
+  /// kBadPose if the frame teleported (see IntegrateStageConfig); updates the run of jumps.
+  Status checkJump(const Eigen::Vector3d& position, std::int64_t stamp_ns);
 };
 
 }  // namespace divnav::graph

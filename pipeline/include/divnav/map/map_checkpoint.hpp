@@ -14,10 +14,11 @@
 /// committed index names are deleted once they are superseded.
 ///
 /// Formats (little-endian):
-///   index: "DIVNAVCK" | u32 version 3 | i32 size_x, size_y | f64 cell_size_m | i32 feature_dim,
+///   index: "DIVNAVCK" | u32 version 4 | i32 size_x, size_y | f64 cell_size_m | i32 feature_dim,
 ///          tile_size | u8 storage (0 f32, 1 f16) | u64 generation | u64 last_source_seq,
-///          map_epoch, query_id, batch_id | u32 tile_count | per tile: i32 tile_x, tile_y,
-///          u64 file_batch | u64 FNV-1a of everything before it.
+///          map_epoch, query_id, batch_id | i64 last_source_stamp_ns | u32 tile_count | per
+///          tile: i32 tile_x, tile_y, u64 file_batch | u64 FNV-1a of everything before it.
+///          Version 3 (no stamp) is still read.
 ///   tile:  "DIVNAVTL" | u32 version 1 | i32 tile_x, tile_y | u64 tile version |
 ///          f32[T*T] precision, checked, obstacle | features (f32 or u16) | u64 FNV-1a.
 
@@ -37,6 +38,9 @@ struct CheckpointMeta {
   std::uint64_t map_epoch = 0;
   std::uint64_t query_id = 0;  ///< Query whose searched map c_chk belongs to.
   std::uint64_t batch_id = 0;  ///< The last tile batch the checkpoint contains.
+  /// Stamp (CLOCK_MONOTONIC ns) of the last fused frame: what is republished after a reload keeps
+  /// its true age (0: not known, a version 3 checkpoint).
+  std::int64_t last_source_stamp_ns = 0;
 };
 
 /// The writing side. NOT thread safe: one thread (the checkpoint writer) uses it. Writing a tile
