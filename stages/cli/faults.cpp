@@ -1432,7 +1432,26 @@ FaultScenarioResult runForked(const Scenario& sc, const FaultRunOptions& o, cons
     reference_out->scomb = j["_ref"][1].get<std::uint64_t>();
     reference_out->tiles = j["_ref"][2].get<std::size_t>();
   }
-  // Nothing of the run may be left: no process in its network namespace.
+  // Nothing of the run may be left: no named namespace, no cgroup, no process in its namespace.
+  std::vector<std::string> leftovers;
+  const std::string netns_file = "/run/netns/dnf" + std::to_string(pid);
+  if (fs::exists(netns_file)) {
+    leftovers.push_back(netns_file);
+    (void)runTool({"ip", "netns", "del", "dnf" + std::to_string(pid)});
+  }
+  for (const char* controller : {"cpu", "memory"}) {
+    std::error_code ec;
+    const fs::path base = fs::path("/sys/fs/cgroup") / controller;
+    for (const auto& e : fs::directory_iterator(base, ec)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("divnav-faults-" + std::to_string(pid) + "-", 0) == 0) {
+        leftovers.push_back(e.path().string());
+        rmdir(e.path().c_str());
+      }
+    }
+  }
+  for (const auto& l : leftovers) r.failed.push_back("left behind: " + l);
+  // No process in its network namespace.
   if (j.value("_isolated", false)) {
     const std::uint64_t ns = j.value("_netns", std::uint64_t{0});
     std::vector<pid_t> left;

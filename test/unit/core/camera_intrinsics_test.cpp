@@ -25,6 +25,16 @@ TEST(CameraIntrinsics, RejectsBadValues) {
   k = CameraIntrinsics::fromHorizontalFov(256, 256, 79.0);
   k.width_px = 0;
   EXPECT_EQ(k.validate().code(), ErrorCode::kInvalidArgument);
+  // The principal point of another resolution (outside this image) is refused; the edges are fine.
+  k = CameraIntrinsics::fromHorizontalFov(256, 256, 79.0);
+  k.cx_px = 256.0;
+  k.cy_px = 0.0;
+  EXPECT_TRUE(k.validate().isOk());
+  k.cx_px = 512.0;
+  EXPECT_EQ(k.validate().code(), ErrorCode::kInvalidArgument);
+  k.cx_px = 128.0;
+  k.cy_px = -1.0;
+  EXPECT_EQ(k.validate().code(), ErrorCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -124,6 +124,36 @@ TEST(CoreStages, BadInputIsRejectedCountedAndTheGraphKeepsRunning) {
   EXPECT_EQ(g.last_source_seq, 2u);
 }
 
+TEST(CoreStages, ATeleportingPoseIsRejectedUntilItHoldsForThreeFrames) {
+  Graph g(2);
+  g.publishQuery(2);
+  g.publishFrame(0);
+  g.step();
+  // Frame 1's content with the camera moved by dx metres.
+  auto moved = [&](std::uint64_t seq, double dx) {
+    Loan<ObservationMsg> o = g.obs.loan();
+    fillObservation(frame(1), seq, must(o));
+    o->T_W_C(0, 3) += dx;
+    g.obs.publish(std::move(o));
+    Loan<PatchEmbeddingsMsg> p = g.patches.loan();
+    fillPatches(frame(1), seq, must(p));
+    g.patches.publish(std::move(p));
+    g.step();
+  };
+  moved(2, 50.0);
+  EXPECT_EQ(g.integrate.health().snapshot().rejected, 1u);
+  moved(3, 50.2);
+  EXPECT_EQ(g.integrate.health().snapshot().rejected, 2u);
+  EXPECT_EQ(g.update->framesFused(), 1u);
+  moved(4, 50.4);  // the third in a row where the others were: relocalised, integrated
+  EXPECT_EQ(g.integrate.health().snapshot().rejected, 2u);
+  EXPECT_EQ(g.update->framesFused(), 2u);
+  moved(5, 0.0);  // back where it started: 50 m from the last integrated frame
+  EXPECT_EQ(g.integrate.health().snapshot().rejected, 3u);
+  moved(6, 50.6);  // a step on from the relocalised position is fine
+  EXPECT_EQ(g.update->framesFused(), 3u);
+}
+
 // Measurements as the integrate stage would have published them (the durable stream's content).
 std::vector<CellMeasurementsMsg> measurementStream(int frames) {
   const BeliefMapConfig cfg = smallMap();

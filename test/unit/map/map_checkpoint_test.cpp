@@ -95,6 +95,7 @@ TEST(MapCheckpoint, StreamPositionIsCommittedWithTheMap) {
   meta.map_epoch = 3;
   meta.query_id = 7;
   meta.batch_id = 12;
+  meta.last_source_stamp_ns = 123456789012345;
   ASSERT_TRUE(saveAll(map, dir, meta).isOk());
   auto loaded = std::move(*BeliefMap::create(map.config()));
   CheckpointMeta read;
@@ -103,6 +104,7 @@ TEST(MapCheckpoint, StreamPositionIsCommittedWithTheMap) {
   EXPECT_EQ(read.map_epoch, 3u);
   EXPECT_EQ(read.query_id, 7u);
   EXPECT_EQ(read.batch_id, 12u);
+  EXPECT_EQ(read.last_source_stamp_ns, 123456789012345);
   std::filesystem::remove_all(dir);
 }
 
