@@ -25,11 +25,11 @@
 namespace divnav::cli {
 
 struct FaultRunOptions {
-  double period_ms = 625.0;  ///< The stages' period and the frame period (1.6 Hz).
-  int frames = 24;           ///< Frames of the workload.
-  int fault_frame = 8;       ///< The fault is injected right after this frame is sent.
-  double stall_s = 3.0;      ///< SIGSTOP length; the 10x burst length.
-  std::string layout_file;   ///< A `divnav launch` layout (empty: one process per core stage).
+  double period_ms = 625.0;    ///< The stages' period and the frame period (1.6 Hz).
+  int frames = 24;             ///< Frames of the workload.
+  int fault_frame = 8;         ///< The fault is injected right after this frame is sent.
+  double stall_s = 3.0;        ///< SIGSTOP length; the 10x burst length.
+  std::string layout_file;     ///< A `divnav launch` layout (empty: one process per core stage).
   std::string cyclone_config;  ///< loopback.xml of the source tree by default.
   std::string work_dir;        ///< Where runs keep their files (default: a temp folder).
   bool progress = true;        ///< Progress lines on stderr.
@@ -52,11 +52,11 @@ struct FaultScenarioResult {
   std::string detected_by;     ///< supervisor | health silence | deadline | rejected | ...
   double recovery_ms = -1.0;   ///< Fault ended -> first valid output of a frame sent after it.
   int frames_sent = 0;
-  int frames_back = 0;      ///< Frames whose candidates came back (the end of the graph).
-  int periods_lost = 0;     ///< frames_sent - frames_back.
-  std::uint64_t samples_lost = 0;  ///< Inputs lost inside the stages (health `lost` + `dropped`).
-  std::uint64_t rejected = 0;      ///< Inputs rejected by validation (health `rejected`).
-  std::uint64_t stale = 0;         ///< Inputs that came too old or did not come (health `stale`).
+  int frames_back = 0;              ///< Frames whose candidates came back (the end of the graph).
+  int periods_lost = 0;             ///< frames_sent - frames_back.
+  std::uint64_t samples_lost = 0;   ///< Inputs lost inside the stages (health `lost` + `dropped`).
+  std::uint64_t rejected = 0;       ///< Inputs rejected by validation (health `rejected`).
+  std::uint64_t stale = 0;          ///< Inputs that came too old or did not come (health `stale`).
   std::optional<bool> map_equal;    ///< Final map tiles bitwise equal to the fault-free run.
   std::optional<bool> scomb_equal;  ///< Final S_comb bitwise equal to the fault-free run.
   double peak_rss_mib = 0.0;        ///< Largest peak RSS of a stage process.

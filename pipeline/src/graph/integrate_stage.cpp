@@ -34,7 +34,8 @@ Status IntegrateStage::checkJump(const Eigen::Vector3d& p, std::int64_t stamp_ns
     return Status::ok();
   }
   // A run of jumped frames that agree with each other: the robot is really there.
-  const bool continues = jumped_run_ > 0 && (p - jumped_position_).norm() <= allowed(jumped_stamp_ns_);
+  const bool continues =
+      jumped_run_ > 0 && (p - jumped_position_).norm() <= allowed(jumped_stamp_ns_);
   jumped_run_ = continues ? jumped_run_ + 1 : 1;
   jumped_position_ = p;
   jumped_stamp_ns_ = stamp_ns;

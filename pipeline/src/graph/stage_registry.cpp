@@ -254,9 +254,9 @@ StagePtr makeIntegrate(const YAML::Node& n) {
       !(cfg.integration.depth_factor >= 0.0 && cfg.integration.depth_factor <= 1.0)) {
     return bad(f.where(), "blur_radius_m must be in [0, 5] and blur_depth_factor in [0, 1]");
   }
-  for (Status s : {f.get("max_pose_jump_m", cfg.max_pose_jump_m),
-                   f.get("max_speed_mps", cfg.max_speed_mps),
-                   f.get("relocalise_after", cfg.relocalise_after)}) {
+  for (Status s :
+       {f.get("max_pose_jump_m", cfg.max_pose_jump_m), f.get("max_speed_mps", cfg.max_speed_mps),
+        f.get("relocalise_after", cfg.relocalise_after)}) {
     if (!s) return s;
   }
   if (!(cfg.max_pose_jump_m >= 0.0) || !(cfg.max_speed_mps >= 0.0) || cfg.relocalise_after < 0) {
