@@ -35,7 +35,11 @@ Peak combinedPeak(const std::vector<std::string>& queries) {
   EXPECT_TRUE(sim_stage.hasValue()) << sim_stage.status().toString();
   auto encode = makeSimEncodeStage("encode", scene, sim::SimEncoderConfig{});
   EXPECT_TRUE(encode.hasValue()) << encode.status().toString();
-  IntegrateStage integrate("integrate", IntegrateStageConfig{});
+  // The test moves the camera between viewpoints metres apart (resetAgent below), which the
+  // integrate stage would take for teleports: its jump check is off here.
+  IntegrateStageConfig ic;
+  ic.max_pose_jump_m = 0.0;
+  IntegrateStage integrate("integrate", ic);
   auto update = UpdateStage::create("update", UpdateStageConfig{});
   EXPECT_TRUE(update.hasValue()) << update.status().toString();
   auto query = QueryStage::create("query", QueryStageConfig{});
