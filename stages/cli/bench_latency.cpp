@@ -47,8 +47,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kStageTypes[] = {"integrate", "update", "query", "select"};
-
 /// The core stages' configs (YAML flow maps), in graph order.
 std::vector<std::string> stageYaml(const LatencyBenchConfig& c) {
   const std::string map = "map: {preset: sim, size_x: " + std::to_string(c.map_size) +
@@ -58,13 +56,13 @@ std::vector<std::string> stageYaml(const LatencyBenchConfig& c) {
   const double phases[] = {0.0, 0.16, 0.32, 0.64};  // the pre-issue-11 grid (blend was 0.48)
   std::vector<std::string> out;
   for (int i = 0; i < 4; ++i) {
-    std::string s = std::string("{type: ") + kStageTypes[i] + ", " + period + ", ";
+    std::string s = std::string("{type: ") + kCoreStageTypes[i] + ", " + period + ", ";
     s += c.release == "input" ? std::string("release: input")
                               : "phase_ms: " + std::to_string(phases[i] * c.periodMs());
-    if (c.delay_ms > 0.0 && c.delay_stage == kStageTypes[i]) {
+    if (c.delay_ms > 0.0 && c.delay_stage == kCoreStageTypes[i]) {
       s += ", test_delay_ms: " + std::to_string(c.delay_ms);
     }
-    if (std::string(kStageTypes[i]) == "query") s += ", full_refresh_ticks: 8";
+    if (std::string(kCoreStageTypes[i]) == "query") s += ", full_refresh_ticks: 8";
     out.push_back(s + ", " + map + "}");
   }
   return out;
@@ -465,7 +463,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
     }
   } else if (layout == BenchLayout::kPerStage) {
     for (std::size_t i = 0; i < stages.size() && started; ++i) {
-      started = start(kStageTypes[i], {stages[i]});
+      started = start(kCoreStageTypes[i], {stages[i]});
     }
   } else {
     started = start("all-in-one", stages);
@@ -573,8 +571,8 @@ Status LatencyBenchConfig::validate() const {
   }
   if (release != "input" && release != "timer") return bad("release must be input or timer");
   if (!(delay_ms >= 0.0)) return bad("the test delay must be >= 0");
-  if (delay_ms > 0.0 && std::find(std::begin(kStageTypes), std::end(kStageTypes), delay_stage) ==
-                            std::end(kStageTypes)) {
+  if (delay_ms > 0.0 && std::find(std::begin(kCoreStageTypes), std::end(kCoreStageTypes),
+                                  delay_stage) == std::end(kCoreStageTypes)) {
     return bad("the delayed stage must be integrate, update, query or select");
   }
   for (int k : drop_frames) {

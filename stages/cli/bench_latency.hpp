@@ -26,6 +26,9 @@
 
 namespace divnav::cli {
 
+/// The core stages of the graph the harnesses drive (bench latency, faults), in graph order.
+inline constexpr const char* kCoreStageTypes[] = {"integrate", "update", "query", "select"};
+
 /// kFile: the processes of a layout file (deploy/layouts/*.yaml, the `divnav launch` format).
 enum class BenchLayout { kInProcess, kAllInOne, kPerStage, kFile };
 const char* benchLayoutName(BenchLayout layout) noexcept;

@@ -51,7 +51,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kCoreStages[] = {"integrate", "update", "query", "select"};
 constexpr double kHealthPeriodMs = 100.0;
 /// Health silence: this many health periods without a sample from a stage.
 constexpr double kSilencePeriods = 3.0;
@@ -92,11 +91,11 @@ std::vector<Scenario> coreScenarios() {
     out.push_back(
         {{std::move(name), std::move(family), std::move(what)}, kind, std::move(stage), value});
   };
-  for (const char* s : kCoreStages) {
+  for (const char* s : kCoreStageTypes) {
     add(std::string("kill-") + s, "kill",
         std::string("SIGKILL of the ") + s + " process; the launcher restarts it", Kind::kKill, s);
   }
-  for (const char* s : kCoreStages) {
+  for (const char* s : kCoreStageTypes) {
     add(std::string("stop-") + s, "stop",
         std::string("SIGSTOP of the ") + s + " process for the stall time, then SIGCONT",
         Kind::kStop, s);
@@ -654,7 +653,7 @@ Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> layoutPr
     if (!p) return p.status();
     out = *p;
   } else {
-    for (const char* s : kCoreStages) {
+    for (const char* s : kCoreStageTypes) {
       YAML::Node n(YAML::NodeType::Map);
       n["type"] = s;
       n["period_ms"] = o.period_ms;
@@ -862,7 +861,7 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   // Discovery: the driver's topics matched and every stage's health seen.
   const std::int64_t start_deadline = nowNs() + 30'000'000'000;
   auto everyStageHealthy = [&] {
-    for (const char* s : kCoreStages) {
+    for (const char* s : kCoreStageTypes) {
       if (driver.healthArrival(s) == 0) return false;
     }
     return true;
@@ -908,15 +907,12 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
       detected_by = by;
     }
   };
-  std::map<std::string, std::uint64_t> deadline0, stale0, rejected0;
-  auto snapshotCounters = [&](std::map<std::string, std::uint64_t>& dl,
-                              std::map<std::string, std::uint64_t>& st,
-                              std::map<std::string, std::uint64_t>& rj) {
-    for (const char* s : kCoreStages) {
+  std::map<std::string, std::uint64_t> deadline0, stale0;
+  auto snapshotCounters = [&] {
+    for (const char* s : kCoreStageTypes) {
       const auto h = driver.health(s);
-      dl[s] = h.deadline_missed;
-      st[s] = h.stale;
-      rj[s] = h.rejected;
+      deadline0[s] = h.deadline_missed;
+      stale0[s] = h.stale;
     }
   };
 
@@ -931,7 +927,7 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
     fault_seq = seq_now;
     t_fault = nowNs();
     fault_on = true;
-    snapshotCounters(deadline0, stale0, rejected0);
+    snapshotCounters();
     const pid_t pid = target.empty() ? -1 : target_launch.pidOf(target);
     switch (sc.kind) {
       case Kind::kKill:
@@ -1002,7 +998,9 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
                           std::to_string(static_cast<int>(rss)) + " MiB");
         break;
       }
-      default:
+      default:  // a fault that is over once injected (or one that the stream itself carries)
+        t_end = t_fault;
+        fault_on = false;
         break;
     }
   };
@@ -1041,12 +1039,11 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   std::int64_t next = nowNs();
   const std::int64_t silence_ns =
       static_cast<std::int64_t>(kSilencePeriods * kHealthPeriodMs * 1e6);
-  int burst_left = 0;
   auto watch = [&] {
     driver.poll();
     const std::int64_t now = nowNs();
     if (t_fault == 0 || t_detect != 0) return;
-    for (const char* s : kCoreStages) {
+    for (const char* s : kCoreStageTypes) {
       const std::int64_t last = driver.healthArrival(s);
       if (last > 0 && now - last > silence_ns) {
         noteDetect(std::max(t_fault, last + silence_ns), std::string("health silence (") + s + ")");
@@ -1060,7 +1057,7 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         fault_on = false;
       }
     }
-    for (const char* s : kCoreStages) {
+    for (const char* s : kCoreStageTypes) {
       const auto h = driver.health(s);
       if (h.deadline_missed > deadline0[s]) noteDetect(now, std::string("deadline (") + s + ")");
       if (h.stale > stale0[s]) noteDetect(now, std::string("stale input (") + s + ")");
@@ -1079,40 +1076,38 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
     for (pid_t p : pidsOfAll()) rss_warm.push_back(procSample(p).rss_mib);
   };
   int good_k = 0;  // the stream's frame index (the same frames as the baseline)
-  const std::vector<std::function<void(ObservationMsg&, PatchEmbeddingsMsg&, PoseMsg&)>>
-      bad_frames = {
-          // Frames with an error first (rejected), then fully invalid depth (accepted, empty).
-          [](auto& ob, auto&, auto&) {  // intrinsics of a 4x larger image: centre outside
-            const CameraIntrinsics big =
-                CameraIntrinsics::fromHorizontalFov(ob.width_px * 4, ob.height_px * 4, 90.0);
-            ob.intrinsics.fx_px = big.fx_px;
-            ob.intrinsics.fy_px = big.fy_px;
-            ob.intrinsics.cx_px = big.cx_px;
-            ob.intrinsics.cy_px = big.cy_px;
-          },
-          [](auto&, auto& pe, auto&) { pe.data[3] = std::numeric_limits<float>::quiet_NaN(); },
-          [](auto&, auto& pe, auto&) { std::fill(pe.data.begin(), pe.data.end(), 0.0f); },
-          [](auto& ob, auto&, auto& po) {  // not orthonormal
-            ob.T_W_C(0, 0) *= 1.5;
-            po.T_W_C = ob.T_W_C;
-          },
-          [](auto& ob, auto&, auto& po) {  // teleport: 50 m away
-            ob.T_W_C(0, 3) += 50.0;
-            po.T_W_C = ob.T_W_C;
-          },
-          [](auto& ob, auto&, auto&) {  // NaN in the pose
-            ob.T_W_C(1, 3) = std::numeric_limits<double>::quiet_NaN();
-          },
-          [](auto& ob, auto&, auto&) {  // all NaN depth
-            std::fill(ob.depth_m.begin(), ob.depth_m.end(),
-                      std::numeric_limits<float>::quiet_NaN());
-          },
-          [](auto& ob, auto&, auto&) {  // all +inf (no return)
-            std::fill(ob.depth_m.begin(), ob.depth_m.end(), std::numeric_limits<float>::infinity());
-          },
-          [](auto& ob, auto&, auto&) { std::fill(ob.depth_m.begin(), ob.depth_m.end(), 0.0f); },
-          [](auto& ob, auto&, auto&) { std::fill(ob.depth_m.begin(), ob.depth_m.end(), -1.0f); },
-      };
+  const std::vector<Driver::Mutation> bad_frames = {
+      // Frames with an error first (rejected), then fully invalid depth (accepted, empty).
+      [](auto& ob, auto&, auto&) {  // intrinsics of a 4x larger image: centre outside
+        const CameraIntrinsics big =
+            CameraIntrinsics::fromHorizontalFov(ob.width_px * 4, ob.height_px * 4, 90.0);
+        ob.intrinsics.fx_px = big.fx_px;
+        ob.intrinsics.fy_px = big.fy_px;
+        ob.intrinsics.cx_px = big.cx_px;
+        ob.intrinsics.cy_px = big.cy_px;
+      },
+      [](auto&, auto& pe, auto&) { pe.data[3] = std::numeric_limits<float>::quiet_NaN(); },
+      [](auto&, auto& pe, auto&) { std::fill(pe.data.begin(), pe.data.end(), 0.0f); },
+      [](auto& ob, auto&, auto& po) {  // not orthonormal
+        ob.T_W_C(0, 0) *= 1.5;
+        po.T_W_C = ob.T_W_C;
+      },
+      [](auto& ob, auto&, auto& po) {  // teleport: 50 m away
+        ob.T_W_C(0, 3) += 50.0;
+        po.T_W_C = ob.T_W_C;
+      },
+      [](auto& ob, auto&, auto&) {  // NaN in the pose
+        ob.T_W_C(1, 3) = std::numeric_limits<double>::quiet_NaN();
+      },
+      [](auto& ob, auto&, auto&) {  // all NaN depth
+        std::fill(ob.depth_m.begin(), ob.depth_m.end(), std::numeric_limits<float>::quiet_NaN());
+      },
+      [](auto& ob, auto&, auto&) {  // all +inf (no return)
+        std::fill(ob.depth_m.begin(), ob.depth_m.end(), std::numeric_limits<float>::infinity());
+      },
+      [](auto& ob, auto&, auto&) { std::fill(ob.depth_m.begin(), ob.depth_m.end(), 0.0f); },
+      [](auto& ob, auto&, auto&) { std::fill(ob.depth_m.begin(), ob.depth_m.end(), -1.0f); },
+  };
   const std::int64_t clock_jump_ns = 30'000'000'000;
   while (good_k < o.frames) {
     sleepUntil(next);
@@ -1157,11 +1152,10 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         fault_on = false;
       } else if (sc.kind == Kind::kRate) {
         inject(seq);
-        burst_left = burst_frames;
-        // 10x: frames at a tenth of the period, new poses each (the stream goes on).
+        // 10x: this frame again, as new source frames, at a tenth of the period.
         const std::int64_t fast = period_ns / 10;
         std::int64_t t = nowNs();
-        while (burst_left-- > 0 && good_k + 1 < o.frames + burst_frames) {
+        for (int i = 0; i < burst_frames; ++i) {
           t += fast;
           sleepUntil(t);
           driver.publishFrame(shape, good_k, ++seq);
@@ -1170,15 +1164,8 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         t_end = nowNs();
         fault_on = false;
         next = nowNs() + period_ns;
-      } else if (sc.kind != Kind::kBaseline && sc.kind != Kind::kDuplicate &&
-                 sc.kind != Kind::kReorder && sc.kind != Kind::kClockJump &&
-                 sc.kind != Kind::kDiskFull) {
-        inject(seq);
       } else if (sc.kind != Kind::kBaseline) {
-        t_fault = nowNs();
-        t_end = t_fault;
-        fault_seq = seq;
-        snapshotCounters(deadline0, stale0, rejected0);
+        inject(seq);
       }
     }
     ++good_k;
@@ -1214,7 +1201,7 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
       }
     }
   }
-  for (const char* s : kCoreStages) {
+  for (const char* s : kCoreStageTypes) {
     const auto h = driver.health(s);
     r.samples_lost += h.lost + h.dropped;
     r.rejected += h.rejected;

@@ -86,14 +86,13 @@ void IntegrateStage::tick(const TickContext& ctx) {
   (void)noteInputAge(obs.header, ctx.now_ns, "observation");
   FrameInput frame{obs.depthView(), obs.intrinsics, obs.T_W_C, held_patches_->view()};
   const Eigen::Vector3d position = obs.T_W_C.block<3, 1>(0, 3);
-  Loan<CellMeasurementsMsg> msg;
   if (Status s = checkJump(position, obs.header.source_stamp_ns); !s) {
     reject("frame " + std::to_string(so), s);
     held_observation_.reset();
     held_patches_.reset();
     return;
   }
-  msg = out_.loan();
+  Loan<CellMeasurementsMsg> msg = out_.loan();
   if (!msg) {
     lost("measurement buffers (pool exhausted)", 1);
   } else if (Status s = integrator_.integrate(frame, msg->cells); !s) {
