@@ -31,8 +31,15 @@
     <Internal>
       <SocketReceiveBufferSize min="default" max="16MiB"/>
       <SocketSendBufferSize min="default" max="2MiB"/>
+      <!-- A reliable writer keeps every sample a matched reader has not acknowledged, and a dead
+           reader stays matched until its lease ends. With Cyclone's adaptive default the limit
+           starts near 30 kB, so one killed reader blocked dds_write for max_blocking_time and the
+           sample was dropped for every live reader too (found by `divnav faults run --scenario
+           kill-select`). Start at the full limit: a lease's worth of map windows fits. -->
       <Watermarks>
         <WhcHigh>16MiB</WhcHigh>
+        <WhcHighInit>16MiB</WhcHighInit>
+        <WhcAdaptive>false</WhcAdaptive>
       </Watermarks>
     </Internal>
   </Domain>

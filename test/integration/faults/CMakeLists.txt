@@ -10,14 +10,11 @@ divnav_test(test_faults_lvlm
 
 # The other families, through the CLI as its users run it: each family its own test (its own
 # baseline), short runs (250 ms period, 16 frames, 2 s stalls) and the time bounds x3 for a loaded
-# machine; release build only (label nosan: the sanitizer suite skips them). Exit 77 (not root: no namespaces or cgroups) is a skip. Each scenario checks at its end
-# that no process, named namespace or cgroup of it is left.
-# kill-select is left out: its final S_comb differed from the fault-free run in 2 of about 6 runs
-# (open finding, docs/faults.md); `divnav faults run --scenario kill` runs it.
-foreach(family kill-integrate,kill-update,kill-query stop loss partition sensor,wire
-               overload,memory,disk)
+# machine; release build only (label nosan: the sanitizer suite skips them). Exit 77 (not root:
+# no namespaces or cgroups) is a skip. Each scenario checks at its end that no process, named
+# namespace or cgroup of it is left.
+foreach(family kill stop loss partition sensor,wire overload,memory,disk)
   string(REPLACE "," "_" test_name "${family}")
-  string(REPLACE "kill-integrate_kill-update_kill-query" "kill" test_name "${test_name}")
   add_test(NAME faults_${test_name}
     COMMAND divnav faults run --scenario ${family} --period-ms 250 --frames 16 --fault-frame 6
             --stall-s 2 --bound-scale 3 --quiet)
