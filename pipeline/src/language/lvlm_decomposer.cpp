@@ -147,6 +147,13 @@ Expected<Decomposition> parseDecompositionReply(std::string_view content,
         !wordsInInstruction(target.text, instruction_words, lex, missing)) {
       return reject(where + " is explicit but '" + missing + "' is not in the instruction");
     }
+    // Implied objects answer a demand (paper III-C: "the room is on fire!"); for any other
+    // instruction an implied extra target is the model adding a search of its own.
+    if (target.kind == TargetKind::kImplied && !target.is_primary &&
+        !wordsInInstruction(target.text, instruction_words, lex, missing) &&
+        !rules_decomposer.looksLikeDemand(sanitised_instruction)) {
+      return reject(where + " is implied but the instruction is not a demand");
+    }
     d.targets.push_back(std::move(target));
   }
   if (primaries != 1) {
@@ -177,6 +184,28 @@ Expected<Decomposition> parseDecompositionReply(std::string_view content,
                         (t.is_primary ? std::string("primary") : t.relation) +
                         "' but the instruction says '" + r.relation + "'");
         }
+      }
+    }
+  }
+  // Every constraint the instruction states (as the rules read it) is kept: validation checks
+  // the reply's constraints, so a reply that drops "on the table" or "not in the kitchen" would
+  // let any remote pass. A constraint counts as kept when a reply target has its head word
+  // (plurals tolerated) with the same kind of relation (proximity or not).
+  if (rules != nullptr) {
+    for (const DecomposedTarget* c : statedConstraints(*rules)) {
+      const std::vector<std::string> cw = tokenizeWords(c->text);
+      if (cw.empty()) continue;
+      const std::string head = singularGuess(cw.back());
+      const bool kept = std::any_of(d.targets.begin(), d.targets.end(), [&](const auto& t) {
+        if (t.proximity != c->proximity && !t.is_primary) return false;
+        for (const std::string& w : tokenizeWords(t.text)) {
+          if (w == head || singularGuess(w) == head) return true;
+        }
+        return false;
+      });
+      if (!kept) {
+        return reject("the instruction's constraint '" + c->relation + " " + c->text +
+                      "' is missing from the reply");
       }
     }
   }

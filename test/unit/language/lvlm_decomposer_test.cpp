@@ -175,7 +175,43 @@ std::vector<BadReply> badReplies() {
              {target("rug", "explicit", "", true), target("bathroom", "explicit", "in", false)}}}
            .dump(),
        "the instruction says 'not in'"},
+      {"stated constraint dropped", remote,
+       json{{"primary", "remote"}, {"targets", {target("remote", "explicit", "", true)}}}.dump(),
+       "constraint 'on table' is missing from the reply"},
+      {"negative constraint dropped", "the rug not in the bathroom",
+       json{{"primary", "rug"}, {"targets", {target("rug", "explicit", "", true)}}}.dump(),
+       "constraint 'not in bathroom' is missing"},
+      {"stated constraint swapped for another object", remote,
+       json{{"primary", "remote"},
+            {"targets",
+             {target("remote", "explicit", "", true), target("sofa", "inferred", "on", false)}}}
+           .dump(),
+       "constraint 'on table' is missing"},
+      {"implied extra target for an instruction that is no demand", remote,
+       json{{"primary", "remote"},
+            {"targets",
+             {target("remote", "explicit", "", true), target("table", "explicit", "on", false),
+              target("exit door", "implied", "near", false)}}}
+           .dump(),
+       "is implied but the instruction is not a demand"},
   };
+}
+
+TEST(LvlmDecomposer, AReplyThatKeepsTheConstraintInOtherWordsIsAccepted) {
+  ScriptedServer server;
+  // "tables" for "table", and "next to" for "on" (both proximity): the constraint is kept.
+  server.pushContent(json{
+      {"primary", "remote"},
+      {"targets",
+       {target("remote", "explicit", "", true), target("tables", "explicit", "next to", false),
+        target("living room", "inferred", "in",
+               false)}}}.dump());
+  auto decomposer = makeDecomposer(server);
+  auto report = decomposer->decomposeWithReport("find the remote on the tables");
+  ASSERT_TRUE(report.hasValue()) << report.status().toString();
+  EXPECT_TRUE(report->from_lvlm) << report->fallback_reason;
+  EXPECT_EQ(report->decomposition.query_set,
+            (std::vector<std::string>{"remote", "tables", "living room"}));
 }
 
 TEST(LvlmDecomposer, SchemaViolationsAreRejectedAndTheRulesUsed) {
