@@ -37,6 +37,7 @@
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/dds/health_monitor.hpp"
 #include "divnav/dds/participant.hpp"
+#include "divnav/map/map_checkpoint.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "proc_stats.hpp"
 #include "synthetic_stream.hpp"
@@ -74,8 +75,12 @@ enum class Kind {
   kCpu,
   kMemory,
   kDiskReadOnly,
+  kDiskReadOnlyAtStart,
   kDiskFull,
 };
+
+/// The first words of the failure of a layout that never came up.
+constexpr const char* kNotUp = "the layout did not come up";
 
 struct Scenario {
   FaultScenarioInfo info;
@@ -128,6 +133,9 @@ std::vector<Scenario> coreScenarios() {
       Kind::kMemory, "update");
   add("disk-readonly", "disk", "the checkpoint folder is a read-only mount", Kind::kDiskReadOnly,
       "update");
+  add("disk-readonly-at-start", "disk",
+      "the checkpoint folder's file system is read-only when the stage starts, then fixed",
+      Kind::kDiskReadOnlyAtStart, "update");
   add("disk-full", "disk", "the checkpoint folder is a 64 KiB tmpfs that fills up", Kind::kDiskFull,
       "update");
   return out;
@@ -721,7 +729,8 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   r.description = sc.info.description;
   r.period_ms = o.period_ms;
   const bool needs_isolation = sc.kind == Kind::kLoss || sc.kind == Kind::kPartition ||
-                               sc.kind == Kind::kDiskReadOnly || sc.kind == Kind::kDiskFull;
+                               sc.kind == Kind::kDiskReadOnly ||
+                               sc.kind == Kind::kDiskReadOnlyAtStart || sc.kind == Kind::kDiskFull;
   if (needs_isolation && !ctx.isolated) {
     r.skipped = "needs its own network and mount namespaces (root)";
     return r;
@@ -761,6 +770,14 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
     const std::string ck = (dir / "ckpt").string();
     if (mount(ck.c_str(), ck.c_str(), nullptr, MS_BIND, nullptr) != 0) {
       r.skipped = "bind mount: " + std::string(std::strerror(errno));
+      return r;
+    }
+  } else if (sc.kind == Kind::kDiskReadOnlyAtStart) {
+    // Read-only before the update stage starts: it cannot even make its checkpoint folder.
+    const std::string ck = (dir / "ckpt").string();
+    if (mount(ck.c_str(), ck.c_str(), nullptr, MS_BIND, nullptr) != 0 ||
+        mount(nullptr, ck.c_str(), nullptr, MS_BIND | MS_REMOUNT | MS_RDONLY, nullptr) != 0) {
+      r.skipped = "read-only bind mount: " + std::string(std::strerror(errno));
       return r;
     }
   } else if (sc.kind == Kind::kDiskFull) {
@@ -882,8 +899,10 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   if (!(driver.matched() && everyStageHealthy())) {
-    r.skipped =
-        "the layout did not come up within 30 s (see " + (dir / "launch.log").string() + ")";
+    // The system under test failing to start under the fault is a failure, not a skip.
+    r.ran = true;
+    r.failed.push_back(std::string(kNotUp) + " within 30 s (see " + (dir / "launch.log").string() +
+                       ")");
     return r;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -973,6 +992,16 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         const std::string ck = (dir / "ckpt").string();
         if (mount(nullptr, ck.c_str(), nullptr, MS_BIND | MS_REMOUNT | MS_RDONLY, nullptr) != 0) {
           r.failed.push_back("remount read-only: " + std::string(std::strerror(errno)));
+        }
+        t_end = t_fault;
+        fault_on = false;
+        break;
+      }
+      case Kind::kDiskReadOnlyAtStart: {
+        // The operator fixes the file system: the stage's retried writes now land.
+        const std::string ck = (dir / "ckpt").string();
+        if (mount(nullptr, ck.c_str(), nullptr, MS_BIND | MS_REMOUNT, nullptr) != 0) {
+          r.failed.push_back("remount read-write: " + std::string(std::strerror(errno)));
         }
         t_end = t_fault;
         fault_on = false;
@@ -1226,15 +1255,17 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   const int restarts =
       target.empty() ? 0 : target_launch.countLines("[launch] restarting " + target);
   if (!target.empty()) r.notes.push_back("restarts of " + target + ": " + std::to_string(restarts));
+  r.restarts = restarts;
   r.notes.push_back("map tiles " + std::to_string(driver.tiles()));
   r.notes.push_back("stale inputs " + std::to_string(r.stale));
   if (driver.restamped() > 0) {
     r.failed.push_back(std::to_string(driver.restamped()) +
                        " candidates messages carried another stamp than their frame's");
   }
-  if (sc.kind == Kind::kDiskReadOnly || sc.kind == Kind::kDiskFull) {
-    const int errors = launch.countLines("checkpoint");
-    r.notes.push_back("checkpoint log lines " + std::to_string(errors));
+  if (sc.kind == Kind::kDiskReadOnly || sc.kind == Kind::kDiskReadOnlyAtStart ||
+      sc.kind == Kind::kDiskFull) {
+    r.reported = launch.countLines("[checkpoint]") + launch.countLines("checkpoint folder");
+    r.notes.push_back("checkpoint error log lines " + std::to_string(r.reported));
   }
   for (const auto& row : driver.healthRows()) {
     if (row.stage.find(".bridge") != std::string::npos) {
@@ -1259,12 +1290,20 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
     }
   }
   if (left > 0) r.failed.push_back(std::to_string(left) + " stage process(es) outlived the run");
+  if (sc.kind == Kind::kDiskReadOnlyAtStart && o.layout_file.empty()) {
+    // Stopped: the final checkpoint is committed once the folder could be made.
+    const fs::path ck = fs::path(dir) / "ckpt" / "update-update.ckpt.d";
+    if (!CheckpointStore::exists(ck.string())) {
+      r.failed.push_back("no checkpoint in " + ck.string() + " after the file system was fixed");
+    }
+  }
   return r;
 }
 
 /// The verdict: bounds (x scale on a loaded machine) and the data checks of each family.
 void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o, double scale) {
   if (!r.ran) return;
+  if (!r.failed.empty() && r.failed.front().starts_with(kNotUp)) return;  // nothing to judge
   const double detect_bound_ms = 1000.0 * scale;
   const double recover_bound_ms = 3.0 * o.period_ms * scale;
   auto need = [&](bool ok, const std::string& what) {
@@ -1354,9 +1393,13 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
       need(r.rss_growth_mib < 64.0, "RSS grew " + std::to_string(r.rss_growth_mib) + " MiB");
       break;
     case Kind::kDiskReadOnly:
+    case Kind::kDiskReadOnlyAtStart:
     case Kind::kDiskFull:
       need(map_ok, "the map differs from the fault-free run");
       need(scomb_ok, "S_comb differs from the fault-free run");
+      need(r.restarts == 0, "the update stage was restarted " + std::to_string(r.restarts) +
+                                " time(s): it must keep running");
+      need(r.reported > 0, "the checkpoint failure was not reported in the log");
       break;
   }
 }
@@ -1423,6 +1466,8 @@ FaultScenarioResult runForked(const Scenario& sc, const FaultRunOptions& o, cons
   }
   r.peak_rss_mib = j.value("peak_rss_mib", 0.0);
   r.rss_growth_mib = j.value("rss_growth_mib", 0.0);
+  r.restarts = j.value("restarts", 0);
+  r.reported = j.value("reported", 0);
   r.failed = j.value("failed", std::vector<std::string>());
   r.notes = j.value("notes", std::vector<std::string>());
   if (reference_out && j.contains("_ref")) {
@@ -1629,6 +1674,8 @@ nlohmann::json faultResultsToJson(const std::vector<FaultScenarioResult>& result
     s["scomb_equal"] = r.scomb_equal ? nlohmann::json(*r.scomb_equal) : nlohmann::json();
     s["peak_rss_mib"] = r.peak_rss_mib;
     s["rss_growth_mib"] = r.rss_growth_mib;
+    s["restarts"] = r.restarts;
+    s["reported"] = r.reported;
     s["failed"] = r.failed;
     s["notes"] = r.notes;
     s["pass"] = r.pass();

@@ -61,6 +61,8 @@ struct FaultScenarioResult {
   std::optional<bool> scomb_equal;  ///< Final S_comb bitwise equal to the fault-free run.
   double peak_rss_mib = 0.0;        ///< Largest peak RSS of a stage process.
   double rss_growth_mib = 0.0;      ///< RSS at the end minus after warm-up, summed (overload).
+  int restarts = 0;                 ///< Restarts of the faulted stage's process by the launcher.
+  int reported = 0;                 ///< Log lines reporting the fault (disk: checkpoint errors).
   std::vector<std::string> failed;  ///< The checks that failed (empty: pass).
   std::vector<std::string> notes;   ///< Extra figures and facts, one per line.
   bool pass() const noexcept { return ran && failed.empty(); }

@@ -28,6 +28,10 @@ Expected<std::unique_ptr<UpdateStage>> UpdateStage::create(std::string name,
   if (!config.checkpoint_path.empty()) {
     auto store = CheckpointStore::open(config.checkpoint_path, config.map);
     if (!store) return store.status();
+    if (!store->folderError().empty()) {
+      spdlog::error("[{}] {}; the stage runs without a checkpoint and retries at every batch", name,
+                    store->folderError());
+    }
     writer = std::make_unique<CheckpointWriter>(std::move(*store), map->tilesX() * map->tilesY(),
                                                 config.checkpoint_every);
   }

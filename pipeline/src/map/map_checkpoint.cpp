@@ -179,19 +179,25 @@ Expected<CheckpointStore> CheckpointStore::open(const std::string& dir,
   if (dir.empty()) return Status(ErrorCode::kInvalidArgument, "checkpoint folder: empty path");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    return Status(ErrorCode::kIo, "cannot create the checkpoint folder " + dir +
-                                      (ec ? ": " + ec.message() : std::string(" (a file?)")));
+  if (std::filesystem::exists(dir) && !std::filesystem::is_directory(dir)) {
+    return Status(ErrorCode::kIo, "the checkpoint folder " + dir + " is a file");
   }
   CheckpointStore s;
   s.dir_ = dir;
+  if (ec || !std::filesystem::is_directory(dir)) {
+    // A folder that cannot be made now (read-only or full file system) is made at the first
+    // write that finds it possible; until then every write fails with kIo, counted by the
+    // caller, and the map goes on without persistence.
+    s.folder_error_ = "cannot create the checkpoint folder " + dir + ": " +
+                      (ec ? ec.message() : std::string("not a folder"));
+  }
   s.config_ = config;
   s.tiles_x_ = config.tilesX();
   const auto n_tiles =
       static_cast<std::size_t>(s.tiles_x_) * static_cast<std::size_t>(config.tilesY());
   s.committed_.assign(n_tiles, 0);
   s.written_.assign(n_tiles, 0);
-  if (exists(dir)) {
+  if (s.folder_error_.empty() && exists(dir)) {
     Index idx;
     if (Status st = readIndex(dir, config, idx); !st) return st;
     for (const IndexEntry& e : idx.entries) {
@@ -224,6 +230,14 @@ const char* CheckpointStore::tilePath(int tile_index, std::uint64_t batch) {
 
 Status CheckpointStore::writeFile(const char* final_path, const std::vector<std::uint8_t>& bytes,
                                   bool sync) {
+  if (!folder_error_.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir_, ec);
+    if (ec || !std::filesystem::is_directory(dir_)) {
+      return Status(ErrorCode::kIo, folder_error_ + " (disk full or folder not writable?)");
+    }
+    folder_error_.clear();
+  }
   std::snprintf(tmp_path_.data(), tmp_path_.size(), "%s.tmp", final_path);
   const int fd = ::open(tmp_path_.data(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return ioError("cannot create", tmp_path_.data());

@@ -208,5 +208,34 @@ TEST(MapCheckpoint, AFolderThatCannotBeWrittenIsAnErrorNotACrash) {
   std::filesystem::remove(dir);
 }
 
+TEST(MapCheckpoint, AFolderThatCannotBeMadeYetIsMadeByTheFirstWriteThatCan) {
+  const BeliefMap map = filledMap(FeatureStorage::kFloat32);
+  const std::string parent = tempPath("later");
+  const std::string dir = parent + "/ckpt";
+  std::filesystem::remove_all(parent);
+  // The parent is a file, so the folder cannot be made (as on a read-only file system; root
+  // ignores permission bits). The store still opens and says why.
+  std::ofstream(parent) << "not a folder";
+  auto store = CheckpointStore::open(dir, map.config());
+  ASSERT_TRUE(store.hasValue()) << store.status().toString();
+  EXPECT_NE(store->folderError().find("cannot create the checkpoint folder"), std::string::npos);
+  const MapTile& t = *map.tileByIndex(map.allocatedTiles().front());
+  EXPECT_EQ(store->writeTile(t, 1).code(), ErrorCode::kIo);
+  EXPECT_EQ(store->commit({}, 0).code(), ErrorCode::kIo);
+  EXPECT_FALSE(CheckpointStore::exists(dir));
+  // The file system is fixed: the next writes make the folder and the checkpoint is whole.
+  std::filesystem::remove(parent);
+  std::filesystem::create_directories(parent);
+  for (int index : map.allocatedTiles()) {
+    ASSERT_TRUE(store->writeTile(*map.tileByIndex(index), 2).isOk());
+  }
+  ASSERT_TRUE(store->commit({}, map.generation()).isOk());
+  EXPECT_TRUE(store->folderError().empty());
+  auto loaded = std::move(*BeliefMap::create(map.config()));
+  ASSERT_TRUE(CheckpointStore::load(dir, loaded).isOk());
+  expectEqualMaps(map, loaded);
+  std::filesystem::remove_all(parent);
+}
+
 }  // namespace
 }  // namespace divnav

@@ -49,7 +49,12 @@ class CheckpointStore {
  public:
   /// Creates `dir` if needed and reads its committed index (if any), which must be for a map
   /// with `config` (kSizeMismatch otherwise: the operator decides, nothing is thrown away).
+  /// A folder that cannot be created now (read-only or full file system) is not an error: the
+  /// store opens without it (folderError() says why), each write fails with kIo until the folder
+  /// can be made, and the first write that can make it does. A path that is a file is kIo.
   static Expected<CheckpointStore> open(const std::string& dir, const BeliefMapConfig& config);
+  /// Why the folder does not exist yet ("" once it does).
+  const std::string& folderError() const noexcept { return folder_error_; }
 
   /// Writes `tile` as the version of batch `batch_id` (not part of the checkpoint until the next
   /// commit). kIo if the folder is not writable or the disk is full (nothing committed changes).
@@ -83,6 +88,7 @@ class CheckpointStore {
   std::vector<char> path_;              ///< Scratch for file names.
   std::vector<char> tmp_path_;
   std::uint64_t bytes_written_ = 0;
+  std::string folder_error_;  ///< Set while the folder could not be created.
 };
 
 }  // namespace divnav
