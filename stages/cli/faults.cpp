@@ -70,6 +70,8 @@ enum class Kind {
   kSensor,
   kDuplicate,
   kReorder,
+  kShimDelay,    ///< The bridge's test shim delays integrate's cell_measurements.
+  kShimReorder,  ///< The bridge's test shim reorders them.
   kClockJump,
   kRate,
   kCpu,
@@ -123,6 +125,13 @@ std::vector<Scenario> coreScenarios() {
       Kind::kSensor);
   add("wire-duplicate", "wire", "every frame of a third of the run sent twice", Kind::kDuplicate);
   add("wire-reorder", "wire", "two frames sent newest first", Kind::kReorder);
+  add("wire-delay-shim", "wire",
+      "the integrate process writes cell_measurements 2 periods late (bridge test shim)",
+      Kind::kShimDelay, "integrate");
+  add("wire-reorder-shim", "wire",
+      "the integrate process writes every 4th cell_measurements message after the next one "
+      "(bridge test shim)",
+      Kind::kShimReorder, "integrate");
   add("wire-clock-jump", "wire", "frame stamps 30 s in the past, then 30 s in the future",
       Kind::kClockJump);
   add("overload-rate", "overload", "observations at 10x the rate for the stall time", Kind::kRate);
@@ -694,15 +703,20 @@ std::string processOf(const std::vector<std::pair<std::string, std::vector<std::
   return "";
 }
 
+/// `bridge`: process name -> its own `bridge:` map (flow YAML), e.g. the test fault shim.
 void writeLayout(const fs::path& path, const std::string& name, int domain,
                  const std::string& cyclone,
-                 const std::vector<std::pair<std::string, std::vector<std::string>>>& procs) {
+                 const std::vector<std::pair<std::string, std::vector<std::string>>>& procs,
+                 const std::map<std::string, std::string>& bridge = {}) {
   std::ofstream out(path);
   out << "name: " << name << "\nrestart_limit: 3\nstop_timeout_ms: 5000\n"
       << "dds: {domain: " << domain << ", config: " << cyclone << "}\nprocesses:\n";
   for (const auto& [pname, stages] : procs) {
-    out << "  - name: " << pname << "\n    health_period_ms: " << kHealthPeriodMs
-        << "\n    stages:\n";
+    out << "  - name: " << pname << "\n    health_period_ms: " << kHealthPeriodMs << "\n";
+    if (auto it = bridge.find(pname); it != bridge.end()) {
+      out << "    bridge: " << it->second << "\n";
+    }
+    out << "    stages:\n";
     for (const auto& s : stages) out << "      - " << s << "\n";
   }
 }
@@ -824,7 +838,21 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
     writeLayout(dir / "offboard.yaml", "faults-offboard", domain, (dir / "offboard.xml").string(),
                 off_procs);
   } else {
-    writeLayout(dir / "layout.yaml", "faults", domain, o.cyclone_config, *procs);
+    std::map<std::string, std::string> bridge;
+    if (sc.kind == Kind::kShimDelay || sc.kind == Kind::kShimReorder) {
+      const std::string p = processOf(*procs, sc.stage);
+      if (p.empty()) {
+        r.skipped = "the layout has no " + sc.stage + " stage";
+        return r;
+      }
+      bridge[p] = sc.kind == Kind::kShimDelay
+                      ? "{test_send_fault: {topic: cell_measurements, delay_ms: " +
+                            std::to_string(static_cast<int>(2 * o.period_ms)) + "}}"
+                      : std::string(
+                            "{test_send_fault: {topic: cell_measurements, "
+                            "reorder_every: 4}}");
+    }
+    writeLayout(dir / "layout.yaml", "faults", domain, o.cyclone_config, *procs, bridge);
   }
 
   auto dom = dds::Domain::create(domain, driver_xml);
@@ -1193,7 +1221,9 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         t_end = nowNs();
         fault_on = false;
         next = nowNs() + period_ns;
-      } else if (sc.kind != Kind::kBaseline) {
+      } else if (sc.kind != Kind::kBaseline && sc.kind != Kind::kShimDelay &&
+                 sc.kind != Kind::kShimReorder) {
+        // (The shim faults are on for the whole run: no moment to detect or recover from.)
         inject(seq);
       }
     }
@@ -1382,6 +1412,27 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
       need(scomb_ok, "S_comb differs from the fault-free run");
       if (sc.kind == Kind::kClockJump) need(r.stale > 0, "the jumped stamps were not counted");
       break;
+    case Kind::kShimDelay:
+      // Late, not lost: every frame comes back and the map is the fault-free one.
+      need(r.frames_back == r.frames_sent,
+           "frames lost to a delay: " + std::to_string(r.frames_sent - r.frames_back));
+      need(map_ok, "the map differs from the fault-free run");
+      need(scomb_ok, "S_comb differs from the fault-free run");
+      need(r.restarts == 0, "the integrate process was restarted");
+      need(r.stale > 0, "the late inputs were not counted as stale");
+      break;
+    case Kind::kShimReorder: {
+      // A frame written after a newer one is older than what update fused: skipped and
+      // counted; at most every 4th frame.
+      const int reordered = (r.frames_sent + 3) / 4;
+      need(r.frames_back >= r.frames_sent - reordered,
+           "more frames lost (" + std::to_string(r.periods_lost) + ") than were reordered (" +
+               std::to_string(reordered) + ")");
+      need(r.stale + r.samples_lost >= static_cast<std::uint64_t>(r.periods_lost),
+           "a skipped frame was not counted (stale + lost < frames lost)");
+      need(r.restarts == 0, "the integrate process was restarted");
+      break;
+    }
     case Kind::kReorder:
       // The late frame is older than what update fused: skipped (counted in its health), the
       // rest of the stream goes on.

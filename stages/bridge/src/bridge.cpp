@@ -133,14 +133,31 @@ class WriterBridge final : public TopicBridge {
                                             ? dataflow::Delivery::kLatest
                                             : dataflow::Delivery::kQueue;
     queued_ = dataflow::Subscription<Msg>(local.addMailbox(delivery, send_wake, nullptr));
+    if (options.test_send_fault.topic == topic_) {
+      fault_ = options.test_send_fault;
+      held_.reserve(kMaxHeld);
+      spdlog::warn(
+          "[bridge {}] TEST FAULT SHIM on: every message {} ms late, every {}th one "
+          "reordered (test use only)",
+          topic_, fault_.delay_ms, fault_.reorder_every);
+    }
     return Status::ok();
   }
 
   std::size_t sendQueued() override {
     std::size_t n = 0;
-    while (auto m = queued_.take()) {
-      send(*m);
-      ++n;
+    if (fault_.topic.empty()) {
+      while (auto m = queued_.take()) {
+        send(*m);
+        ++n;
+      }
+    } else {
+      // One at a time, so that a held-back message goes behind the very next one.
+      while (auto m = queued_.take()) {
+        hold(std::move(m), dataflow::monotonicNowNs());
+        n += releaseDue(dataflow::monotonicNowNs(), false);
+      }
+      n += releaseDue(dataflow::monotonicNowNs(), false);
     }
     const std::uint64_t dropped = queued_.dropped();
     if (dropped > dropped_seen_) {
@@ -151,6 +168,13 @@ class WriterBridge final : public TopicBridge {
     }
     return n;
   }
+
+  std::int64_t nextDueNs() const noexcept override {
+    std::int64_t due = held_.empty() ? INT64_MAX : held_.front().due_ns;
+    if (back_.msg) due = std::min(due, back_.due_ns);
+    return due;
+  }
+  void releaseHeld() override { (void)releaseDue(INT64_MAX, true); }
 
   Status flush(std::int64_t timeout_ms) override { return writer_.waitForAcks(timeout_ms); }
   std::uint32_t matched() const noexcept override {
@@ -178,6 +202,59 @@ class WriterBridge final : public TopicBridge {
     }
     stats_.written.fetch_add(1, std::memory_order_relaxed);
   }
+
+  // ---- the test fault shim (BridgeOptions::test_send_fault); send thread only ----
+  struct Held {
+    dataflow::MessageRef<Msg> msg;
+    std::int64_t due_ns = 0;
+    std::uint64_t index = 0;  ///< Publish order (1, 2, ...).
+  };
+  static constexpr std::size_t kMaxHeld = 64;  ///< More held at once are written at once.
+  /// A reordered message waits at most this long for the one it goes behind.
+  static constexpr std::int64_t kMaxBackNs = 1'000'000'000;
+
+  void hold(dataflow::MessageRef<Msg> m, std::int64_t now) {
+    ++shim_count_;
+    if (fault_.reorder_every > 0 && shim_count_ % fault_.reorder_every == 0 && !back_.msg) {
+      back_ = {std::move(m), now + std::max<std::int64_t>(fault_.delay_ms * 1'000'000, kMaxBackNs),
+               shim_count_};
+      return;
+    }
+    if (held_.size() >= kMaxHeld) {  // bounded: the shim never holds the pool's every buffer
+      send(*m);
+      return;
+    }
+    held_.push_back({std::move(m), now + fault_.delay_ms * 1'000'000, shim_count_});
+  }
+
+  /// Writes the held messages due by `now` (all of them if `all`); a held-back one goes right
+  /// after the first message published after it, or alone once it waited kMaxBackNs.
+  std::size_t releaseDue(std::int64_t now, bool all) {
+    std::size_t n = 0, due = 0;
+    while (due < held_.size() && (all || held_[due].due_ns <= now)) {
+      send(*held_[due].msg);
+      held_[due].msg.reset();
+      ++due;
+      ++n;
+      if (back_.msg && held_[due - 1].index > back_.index) {
+        send(*back_.msg);
+        back_.msg.reset();
+        ++n;
+      }
+    }
+    held_.erase(held_.begin(), held_.begin() + static_cast<std::ptrdiff_t>(due));
+    if (back_.msg && (all || back_.due_ns <= now)) {
+      send(*back_.msg);
+      back_.msg.reset();
+      ++n;
+    }
+    return n;
+  }
+
+  BridgeOptions::SendFault fault_;
+  std::vector<Held> held_;
+  Held back_;
+  std::uint64_t shim_count_ = 0;
 
   Codec codec_;
   runtime::StageHealth* health_;
@@ -516,9 +593,17 @@ void BridgeSet::runSend() {
     }
     // acquire: pairs with stop()'s release; the final drain above ran after every publish
     // that happened before stop() (the stage threads are joined first).
-    if (send_stop_.load(std::memory_order_acquire)) break;
-    (void)send_wake_.waitChangedUntilNs(seen, dataflow::monotonicNowNs() + 200'000'000,
-                                        &send_stop_);
+    if (send_stop_.load(std::memory_order_acquire)) {
+      for (const auto& b : bridges_) {
+        if (b->isWriter()) b->releaseHeld();
+      }
+      break;
+    }
+    std::int64_t until = dataflow::monotonicNowNs() + 200'000'000;
+    for (const auto& b : bridges_) {
+      if (b->isWriter()) until = std::min(until, b->nextDueNs());
+    }
+    (void)send_wake_.waitChangedUntilNs(seen, until, &send_stop_);
   }
 }
 

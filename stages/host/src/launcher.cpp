@@ -131,6 +131,7 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
     if (Status s = pf.get("host", host); !s) return s;
     (void)pf.child("stages");
     if (auto rt = pf.child("rt"); !rt) return rt.status();
+    if (auto br = pf.child("bridge"); !br) return br.status();
     double health_ms = 0.0;
     if (Status s = pf.get("health_period_ms", health_ms); !s) return s;
     if (Status s = pf.finish(); !s) return s;
@@ -143,7 +144,14 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
     YAML::Node cfg(YAML::NodeType::Map);
     cfg["name"] = pname;
     if (layout["dds"]) cfg["dds"] = layout["dds"];
-    if (layout["bridge"]) cfg["bridge"] = layout["bridge"];
+    if (layout["bridge"]) cfg["bridge"] = YAML::Clone(layout["bridge"]);
+    if (p["bridge"] && !p["bridge"].IsMap()) {
+      return bad("layout process '" + pname + "': 'bridge' must be a map");
+    }
+    if (p["bridge"]) {  // a process's own keys override the layout's
+      if (!cfg["bridge"]) cfg["bridge"] = YAML::Node(YAML::NodeType::Map);
+      for (const auto& kv : p["bridge"]) cfg["bridge"][kv.first.as<std::string>()] = kv.second;
+    }
     if (p["health_period_ms"]) cfg["health_period_ms"] = p["health_period_ms"];
     if (p["rt"]) cfg["rt"] = p["rt"];
     cfg["stages"] = p["stages"];

@@ -99,7 +99,30 @@ Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& con
                      b.get("max_blocking_ms", blocking)}) {
       if (!s) return s;
     }
+    auto tf = b.child("test_send_fault");
+    if (!tf) return tf.status();
     if (Status s = b.finish(); !s) return s;
+    {
+      // TEST ONLY: the bridge's fault shim (bridge.hpp, BridgeOptions::test_send_fault).
+      graph::ConfigFields t(*tf, "process bridge test_send_fault");
+      auto& fault = h->bridge_options_.test_send_fault;
+      int delay = 0, every = 0;
+      for (Status s :
+           {t.get("topic", fault.topic), t.get("delay_ms", delay), t.get("reorder_every", every)}) {
+        if (!s) return s;
+      }
+      if (Status s = t.finish(); !s) return s;
+      if (delay < 0 || delay > 60'000 || every < 0 || every == 1) {
+        return bad("process bridge test_send_fault: delay_ms 0..60000, reorder_every 0 or >= 2");
+      }
+      if (!fault.topic.empty() && delay == 0 && every == 0) {
+        return bad(
+            "process bridge test_send_fault: a topic with neither delay_ms nor "
+            "reorder_every");
+      }
+      fault.delay_ms = delay;
+      fault.reorder_every = every;
+    }
     if (depth <= 0 || chunk <= 0 || chunk > 1024 || blocking < 0) {
       return bad("process bridge: durable_depth > 0, chunk_cells 1..1024, max_blocking_ms >= 0");
     }

@@ -16,7 +16,7 @@ divnav_test(test_dds_common
 
 divnav_test(test_dds_integration
   SOURCES dds_test_support.cpp round_trip_test.cpp durability_test.cpp bounds_test.cpp
-          status_test.cpp two_process_test.cpp
+          status_test.cpp two_process_test.cpp bridge_send_fault_test.cpp
   DEPS divnav_dds divnav_runtime divnav_bound_test_msgs divnav_bridge
   LABELS integration)
 

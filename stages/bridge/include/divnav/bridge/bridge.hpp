@@ -52,6 +52,15 @@ struct BridgeOptions {
   /// Automatic liveliness lease on every topic: a reader notices a dead writer process this long
   /// after its last sign of life (counted and logged).
   std::int64_t liveliness_lease_ms = 3000;
+  /// TEST ONLY (fault injection, `divnav faults`): delays or reorders what this process sends on
+  /// one topic, at the application level, because this kernel has no netem. Off unless `topic`
+  /// is set. The bridge logs a warning when it is on.
+  struct SendFault {
+    std::string topic;               ///< Local topic name ("cell_measurements"); empty: off.
+    std::int64_t delay_ms = 0;       ///< Every message is written this long after its publish.
+    std::int32_t reorder_every = 0;  ///< Every Nth message is written after the one after it.
+  };
+  SendFault test_send_fault;
 };
 
 /// The QoS a topic of `kind` uses (writer and reader alike; readers add ignore-local).
@@ -103,6 +112,10 @@ class TopicBridge {
   /// Send thread (writer side): writes every message queued since the last call. Returns the
   /// number written.
   virtual std::size_t sendQueued() { return 0; }
+  /// Send thread: when the next message held by the test fault shim is due (INT64_MAX: none).
+  virtual std::int64_t nextDueNs() const noexcept { return INT64_MAX; }
+  /// Send thread, at stop: writes every message the test fault shim still holds.
+  virtual void releaseHeld() {}
   /// Receive side, after BridgeSet::stop(): hop latencies recorded so far (up to 100000).
   HopSummary hopSummary() const;
 

@@ -15,6 +15,7 @@
 ///     - name: robot
 ///       host: localhost         # optional; only this host is supported (else an error)
 ///       rt: {priority: 10, cpus: [1], mlockall: true}   # optional (realtime.hpp)
+///       bridge: {max_blocking_ms: 500}   # optional; its keys override the layout's
 ///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt.d}]
 
 #include <string>

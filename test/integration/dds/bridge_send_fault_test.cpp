@@ -1,0 +1,95 @@
+// The bridge's test-only send fault shim (BridgeOptions::test_send_fault), as `divnav faults`
+// uses it: a bus topic bridged to DDS, read back by a plain DDS reader with the bridge's QoS.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "dds_test_support.hpp"
+#include "divnav/bridge/bridge.hpp"
+#include "divnav/dataflow/action_msg.hpp"
+#include "divnav/dataflow/topics.hpp"
+#include "divnav/dds/msg_types.hpp"
+#include "divnav/dds/reader.hpp"
+
+namespace divnav::bridge {
+namespace {
+
+using dataflow::ActionMsg;
+using dataflow::Bus;
+namespace topics = dataflow::topics;
+
+/// Publishes action ids 1..n on the bus with `fault` on the action topic; returns the ids in the
+/// order a DDS reader got them (up to 10 s).
+std::vector<std::uint64_t> sendThrough(const BridgeOptions::SendFault& fault, int n) {
+  auto domain = dds::testing::joinTestDomain();
+  EXPECT_TRUE(domain) << domain.status().toString();
+  if (!domain) return {};
+  const dds::Participant& p = domain->participant;
+  auto topic = dds::Topic<divnav_msg_Action>::create(p, "divnav/action");
+  EXPECT_TRUE(topic);
+  const BridgeOptions plain;
+  auto reader = dds::Reader<divnav_msg_Action>::create(
+      p, *topic, qosFor(dataflow::TopicKind::kEvent, plain).get());
+  EXPECT_TRUE(reader);
+
+  Bus bus;
+  auto pub = bus.advertise<ActionMsg>(topics::kAction.name, topics::kAction.kind, "test");
+  EXPECT_TRUE(pub.status().isOk());
+  BridgeOptions options;
+  options.test_send_fault = fault;
+  auto bridges = BridgeSet::attach(bus, p, options, nullptr);
+  EXPECT_TRUE(bridges) << bridges.status().toString();
+  if (!bridges || !reader || !pub) return {};
+  bus.freeze();
+  EXPECT_TRUE((*bridges)->start().isOk());
+  EXPECT_TRUE(dds::testing::waitFor([&] { return (*bridges)->find("action")->matched() > 0; },
+                                    10000));
+  for (int i = 1; i <= n; ++i) {
+    auto m = pub->loan();
+    EXPECT_TRUE(static_cast<bool>(m));
+    if (!m) break;
+    m->action_id = static_cast<std::uint64_t>(i);
+    m->header.source_seq = static_cast<std::uint64_t>(i);
+    pub->publish(std::move(m));
+  }
+  std::vector<std::uint64_t> got;
+  dds::Sample<divnav_msg_Action> s;
+  dds_sample_info_t info{};
+  (void)dds::testing::waitFor(
+      [&] {
+        while (true) {
+          auto r = reader->takeNext(s, info);
+          if (!r || !*r) break;
+          if (info.valid_data) got.push_back(s->action_id);
+        }
+        return got.size() >= static_cast<std::size_t>(n);
+      },
+      10000);
+  (*bridges)->stop(200);
+  return got;
+}
+
+TEST(BridgeSendFault, ReorderWritesEveryNthMessageAfterTheNextOne) {
+  BridgeOptions::SendFault f;
+  f.topic = "action";
+  f.reorder_every = 2;
+  // 2 behind 3, 4 behind 5; 6 has no next message and goes alone once it waited 1 s.
+  EXPECT_EQ(sendThrough(f, 6), (std::vector<std::uint64_t>{1, 3, 2, 5, 4, 6}));
+}
+
+TEST(BridgeSendFault, DelayKeepsEveryMessageAndItsOrder) {
+  BridgeOptions::SendFault f;
+  f.topic = "action";
+  f.delay_ms = 150;
+  EXPECT_EQ(sendThrough(f, 5), (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
+}
+
+TEST(BridgeSendFault, AnotherTopicsFaultLeavesThisOneAlone) {
+  BridgeOptions::SendFault f;
+  f.topic = "candidates";
+  f.reorder_every = 2;
+  EXPECT_EQ(sendThrough(f, 4), (std::vector<std::uint64_t>{1, 2, 3, 4}));
+}
+
+}  // namespace
+}  // namespace divnav::bridge
