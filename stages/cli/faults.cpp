@@ -945,6 +945,19 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   // Fault bookkeeping.
   std::int64_t t_fault = 0, t_end = 0, t_detect = 0;
   std::string detected_by;
+  // The memory fault: when the kernel's OOM killer acted in the stage's cgroup (its oom_kill
+  // count, polled every 5 ms), so detection counts from the failure, not from the limit.
+  std::atomic<std::int64_t> t_oom{0};
+  std::atomic<bool> oom_watch_stop{false};
+  std::thread oom_watch;
+  struct JoinOnExit {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~JoinOnExit() {
+      stop.store(true);
+      if (t.joinable()) t.join();
+    }
+  } oom_watch_join{oom_watch_stop, oom_watch};
   bool fault_on = false;
   std::uint64_t fault_seq = 0;  ///< Last frame sent before the fault.
   std::vector<double> rss_warm;
@@ -1053,6 +1066,18 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         r.notes.push_back("memory limit stepped down to " + std::to_string((limit >> 20) + 1) +
                           " MiB from a charge of " + std::to_string(usage >> 20) + " MiB, RSS " +
                           std::to_string(static_cast<int>(rss)) + " MiB");
+        const fs::path oom_file = cgroup->dir() / "memory.oom_control";
+        oom_watch = std::thread([oom_file, &t_oom, &oom_watch_stop] {
+          while (!oom_watch_stop.load()) {
+            const std::string text = readTextFile(oom_file.string());
+            const auto at = text.find("oom_kill ");
+            if (at != std::string::npos && std::atol(text.c_str() + at + 9) > 0) {
+              t_oom.store(nowNs());
+              return;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          }
+        });
         break;
       }
       default:  // a fault that is over once injected (or one that the stream itself carries)
@@ -1248,8 +1273,16 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   r.frames_sent = sent;
   for (std::uint64_t s = 1; s <= seq; ++s) r.frames_back += driver.backAt(s) > 0;
   r.periods_lost = r.frames_sent - r.frames_back;
+  oom_watch_stop.store(true);
+  if (oom_watch.joinable()) oom_watch.join();
+  if (sc.kind == Kind::kMemory && t_oom.load() > 0 && t_fault > 0) {
+    r.notes.push_back("OOM kill " + std::to_string(static_cast<int>(msSince(t_fault, t_oom))) +
+                      " ms after the limit (at the stage's next allocation)");
+    t_fault = t_oom.load();  // detection counts from the failure
+  }
   if (t_fault > 0 && t_detect > 0) {
-    r.detection_ms = msSince(t_fault, t_detect);
+    // (max: the 5 ms OOM poll may see the kill after the supervisor did.)
+    r.detection_ms = std::max(0.0, msSince(t_fault, t_detect));
     r.detected_by = detected_by;
   }
   if (t_end > 0) {
@@ -1360,9 +1393,9 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
       break;
     case Kind::kKill:
     case Kind::kMemory:
-      // A memory limit kills the stage only when it next needs memory: its detection time is
-      // that wait plus the supervisor's, so it is reported, not bounded.
-      if (sc.kind == Kind::kKill) detectWithin(detect_bound_ms);
+      // A memory limit kills the stage only when it next needs memory: its detection counts
+      // from the OOM kill (the wait before it is a note).
+      detectWithin(detect_bound_ms);
       recoverWithin(recover_bound_ms);
       if (sc.stage == "integrate") {
         need(r.periods_lost <= outage_frames,

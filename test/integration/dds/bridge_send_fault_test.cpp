@@ -42,8 +42,8 @@ std::vector<std::uint64_t> sendThrough(const BridgeOptions::SendFault& fault, in
   if (!bridges || !reader || !pub) return {};
   bus.freeze();
   EXPECT_TRUE((*bridges)->start().isOk());
-  EXPECT_TRUE(dds::testing::waitFor([&] { return (*bridges)->find("action")->matched() > 0; },
-                                    10000));
+  EXPECT_TRUE(
+      dds::testing::waitFor([&] { return (*bridges)->find("action")->matched() > 0; }, 10000));
   for (int i = 1; i <= n; ++i) {
     auto m = pub->loan();
     EXPECT_TRUE(static_cast<bool>(m));

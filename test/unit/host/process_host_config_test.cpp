@@ -23,12 +23,12 @@ TEST(ProcessHostConfig, TheTestSendFaultIsCheckedLikeAnyOtherKey) {
   EXPECT_TRUE(
       createWithBridge("{test_send_fault: {topic: cell_measurements, delay_ms: 500}}").isOk());
   EXPECT_TRUE(createWithBridge("{test_send_fault: {topic: pose, reorder_every: 3}}").isOk());
-  for (const char* bad : {"{test_send_fault: {topic: pose, reorder_every: 1}}",
-                          "{test_send_fault: {topic: pose, delay_ms: -5}}",
-                          "{test_send_fault: {topic: pose, delay_ms: 600000}}",
-                          "{test_send_fault: {topic: pose}}",
-                          "{test_send_fault: {topic: pose, delay: 5}}",
-                          "{test_send_fault: {topic: pose, delay_ms: soon}}"}) {
+  for (const char* bad :
+       {"{test_send_fault: {topic: pose, reorder_every: 1}}",
+        "{test_send_fault: {topic: pose, delay_ms: -5}}",
+        "{test_send_fault: {topic: pose, delay_ms: 600000}}", "{test_send_fault: {topic: pose}}",
+        "{test_send_fault: {topic: pose, delay: 5}}",
+        "{test_send_fault: {topic: pose, delay_ms: soon}}"}) {
     SCOPED_TRACE(bad);
     const Status s = createWithBridge(bad);
     EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << s.toString();
