@@ -1353,6 +1353,17 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
     }
   }
   if (left > 0) r.failed.push_back(std::to_string(left) + " stage process(es) outlived the run");
+  // A sanitizer build's report from a stage (the launcher restarts a process that aborted, so
+  // the figures alone might not show it).
+  int reports = 0;
+  for (const char* what : {"ERROR: AddressSanitizer", "ERROR: LeakSanitizer",
+                           "runtime error:", "WARNING: ThreadSanitizer"}) {
+    reports += launch.countLines(what) + launch_off.countLines(what);
+  }
+  if (reports > 0) {
+    r.failed.push_back(std::to_string(reports) + " sanitizer report line(s) from the stages (see " +
+                       (dir / "launch.log").string() + ")");
+  }
   if (sc.kind == Kind::kDiskReadOnlyAtStart && o.layout_file.empty()) {
     // Stopped: the final checkpoint is committed once the folder could be made.
     const fs::path ck = fs::path(dir) / "ckpt" / "update-update.ckpt.d";
@@ -1455,20 +1466,21 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
       need(r.stale > 0, "the late inputs were not counted as stale");
       break;
     case Kind::kShimReorder: {
-      // A frame written after a newer one is older than what update fused: skipped and
-      // counted; at most every 4th frame.
+      // A frame written after a newer one is fused late by update (counted stale); its own
+      // candidates never come (the graph has moved on): at most every 4th frame.
       const int reordered = (r.frames_sent + 3) / 4;
       need(r.frames_back >= r.frames_sent - reordered,
            "more frames lost (" + std::to_string(r.periods_lost) + ") than were reordered (" +
                std::to_string(reordered) + ")");
       need(r.stale + r.samples_lost >= static_cast<std::uint64_t>(r.periods_lost),
-           "a skipped frame was not counted (stale + lost < frames lost)");
+           "a late frame was not counted (stale + lost < frames lost)");
       need(r.restarts == 0, "the integrate process was restarted");
       break;
     }
     case Kind::kReorder:
-      // The late frame is older than what update fused: skipped (counted in its health), the
-      // rest of the stream goes on.
+      // Sent back to back, the older frame replaces the newer one in the integrate process's
+      // keep-last-1 sensor reader (newest arrival wins): one frame is lost and no counter sees
+      // it (docs/faults.md); the rest of the stream goes on.
       need(r.frames_back >= r.frames_sent - 1, "more than the late frame was lost");
       break;
     case Kind::kRate:

@@ -123,9 +123,17 @@ void UpdateStage::tick(const TickContext& ctx) {
     held_since_ns_ = -1;
     MessageRef<CellMeasurementsMsg> m = std::move(held_);
     const std::uint64_t seq = m->header.source_seq;
+    // A frame at or before the newest one fused: already in the map (replayed after a restart,
+    // or a duplicate), unless it is a recent one that never came (reordered on the way): that
+    // one is fused now, late, and counted stale.
+    bool late = false;
     if (seq != 0 && seq <= last_source_seq_) {
-      ++replayed_skipped_;  // already in the map (replayed after a restart)
-      continue;
+      const std::uint64_t back = last_source_seq_ - seq;
+      if (back >= 64 || (fused_window_ >> back & 1u) != 0) {
+        ++replayed_skipped_;
+        continue;
+      }
+      late = true;
     }
     const GridGeometry& g = map_.grid();
     if (m->grid_size_x != g.size_x || m->grid_size_y != g.size_y ||
@@ -144,10 +152,24 @@ void UpdateStage::tick(const TickContext& ctx) {
                                    config_.footprint_half_size_m, config_.footprint_bonus);
     }
     ++frames_fused_;
-    last_source_seq_ = seq;
-    last_header_ = m->header;
     layers_dirty_ = true;
     progressed = true;
+    if (late) {
+      fused_window_ |= std::uint64_t{1} << (last_source_seq_ - seq);
+      ++late_fused_;
+      health().addStale(1);
+      if (late_fused_ <= 5 || late_fused_ % 100 == 0) {
+        spdlog::warn("[{}] frame {} came after frame {} (reordered on the way): fused late (#{})",
+                     name(), seq, last_source_seq_, late_fused_);
+      }
+      continue;
+    }
+    if (seq != 0) {
+      const std::uint64_t ahead = seq - last_source_seq_;
+      fused_window_ = (ahead >= 64 ? 0 : fused_window_ << ahead) | 1u;
+    }
+    last_source_seq_ = seq;
+    last_header_ = m->header;
     health().setLastSourceSeq(seq);
     (void)noteInputAge(m->header, ctx.now_ns, "cell measurements");
   }

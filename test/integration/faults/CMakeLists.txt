@@ -21,3 +21,14 @@ foreach(family kill stop loss partition sensor,wire overload,memory,disk)
   set_tests_properties(faults_${test_name} PROPERTIES
     LABELS "faults;nosan" SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK dds_heavy)
 endforeach()
+
+# Under the sanitizers (deploy/test.sh's ASan+UBSan suite): the families that exercise restarts,
+# reloads and input checks, with the bounds x6 for the slower build; a sanitizer report from any
+# stage process fails the scenario. (The timing families stay in the release suite.)
+if(DIVNAV_SANITIZE)
+  add_test(NAME faults_sanitized
+    COMMAND divnav faults run --scenario kill-update,kill-query,sensor,wire,disk-readonly-at-start
+            --period-ms 250 --frames 16 --fault-frame 6 --stall-s 2 --bound-scale 6 --quiet)
+  set_tests_properties(faults_sanitized PROPERTIES
+    LABELS "faults" SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK dds_heavy)
+endif()

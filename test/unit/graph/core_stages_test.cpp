@@ -251,6 +251,34 @@ TEST(UpdateStage, CrashAndRestartReproducesTheNoFaultMap) {
   EXPECT_NE(a, b);
 }
 
+// A frame reordered on the way (it comes after a newer one) is fused then and counted stale,
+// never dropped as if it were a replay; a second copy of it, or of any fused frame, is skipped.
+TEST(UpdateStage, AFrameThatComesAfterANewerOneIsFusedLateNotDropped) {
+  const auto stream = measurementStream(6);
+  UpdateHarness in_order("");
+  for (const auto& m : stream) in_order.feed(m);
+  UpdateHarness h("");
+  for (int k : {0, 2, 1, 3, 5, 4}) h.feed(stream[k]);  // 3 before 2, 6 before 5
+  EXPECT_EQ(h.stage->lateFused(), 2u);
+  EXPECT_EQ(h.stage->framesFused(), 6u);
+  EXPECT_EQ(h.stage->replayedSkipped(), 0u);
+  EXPECT_EQ(h.stage->lastSourceSeq(), 6u);
+  EXPECT_EQ(h.stage->health().snapshot().stale, 2u);
+  // Every frame's cells are in: the same precision everywhere as in order (sums of the same
+  // positive numbers, up to rounding).
+  std::vector<float> a, b;
+  h.stage->map().densePrecision(a);
+  in_order.stage->map().densePrecision(b);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-4f * (1.0f + b[i])) << i;
+  // Copies of a late-fused frame and of an in-order one are skipped.
+  h.feed(stream[1]);
+  h.feed(stream[4]);
+  h.feed(stream[3]);
+  EXPECT_EQ(h.stage->replayedSkipped(), 3u);
+  EXPECT_EQ(h.stage->framesFused(), 6u);
+}
+
 // Issue 10, defect 4: the mission found no goal left and resets the search within the query, as
 // OneMap does; the count rides on the frames (header.search_epoch: mission action -> sim ->
 // frame), so C is reset before the first frame with a larger count of the current query, once.

@@ -59,6 +59,8 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t lastSourceSeq() const noexcept { return last_source_seq_; }
   std::uint64_t framesFused() const noexcept { return frames_fused_; }
   std::uint64_t replayedSkipped() const noexcept { return replayed_skipped_; }
+  /// Frames that arrived after a newer one (reordered on the way) and were fused then.
+  std::uint64_t lateFused() const noexcept { return late_fused_; }
   /// Commits everything published so far and waits for it (stop() does; tests). Ticks never wait.
   Status checkpoint();
   /// The background writer (nullptr without a checkpoint folder).
@@ -90,6 +92,10 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t map_epoch_ = 0;
   std::uint64_t frames_fused_ = 0;
   std::uint64_t replayed_skipped_ = 0;
+  /// Bit i: frame last_source_seq_ - i is in the map (i < 64). All set after a reload (what the
+  /// checkpoint holds is not known frame by frame: everything up to its position counts as in).
+  std::uint64_t fused_window_ = ~std::uint64_t{0};
+  std::uint64_t late_fused_ = 0;  ///< Frames that came after a newer one and were fused late.
   std::uint64_t ticks_ = 0;
   std::uint64_t batch_id_ = 0;
   bool layers_dirty_ = true;
