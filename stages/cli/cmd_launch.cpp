@@ -6,6 +6,7 @@
 #include "command_registry.hpp"
 #include "divnav/host/launcher.hpp"
 #include "divnav/host/process_host.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
 
 namespace {
 
@@ -15,6 +16,9 @@ void setupLaunch(CLI::App& app) {
   auto* cmd = app.add_subcommand("launch", "Run a deployment layout (deploy/layouts/*.yaml)");
   cmd->add_option("layout", layout_path, "Layout YAML")->required();
   cmd->add_option("--work-dir", options.work_dir, "Where the per-process configs are written");
+  cmd->add_option("--host", options.host,
+                  "Start this host's processes (their `host:` in the layout) and report the "
+                  "other hosts' ones from the health topic");
   cmd->callback([] {
     auto layout = divnav::host::loadYamlFile(layout_path);
     if (!layout) {
@@ -22,6 +26,16 @@ void setupLaunch(CLI::App& app) {
       divnav::cli::setExitCode(2);
       return;
     }
+    // Every process config is checked as `divnav process` would, before anything starts.
+    static divnav::graph::StageRegistry registry;
+    if (divnav::Status s = divnav::graph::registerBuiltinStages(registry); !s) {
+      spdlog::error("stage registry: {}", s.toString());
+      divnav::cli::setExitCode(1);
+      return;
+    }
+    options.validate = [](const YAML::Node& process) {
+      return divnav::host::ProcessHost::create(process, registry).status();
+    };
     if (divnav::Status s = divnav::host::runLayout(*layout, options); !s) {
       spdlog::error("launch: {}", s.toString());
       divnav::cli::setExitCode(1);

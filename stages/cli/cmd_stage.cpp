@@ -1,9 +1,11 @@
 // `divnav stage NAME --config FILE` (one stage in this process) and `divnav process --config FILE`
 // (several stages in this process), both over DDS unless the config says dds: {enabled: false}.
 #include <spdlog/spdlog.h>
+#include <sys/prctl.h>
 
 #include "command_registry.hpp"
 #include "divnav/graph/stage_registry.hpp"
+#include "divnav/host/launcher.hpp"
 #include "divnav/host/process_host.hpp"
 #include "divnav/runtime/shutdown.hpp"
 #include "divnav/sim_stages/simulated_stages.hpp"
@@ -19,8 +21,11 @@ int runProcess(const YAML::Node& config) {
   auto host = divnav::host::ProcessHost::create(config, registry);
   if (!host) {
     spdlog::error("{}", host.status().toString());
-    return 2;
+    return divnav::host::kExitConfigError;  // the launcher does not restart a config error
   }
+  // "dv-<process>" as the process name (top, ps -o comm, the journal's _COMM).
+  const std::string comm = ("dv-" + (*host)->name()).substr(0, 15);
+  (void)prctl(PR_SET_NAME, comm.c_str(), 0, 0, 0);
   divnav::runtime::installShutdownHandlers();
   if (divnav::Status s = (*host)->start(); !s) {
     spdlog::error("[{}] {}", (*host)->name(), s.toString());

@@ -1,6 +1,9 @@
 #include "divnav/dataflow/stage_thread.hpp"
 
+#include <pthread.h>
+
 #include <chrono>
+#include <string>
 #include <thread>
 
 namespace divnav::dataflow {
@@ -17,6 +20,9 @@ void StageThread::stopAndJoin() {
 }
 
 void StageThread::run() {
+  // "dv-<stage>" in top -H, ps -L and gdb (the kernel keeps 15 characters).
+  const std::string thread_name = ("dv-" + stage_.name()).substr(0, 15);
+  (void)pthread_setname_np(pthread_self(), thread_name.c_str());
   runtime::FixedRateScheduler scheduler(clock_, stage_.schedule(), &stage_.health(),
                                         &stage_.wake());
   scheduler.run(

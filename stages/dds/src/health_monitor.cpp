@@ -32,6 +32,12 @@ divnav_msg_StageHealth HealthMonitor::latest(const std::string& stage) const {
   return it == latest_.end() ? divnav_msg_StageHealth{} : it->second;
 }
 
+std::vector<divnav_msg_StageHealth> HealthMonitor::samples() const {
+  std::vector<divnav_msg_StageHealth> out;
+  for (const auto& [stage, m] : latest_) out.push_back(m);
+  return out;
+}
+
 std::vector<runtime::HealthRow> HealthMonitor::rows() const {
   std::vector<runtime::HealthRow> out;
   for (const auto& [stage, m] : latest_) {

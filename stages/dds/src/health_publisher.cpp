@@ -2,6 +2,8 @@
 
 #include "divnav/dds/qos.hpp"
 
+#include <time.h>
+
 #include <cstdio>
 
 namespace divnav::dds {
@@ -34,14 +36,18 @@ void toHealthMessage(const runtime::StageHealthSnapshot& health, const char* sta
 Expected<HealthPublisher> HealthPublisher::create(const Participant& participant,
                                                   const std::string& stage,
                                                   const runtime::Clock& clock,
-                                                  const std::string& process) {
+                                                  const HealthIdentity& identity) {
   if (stage.empty() || stage.size() > divnav_msg_kMaxNameLength ||
-      process.size() > divnav_msg_kMaxNameLength) {
+      identity.process.size() > divnav_msg_kMaxNameLength ||
+      identity.host.size() > divnav_msg_kMaxNameLength ||
+      identity.version.size() > divnav_msg_kMaxNameLength) {
     return Status(ErrorCode::kInvalidArgument,
-                  "stage name '" + stage + "' / process name '" + process + "': must be 1.." +
+                  "stage name '" + stage +
+                      "' / process, host or version name: stage 1.., the "
+                      "others 0.." +
                       std::to_string(divnav_msg_kMaxNameLength) + " characters");
   }
-  HealthPublisher out(stage, process, clock);
+  HealthPublisher out(stage, identity, clock);
   auto topic = Topic<divnav_msg_StageHealth>::create(participant, topic_names::kStageHealth);
   if (!topic) return topic.status();
   out.topic_ = std::move(*topic);
@@ -55,7 +61,13 @@ Expected<HealthPublisher> HealthPublisher::create(const Participant& participant
 Status HealthPublisher::publish(const runtime::StageHealthSnapshot& health,
                                 divnav_msg_StageState state) {
   toHealthMessage(health, stage_.c_str(), state, clock_->nowNs(), sample_);
-  std::snprintf(sample_.process, sizeof(sample_.process), "%s", process_.c_str());
+  timespec wall{};
+  ::clock_gettime(CLOCK_REALTIME, &wall);
+  sample_.wall_stamp_ns = static_cast<std::int64_t>(wall.tv_sec) * 1'000'000'000 + wall.tv_nsec;
+  std::snprintf(sample_.process, sizeof(sample_.process), "%s", identity_.process.c_str());
+  std::snprintf(sample_.host, sizeof(sample_.host), "%s", identity_.host.c_str());
+  std::snprintf(sample_.version, sizeof(sample_.version), "%s", identity_.version.c_str());
+  sample_.config_digest = identity_.config_digest;
   return writer_.write(sample_);
 }
 

@@ -103,6 +103,65 @@ bool forward(ChildProc& c) {
   }
 }
 
+/// The other hosts' processes of a layout, as their stages' health samples show them: up or
+/// missing, and whether they run this build and the configuration this layout gives them.
+class RemoteWatch {
+ public:
+  RemoteWatch(const std::vector<const Layout::Process*>& remote, const std::string& this_host)
+      : this_host_(this_host), start_(Clock::now()) {
+    for (const Layout::Process* p : remote) {
+      procs_.push_back({p->name, p->host, configDigest(p->config)});
+    }
+    if (!procs_.empty()) {
+      std::string names;
+      for (const auto& p : procs_) names += (names.empty() ? "" : ", ") + p.name + "@" + p.host;
+      spdlog::info("[launch] host '{}': waiting for the other hosts' processes: {}", this_host_,
+                   names);
+    }
+  }
+
+  void update(const std::vector<divnav_msg_StageHealth>& samples) {
+    for (Proc& p : procs_) {
+      for (const divnav_msg_StageHealth& m : samples) {
+        if (p.name != m.process || p.host != m.host) continue;
+        if (!p.up) {
+          p.up = true;
+          spdlog::info("[launch] {}@{} is up (version {}, stage {})", p.name, p.host, m.version,
+                       m.stage);
+          if (std::string(m.version) != divnavVersion()) {
+            spdlog::warn("[launch] {}@{} runs version {}, this host runs {}: a different build",
+                         p.name, p.host, m.version, divnavVersion());
+          }
+          if (m.config_digest != p.digest) {
+            spdlog::warn(
+                "[launch] {}@{} runs another configuration than this layout gives it "
+                "(digest {:016x}, expected {:016x})",
+                p.name, p.host, static_cast<unsigned long long>(m.config_digest),
+                static_cast<unsigned long long>(p.digest));
+          }
+        }
+      }
+    }
+    if (!reported_missing_ && Clock::now() - start_ > std::chrono::seconds(10)) {
+      reported_missing_ = true;
+      for (const Proc& p : procs_) {
+        if (!p.up) spdlog::warn("[launch] {}@{} is missing (no health after 10 s)", p.name, p.host);
+      }
+    }
+  }
+
+ private:
+  struct Proc {
+    std::string name, host;
+    std::uint64_t digest = 0;
+    bool up = false;
+  };
+  std::string this_host_;
+  Clock::time_point start_;
+  std::vector<Proc> procs_;
+  bool reported_missing_ = false;
+};
+
 }  // namespace
 
 Expected<Layout> parseLayout(const YAML::Node& layout) {
@@ -136,13 +195,12 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
     if (Status s = pf.get("health_period_ms", health_ms); !s) return s;
     if (Status s = pf.finish(); !s) return s;
     if (pname.empty()) return bad("layout: every process needs a name");
-    if (!isLocalHost(host)) {
-      return bad("layout process '" + pname + "': host '" + host +
-                 "' is not this machine; run `divnav process` there (remote start is not "
-                 "supported by the launcher)");
+    for (const auto& other : out.processes) {
+      if (other.name == pname) return bad("layout: two processes are named '" + pname + "'");
     }
     YAML::Node cfg(YAML::NodeType::Map);
     cfg["name"] = pname;
+    if (!host.empty()) cfg["host"] = host;
     if (layout["dds"]) cfg["dds"] = layout["dds"];
     if (layout["bridge"]) cfg["bridge"] = YAML::Clone(layout["bridge"]);
     if (p["bridge"] && !p["bridge"].IsMap()) {
@@ -155,7 +213,7 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
     if (p["health_period_ms"]) cfg["health_period_ms"] = p["health_period_ms"];
     if (p["rt"]) cfg["rt"] = p["rt"];
     cfg["stages"] = p["stages"];
-    out.processes.push_back(Layout::Process{pname, cfg});
+    out.processes.push_back(Layout::Process{pname, host, cfg});
   }
   if (layout["dds"]) {
     auto o = parseDdsOptions(layout["dds"], "layout dds");
@@ -178,8 +236,29 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return Status(ErrorCode::kIo, "cannot create " + dir.string());
-  std::vector<ChildProc> children;
+  // This host's part: with --host, the processes of that host (every process then needs one);
+  // without, every process, each of which must be on this machine.
+  std::vector<const Layout::Process*> local, remote;
   for (const Layout::Process& p : layout.processes) {
+    if (!options.host.empty()) {
+      if (p.host.empty()) {
+        return bad("layout process '" + p.name +
+                   "' has no host: with --host every process needs "
+                   "one");
+      }
+      (p.host == options.host ? local : remote).push_back(&p);
+    } else if (isLocalHost(p.host)) {
+      local.push_back(&p);
+    } else {
+      return bad("layout process '" + p.name + "': host '" + p.host +
+                 "' is not this machine; start each host's part there with `divnav launch "
+                 "LAYOUT --host NAME`");
+    }
+  }
+  if (local.empty()) return bad("layout: no process on host '" + options.host + "'");
+  std::vector<ChildProc> children;
+  for (const Layout::Process* lp : local) {
+    const Layout::Process& p = *lp;
     ChildProc c;
     c.name = p.name;
     c.config_path = (dir / (p.name + ".yaml")).string();
@@ -188,7 +267,23 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
     if (!out) return Status(ErrorCode::kIo, "cannot write " + c.config_path);
     children.push_back(std::move(c));
   }
-  const std::string exe = options.executable.empty() ? "/proc/self/exe" : options.executable;
+  // The real path, not /proc/self/exe: `ps`, `top` and the journal show the executable.
+  std::string exe = options.executable;
+  if (exe.empty()) {
+    std::error_code link_ec;
+    const fs::path real = fs::read_symlink("/proc/self/exe", link_ec);
+    // (A binary replaced while it runs reads as "... (deleted)": keep /proc/self/exe then.)
+    exe = !link_ec && fs::exists(real) ? real.string() : "/proc/self/exe";
+  }
+  // The whole layout is checked before anything starts: a config error is found here, once,
+  // not by a child that is then restarted.
+  if (options.validate) {
+    for (const Layout::Process& p : layout.processes) {  // the other hosts' parts too
+      if (Status s = options.validate(p.config); !s) {
+        return Status(s.code(), "layout process '" + p.name + "': " + s.message());
+      }
+    }
+  }
   // The launcher reads the stages' health on the layout's domain, for the table at the end.
   std::optional<DdsSession> session;
   std::optional<dds::HealthMonitor> health;
@@ -210,6 +305,10 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
   }
   spdlog::info("[launch] layout '{}': {} process(es), restart limit {}", name, children.size(),
                restart_limit);
+  RemoteWatch remote_watch(remote, options.host);
+  if (!remote.empty() && !health) {
+    spdlog::warn("[launch] no DDS session: the other hosts' processes cannot be reported");
+  }
   bool stopping = false;
   Clock::time_point stop_deadline{};
   for (;;) {
@@ -234,7 +333,10 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
       (void)poll(fds.data(), fds.size(), 100);
     else
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (health) health->poll();
+    if (health) {
+      health->poll();
+      remote_watch.update(health->samples());
+    }
     bool all_done = true;
     for (auto& c : children) {
       if (c.out_fd >= 0) forward(c);
@@ -248,12 +350,19 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
           c.pid = -1;
           c.last_status = status;
           const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+          const bool config_error = WIFEXITED(status) && WEXITSTATUS(status) == kExitConfigError;
           if (WIFSIGNALED(status)) {
             spdlog::warn("[launch] {} died of signal {}", c.name, WTERMSIG(status));
           } else {
             spdlog::info("[launch] {} exited with {}", c.name, WEXITSTATUS(status));
           }
           if (stopping || clean) {
+            c.done = true;
+          } else if (config_error) {
+            spdlog::error(
+                "[launch] {} refused its configuration; not restarted (a config error "
+                "is not a crash)",
+                c.name);
             c.done = true;
           } else if (c.restarts < restart_limit) {
             ++c.restarts;

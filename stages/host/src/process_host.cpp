@@ -68,12 +68,27 @@ Expected<DdsSession> openDdsSession(const DdsOptions& options, const std::string
   return session;
 }
 
+const char* divnavVersion() noexcept { return DIVNAV_VERSION; }
+
+std::uint64_t configDigest(const YAML::Node& config) {
+  YAML::Emitter e;
+  e << config;
+  std::uint64_t h = 1469598103934665603ull;
+  for (const char* c = e.c_str(); *c != '\0'; ++c) {
+    h ^= static_cast<unsigned char>(*c);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
 Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& config,
                                                            const graph::StageRegistry& registry) {
   if (!config || !config.IsMap()) return bad("process config must be a YAML map");
   std::unique_ptr<ProcessHost> h(new ProcessHost());
   graph::ConfigFields f(config, "process");
   if (Status s = f.get("name", h->name_); !s) return s;
+  if (Status s = f.get("host", h->host_); !s) return s;
+  h->config_digest_ = configDigest(config);
   double health_ms = 500.0;
   if (Status s = f.get("health_period_ms", health_ms); !s) return s;
   if (!(health_ms >= 10.0)) return bad("process: health_period_ms must be >= 10");
@@ -182,12 +197,13 @@ Status ProcessHost::start() {
     auto b = bridge::BridgeSet::attach(bus_, participant, bridge_options_, &bridge_health_);
     if (!b) return b.status();
     bridges_ = std::move(*b);
+    const dds::HealthIdentity identity{name_, host_, divnavVersion(), config_digest_};
     for (auto& s : stages_) {
-      auto hp = dds::HealthPublisher::create(participant, s->name(), clock_, name_);
+      auto hp = dds::HealthPublisher::create(participant, s->name(), clock_, identity);
       if (!hp) return hp.status();
       health_.push_back(std::move(*hp));
     }
-    auto hp = dds::HealthPublisher::create(participant, name_ + ".bridge", clock_, name_);
+    auto hp = dds::HealthPublisher::create(participant, name_ + ".bridge", clock_, identity);
     if (!hp) return hp.status();
     health_.push_back(std::move(*hp));
   }

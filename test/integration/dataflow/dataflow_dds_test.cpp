@@ -601,6 +601,82 @@ TEST(DataflowDds, LauncherRestartsACrashedProcessAndStopsAllOnSigint) {
   EXPECT_NE(readFile(log).find("offboard exited with 0"), std::string::npos) << readFile(log);
 }
 
+/// Starts `divnav launch LAYOUT --host HOST` with its output in `log`; returns its pid.
+pid_t spawnLauncher(const fs::path& layout, const std::string& host, const std::string& log,
+                    const fs::path& work) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<std::string> args = {DIVNAV_CLI, "launch",     layout.string(), "--host",
+                                   host,       "--work-dir", work.string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, DIVNAV_CLI, &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+// Issue 15: one layout, each host's part started by its own launcher (`--host`); each reports
+// the other's processes from the health topic: up, with the build, and a configuration that
+// differs from what its own copy of the layout says. Children carry their names.
+TEST(DataflowDds, EachHostsLauncherReportsTheOtherHostsProcesses) {
+  DdsRun run;
+  auto writeLayout = [&](const fs::path& path, int integrate_period_ms) {
+    std::ofstream out(path);
+    out << "name: two-hosts\nrestart_limit: 0\nstop_timeout_ms: 5000\n"
+        << "dds: {domain: " << run.domainId() << ", config: " << DIVNAV_SOURCE_DIR
+        << "/deploy/cyclone/loopback.xml}\nprocesses:\n"
+        << "  - {name: robot, host: robot, stages: [{type: integrate, period_ms: "
+        << integrate_period_ms << "}]}\n"
+        << "  - {name: offboard, host: offboard, stages: [" << blendCfg() << "]}\n";
+  };
+  const fs::path robot_layout = run.dir() / "robot.yaml";
+  const fs::path offboard_layout = run.dir() / "offboard.yaml";
+  writeLayout(robot_layout, 625);
+  writeLayout(offboard_layout, 500);  // the offboard PC's copy says another period for robot
+  const std::string robot_log = (run.dir() / "robot.log").string();
+  const std::string offboard_log = (run.dir() / "offboard.log").string();
+  const pid_t r = spawnLauncher(robot_layout, "robot", robot_log, run.dir() / "wr");
+  const pid_t o = spawnLauncher(offboard_layout, "offboard", offboard_log, run.dir() / "wo");
+  ASSERT_GT(r, 0);
+  ASSERT_GT(o, 0);
+  auto logs = [&] { return readFile(robot_log) + "\n----\n" + readFile(offboard_log); };
+  EXPECT_TRUE(waitUntil(
+      [&] {
+        return readFile(robot_log).find("offboard@offboard is up (version") != std::string::npos;
+      },
+      20000))
+      << logs();
+  EXPECT_TRUE(waitUntil(
+      [&] { return readFile(offboard_log).find("robot@robot is up") != std::string::npos; }, 20000))
+      << logs();
+  EXPECT_NE(readFile(offboard_log).find("robot@robot runs another configuration"),
+            std::string::npos)
+      << logs();
+  EXPECT_EQ(readFile(robot_log).find("runs another configuration"), std::string::npos) << logs();
+  EXPECT_EQ(readFile(robot_log).find("a different build"), std::string::npos) << logs();
+  // Only its own part: the robot launcher never started the offboard process.
+  EXPECT_EQ(readFile(robot_log).find("started offboard"), std::string::npos) << logs();
+  // The child's name and executable, as ps shows them.
+  const std::string text = readFile(robot_log);
+  const std::string marker = "started robot (pid ";
+  const auto at = text.find(marker);
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::string pid = std::to_string(std::stol(text.substr(at + marker.size())));
+  std::string comm = readFile("/proc/" + pid + "/comm");
+  EXPECT_EQ(comm.substr(0, comm.find('\n')), "dv-robot");
+  const std::string cmdline = readFile("/proc/" + pid + "/cmdline");
+  EXPECT_EQ(cmdline.substr(0, cmdline.find('\0')), fs::canonical(DIVNAV_CLI).string());
+  for (pid_t p : {r, o}) {
+    ::kill(p, SIGINT);
+    int status = 0;
+    EXPECT_TRUE(waitUntil([&] { return waitpid(p, &status, WNOHANG) == p; }, 15000)) << logs();
+  }
+}
+
 TEST(DataflowDds, AStoppedReaderProcessDoesNotSlowTheWritersTick) {
   // The query stage writes a full S_i window (3 x 128 x 128 floats, 196 KB) per frame to a blend
   // process that is stopped (SIGSTOP): its reliable keep-all writer fills the reader's buffers

@@ -3,5 +3,5 @@ if(NOT TARGET divnav_host)
   return()
 endif()
 divnav_test(test_host
-  SOURCES realtime_test.cpp process_host_config_test.cpp
+  SOURCES realtime_test.cpp process_host_config_test.cpp launcher_test.cpp
   DEPS divnav_host)

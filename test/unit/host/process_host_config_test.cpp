@@ -54,5 +54,22 @@ TEST(LayoutConfig, AProcessesOwnBridgeKeysOverrideTheLayouts) {
   EXPECT_FALSE(parseLayout(YAML::Load("{processes: [{name: a, bridge: 3, stages: []}]}")));
 }
 
+TEST(ProcessHostConfig, TheConfigDigestSurvivesTheLaunchersFileAndSeesAChange) {
+  auto layout = parseLayout(YAML::Load(
+      "{processes: [{name: a, host: robot, stages: [{type: select, period_ms: 625}]}]}"));
+  ASSERT_TRUE(layout.hasValue()) << layout.status().toString();
+  const YAML::Node& written = layout->processes[0].config;
+  EXPECT_EQ(written["host"].as<std::string>(), "robot");
+  // The launcher writes the config to a file; the process reads it back.
+  YAML::Emitter e;
+  e << written;
+  const YAML::Node read = YAML::Load(e.c_str());
+  EXPECT_EQ(configDigest(read), configDigest(written));
+  YAML::Node changed = YAML::Clone(read);
+  changed["stages"][0]["period_ms"] = 626;
+  EXPECT_NE(configDigest(changed), configDigest(written));
+  EXPECT_NE(std::string(divnavVersion()).find('+'), std::string::npos) << divnavVersion();
+}
+
 }  // namespace
 }  // namespace divnav::host

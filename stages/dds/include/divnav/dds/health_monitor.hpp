@@ -29,6 +29,8 @@ class HealthMonitor {
   /// One row per stage seen, in process then stage order. The process's bridge entries
   /// ("<process>.bridge") are included.
   std::vector<runtime::HealthRow> rows() const;
+  /// The newest sample of every stage seen (process, host, version, config digest included).
+  std::vector<divnav_msg_StageHealth> samples() const;
 
  private:
   HealthMonitor() = default;

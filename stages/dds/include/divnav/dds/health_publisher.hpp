@@ -22,6 +22,14 @@ void toHealthMessage(const runtime::StageHealthSnapshot& health, const char* sta
                      divnav_msg_StageState state, std::int64_t stamp_ns,
                      divnav_msg_StageHealth& out) noexcept;
 
+/// Who publishes: filled into every sample.
+struct HealthIdentity {
+  std::string process;
+  std::string host;
+  std::string version;
+  std::uint64_t config_digest = 0;
+};
+
 /// One per stage. publish() is called from the stage's worker once per tick; NOT thread safe.
 /// The sample is a member: no allocation per publish (StageHealth has no sequences).
 class HealthPublisher {
@@ -30,7 +38,7 @@ class HealthPublisher {
   /// bound (64 chars).
   static Expected<HealthPublisher> create(const Participant& participant, const std::string& stage,
                                           const runtime::Clock& clock,
-                                          const std::string& process = "");
+                                          const HealthIdentity& identity = {});
 
   /// Writes the current counters with `state`; the stamp is the clock's now.
   Status publish(const runtime::StageHealthSnapshot& health, divnav_msg_StageState state);
@@ -38,10 +46,10 @@ class HealthPublisher {
   const Writer<divnav_msg_StageHealth>& writer() const noexcept { return writer_; }
 
  private:
-  HealthPublisher(std::string stage, std::string process, const runtime::Clock& clock)
-      : stage_(std::move(stage)), process_(std::move(process)), clock_(&clock) {}
+  HealthPublisher(std::string stage, HealthIdentity identity, const runtime::Clock& clock)
+      : stage_(std::move(stage)), identity_(std::move(identity)), clock_(&clock) {}
   std::string stage_;
-  std::string process_;
+  HealthIdentity identity_;
   const runtime::Clock* clock_;
   Topic<divnav_msg_StageHealth> topic_;
   Writer<divnav_msg_StageHealth> writer_;

@@ -13,11 +13,13 @@
 ///   bridge: {durable_depth: 256}                            # likewise
 ///   processes:
 ///     - name: robot
-///       host: localhost         # optional; only this host is supported (else an error)
+///       host: robot             # optional; `divnav launch LAYOUT --host robot` starts robot's
+///                               # processes only (without --host every process must be local)
 ///       rt: {priority: 10, cpus: [1], mlockall: true}   # optional (realtime.hpp)
 ///       bridge: {max_blocking_ms: 500}   # optional; its keys override the layout's
 ///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt.d}]
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,15 +30,28 @@
 
 namespace divnav::host {
 
+/// The exit status of a `divnav process` whose configuration is wrong (sysexits EX_CONFIG): the
+/// launcher does not restart it.
+inline constexpr int kExitConfigError = 78;
+
 struct LaunchOptions {
-  std::string executable;  ///< The `divnav` binary to run (default: /proc/self/exe).
-  std::string work_dir;    ///< Where process configs are written (default: a temp folder).
+  /// The `divnav` binary to run (default: this executable, by its real path).
+  std::string executable;
+  std::string work_dir;  ///< Where process configs are written (default: a temp folder).
+  /// Start this host's part of the layout (its processes' `host:`), and report the other hosts'
+  /// processes (up, missing, their build and configuration) from the health topic. Empty: every
+  /// process, each on this machine.
+  std::string host;
+  /// Checks one process config (what `divnav process` would refuse) before anything starts;
+  /// empty: no check here (each child checks its own).
+  std::function<Status(const YAML::Node& process_config)> validate;
 };
 
 /// A checked layout: what runLayout() starts.
 struct Layout {
   struct Process {
     std::string name;
+    std::string host;   ///< The layout's `host:` ("" if none).
     YAML::Node config;  ///< The `divnav process` config of this process (name, dds, bridge, ...).
   };
   std::string name = "layout";

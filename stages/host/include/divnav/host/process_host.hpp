@@ -7,6 +7,7 @@
 ///
 /// Process config (YAML map):
 ///   name: offboard                  # process name (logs, the bridge's health entry)
+///   host: offboard-pc               # optional: the layout's host name, reported in health
 ///   dds:                            # omit or enabled: false for in-process only
 ///     enabled: true
 ///     domain: 0                     # default: $DIVNAV_DDS_DOMAIN, else Cyclone's default
@@ -51,6 +52,12 @@ struct DdsSession {
   int domain_id = -1;
 };
 
+/// This build's version: "<project version>+<git commit at configure time>" (health topic).
+const char* divnavVersion() noexcept;
+/// FNV-1a of `config` emitted as YAML: the same for the launcher that wrote a process config and
+/// the process that read it back (reported on the health topic, compared across hosts).
+std::uint64_t configDigest(const YAML::Node& config);
+
 /// Opens the session `options` describe, with the environment defaults; `who` names the caller
 /// in the log line.
 Expected<DdsSession> openDdsSession(const DdsOptions& options, const std::string& who);
@@ -84,6 +91,8 @@ class ProcessHost {
   void publishHealth(divnav_msg_StageState state);
 
   std::string name_ = "process";
+  std::string host_;
+  std::uint64_t config_digest_ = 0;
   DdsOptions dds_;
   RealtimeOptions rt_;
   bridge::BridgeOptions bridge_options_;
