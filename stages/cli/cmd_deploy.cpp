@@ -1,0 +1,79 @@
+// `divnav deploy systemd LAYOUT --host NAME --out DIR`: systemd units that start one host's part
+// of a layout on boot (stages/host systemd_units.hpp); the layout is checked first, as
+// `divnav launch` checks it.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "command_registry.hpp"
+#include "divnav/graph/stage_registry.hpp"
+#include "divnav/host/launcher.hpp"
+#include "divnav/host/process_host.hpp"
+#include "divnav/host/systemd_units.hpp"
+#include "divnav/sim_stages/simulated_stages.hpp"
+
+namespace {
+
+void setupDeploy(CLI::App& app) {
+  static std::string layout_path;
+  static divnav::host::SystemdOptions options;
+  auto* deploy = app.add_subcommand("deploy", "Write deployment files for a layout");
+  deploy->require_subcommand(1);
+  auto* cmd = deploy->add_subcommand("systemd", "systemd units that start a host's part on boot");
+  cmd->add_option("layout", layout_path, "Layout YAML")->required();
+  cmd->add_option("--host", options.host, "The layout host to write units for (default: all)");
+  cmd->add_option("--out", options.out_dir, "Output folder")->required();
+  cmd->add_option("--executable", options.executable,
+                  "The divnav binary the units run (default: this one)");
+  cmd->add_option("--base-dir", options.base_dir,
+                  "Folder the layout's relative paths are relative to (default: the current one)");
+  cmd->callback([] {
+    auto layout = divnav::host::loadYamlFile(layout_path);
+    if (!layout) {
+      spdlog::error("{}", layout.status().toString());
+      divnav::cli::setExitCode(2);
+      return;
+    }
+    auto parsed = divnav::host::parseLayout(*layout);
+    if (!parsed) {
+      spdlog::error("{}", parsed.status().toString());
+      divnav::cli::setExitCode(2);
+      return;
+    }
+    divnav::graph::StageRegistry registry;
+    if (divnav::Status s = divnav::graph::registerBuiltinStages(registry); !s) {
+      spdlog::error("stage registry: {}", s.toString());
+      divnav::cli::setExitCode(1);
+      return;
+    }
+    for (const auto& p : parsed->processes) {
+      if (auto h = divnav::host::ProcessHost::create(p.config, registry); !h) {
+        spdlog::error("layout process '{}': {}", p.name, h.status().toString());
+        divnav::cli::setExitCode(2);
+        return;
+      }
+    }
+    if (options.executable.empty()) {
+      std::error_code ec;
+      options.executable = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    }
+    auto files = divnav::host::writeSystemdUnits(*layout, options);
+    if (!files) {
+      spdlog::error("{}", files.status().toString());
+      divnav::cli::setExitCode(2);
+      return;
+    }
+    for (const std::string& f : *files) std::printf("wrote %s\n", f.c_str());
+    const std::string& target = files->back();
+    std::printf(
+        "install:\n  sudo cp %s/*.service %s/*.target /etc/systemd/system/\n"
+        "  sudo systemctl daemon-reload\n  sudo systemctl enable --now %s\n",
+        options.out_dir.c_str(), options.out_dir.c_str(),
+        std::filesystem::path(target).filename().c_str());
+  });
+}
+
+}  // namespace
+
+DIVNAV_CLI_COMMAND(setupDeploy);
