@@ -1,5 +1,7 @@
 #include "divnav/dds/health_monitor.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 
 #include "divnav/dds/qos.hpp"
@@ -23,8 +25,27 @@ void HealthMonitor::poll() {
   for (;;) {
     auto got = reader_.takeNext(sample_, info);
     if (!got || !*got) break;
+    if (!info.valid_data) continue;
     latest_[std::string(sample_->stage)] = sample_.get();
+    if (sample_->wall_stamp_ns > 0) {
+      timespec t{};
+      ::clock_gettime(CLOCK_REALTIME, &t);
+      const std::int64_t now = static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+      PeerClock& c = clocks_[std::string(sample_->process) + "@" + sample_->host];
+      c.window_min = std::min(c.window_min, now - sample_->wall_stamp_ns);
+      if (++c.in_window >= kClockWindow) {
+        c.estimate = c.window_min;
+        c.window_min = INT64_MAX;
+        c.in_window = 0;
+      }
+    }
   }
+}
+
+std::optional<std::int64_t> HealthMonitor::clockLagNs(const std::string& process,
+                                                      const std::string& host) const {
+  auto it = clocks_.find(process + "@" + host);
+  return it == clocks_.end() ? std::nullopt : it->second.estimate;
 }
 
 divnav_msg_StageHealth HealthMonitor::latest(const std::string& stage) const {

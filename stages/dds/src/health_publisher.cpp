@@ -63,7 +63,8 @@ Status HealthPublisher::publish(const runtime::StageHealthSnapshot& health,
   toHealthMessage(health, stage_.c_str(), state, clock_->nowNs(), sample_);
   timespec wall{};
   ::clock_gettime(CLOCK_REALTIME, &wall);
-  sample_.wall_stamp_ns = static_cast<std::int64_t>(wall.tv_sec) * 1'000'000'000 + wall.tv_nsec;
+  sample_.wall_stamp_ns = static_cast<std::int64_t>(wall.tv_sec) * 1'000'000'000 + wall.tv_nsec +
+                          identity_.test_wall_offset_ns;
   std::snprintf(sample_.process, sizeof(sample_.process), "%s", identity_.process.c_str());
   std::snprintf(sample_.host, sizeof(sample_.host), "%s", identity_.host.c_str());
   std::snprintf(sample_.version, sizeof(sample_.version), "%s", identity_.version.c_str());

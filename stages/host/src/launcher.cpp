@@ -107,8 +107,11 @@ bool forward(ChildProc& c) {
 /// missing, and whether they run this build and the configuration this layout gives them.
 class RemoteWatch {
  public:
-  RemoteWatch(const std::vector<const Layout::Process*>& remote, const std::string& this_host)
-      : this_host_(this_host), start_(Clock::now()) {
+  RemoteWatch(const std::vector<const Layout::Process*>& remote, const std::string& this_host,
+              double skew_bound_ms)
+      : this_host_(this_host),
+        skew_bound_ns_(static_cast<std::int64_t>(skew_bound_ms * 1e6)),
+        start_(Clock::now()) {
     for (const Layout::Process* p : remote) {
       procs_.push_back({p->name, p->host, configDigest(p->config)});
     }
@@ -120,8 +123,21 @@ class RemoteWatch {
     }
   }
 
-  void update(const std::vector<divnav_msg_StageHealth>& samples) {
+  void update(const dds::HealthMonitor& monitor) {
+    const std::vector<divnav_msg_StageHealth> samples = monitor.samples();
     for (Proc& p : procs_) {
+      // Clocks: stamps that cross hosts assume synchronised clocks (chrony, PTP).
+      if (!p.skew_reported) {
+        if (auto lag = monitor.clockLagNs(p.name, p.host);
+            lag && std::llabs(*lag) > skew_bound_ns_) {
+          p.skew_reported = true;
+          spdlog::warn(
+              "[launch] {}@{}'s clock is {:.1f} ms {} this host's (bound {:.0f} ms): are "
+              "both hosts synchronised (chrony, PTP)?",
+              p.name, p.host, std::llabs(*lag) / 1e6, *lag > 0 ? "behind" : "ahead of",
+              skew_bound_ns_ / 1e6);
+        }
+      }
       for (const divnav_msg_StageHealth& m : samples) {
         if (p.name != m.process || p.host != m.host) continue;
         if (!p.up) {
@@ -155,8 +171,10 @@ class RemoteWatch {
     std::string name, host;
     std::uint64_t digest = 0;
     bool up = false;
+    bool skew_reported = false;
   };
   std::string this_host_;
+  std::int64_t skew_bound_ns_;
   Clock::time_point start_;
   std::vector<Proc> procs_;
   bool reported_missing_ = false;
@@ -169,15 +187,16 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
   Layout out;
   graph::ConfigFields f(layout, "layout");
   for (Status s : {f.get("name", out.name), f.get("restart_limit", out.restart_limit),
-                   f.get("stop_timeout_ms", out.stop_timeout_ms)}) {
+                   f.get("stop_timeout_ms", out.stop_timeout_ms),
+                   f.get("clock_skew_bound_ms", out.clock_skew_bound_ms)}) {
     if (!s) return s;
   }
   (void)f.child("dds");
   (void)f.child("bridge");
   (void)f.child("processes");
   if (Status s = f.finish(); !s) return s;
-  if (out.restart_limit < 0 || out.stop_timeout_ms < 0) {
-    return bad("layout: restart_limit and stop_timeout_ms must be >= 0");
+  if (out.restart_limit < 0 || out.stop_timeout_ms < 0 || !(out.clock_skew_bound_ms > 0.0)) {
+    return bad("layout: restart_limit and stop_timeout_ms must be >= 0, clock_skew_bound_ms > 0");
   }
   const YAML::Node procs = layout["processes"];
   if (!procs || !procs.IsSequence() || procs.size() == 0) {
@@ -193,6 +212,8 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
     if (auto br = pf.child("bridge"); !br) return br.status();
     double health_ms = 0.0;
     if (Status s = pf.get("health_period_ms", health_ms); !s) return s;
+    double clock_offset_ms = 0.0;
+    if (Status s = pf.get("test_clock_offset_ms", clock_offset_ms); !s) return s;
     if (Status s = pf.finish(); !s) return s;
     if (pname.empty()) return bad("layout: every process needs a name");
     for (const auto& other : out.processes) {
@@ -211,6 +232,7 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
       for (const auto& kv : p["bridge"]) cfg["bridge"][kv.first.as<std::string>()] = kv.second;
     }
     if (p["health_period_ms"]) cfg["health_period_ms"] = p["health_period_ms"];
+    if (p["test_clock_offset_ms"]) cfg["test_clock_offset_ms"] = p["test_clock_offset_ms"];
     if (p["rt"]) cfg["rt"] = p["rt"];
     cfg["stages"] = p["stages"];
     out.processes.push_back(Layout::Process{pname, host, cfg});
@@ -305,7 +327,7 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
   }
   spdlog::info("[launch] layout '{}': {} process(es), restart limit {}", name, children.size(),
                restart_limit);
-  RemoteWatch remote_watch(remote, options.host);
+  RemoteWatch remote_watch(remote, options.host, layout.clock_skew_bound_ms);
   if (!remote.empty() && !health) {
     spdlog::warn("[launch] no DDS session: the other hosts' processes cannot be reported");
   }
@@ -335,7 +357,7 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     if (health) {
       health->poll();
-      remote_watch.update(health->samples());
+      remote_watch.update(*health);
     }
     bool all_done = true;
     for (auto& c : children) {

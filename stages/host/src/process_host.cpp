@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -88,6 +89,12 @@ Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& con
   graph::ConfigFields f(config, "process");
   if (Status s = f.get("name", h->name_); !s) return s;
   if (Status s = f.get("host", h->host_); !s) return s;
+  double clock_offset_ms = 0.0;  // TEST ONLY: this process's health reports a clock this far off
+  if (Status s = f.get("test_clock_offset_ms", clock_offset_ms); !s) return s;
+  if (!(std::abs(clock_offset_ms) <= 86'400'000.0)) {
+    return bad("process: test_clock_offset_ms must be within a day");
+  }
+  h->test_clock_offset_ns_ = static_cast<std::int64_t>(clock_offset_ms * 1e6);
   h->config_digest_ = configDigest(config);
   double health_ms = 500.0;
   if (Status s = f.get("health_period_ms", health_ms); !s) return s;
@@ -197,7 +204,8 @@ Status ProcessHost::start() {
     auto b = bridge::BridgeSet::attach(bus_, participant, bridge_options_, &bridge_health_);
     if (!b) return b.status();
     bridges_ = std::move(*b);
-    const dds::HealthIdentity identity{name_, host_, divnavVersion(), config_digest_};
+    const dds::HealthIdentity identity{name_, host_, divnavVersion(), config_digest_,
+                                       test_clock_offset_ns_};
     for (auto& s : stages_) {
       auto hp = dds::HealthPublisher::create(participant, s->name(), clock_, identity);
       if (!hp) return hp.status();

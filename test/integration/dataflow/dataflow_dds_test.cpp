@@ -620,8 +620,9 @@ pid_t spawnLauncher(const fs::path& layout, const std::string& host, const std::
 }
 
 // Issue 15: one layout, each host's part started by its own launcher (`--host`); each reports
-// the other's processes from the health topic: up, with the build, and a configuration that
-// differs from what its own copy of the layout says. Children carry their names.
+// the other's processes from the health topic: up, with the build, a configuration that
+// differs from what its own copy of the layout says, and a clock that is off (the skew test).
+// Children carry their names.
 TEST(DataflowDds, EachHostsLauncherReportsTheOtherHostsProcesses) {
   DdsRun run;
   auto writeLayout = [&](const fs::path& path, int integrate_period_ms) {
@@ -629,8 +630,9 @@ TEST(DataflowDds, EachHostsLauncherReportsTheOtherHostsProcesses) {
     out << "name: two-hosts\nrestart_limit: 0\nstop_timeout_ms: 5000\n"
         << "dds: {domain: " << run.domainId() << ", config: " << DIVNAV_SOURCE_DIR
         << "/deploy/cyclone/loopback.xml}\nprocesses:\n"
-        << "  - {name: robot, host: robot, stages: [{type: integrate, period_ms: "
-        << integrate_period_ms << "}]}\n"
+        // The robot's clock is 3 s ahead (TEST ONLY option): the offboard launcher reports it.
+        << "  - {name: robot, host: robot, test_clock_offset_ms: 3000, stages: [{type: "
+        << "integrate, period_ms: " << integrate_period_ms << "}]}\n"
         << "  - {name: offboard, host: offboard, stages: [" << blendCfg() << "]}\n";
   };
   const fs::path robot_layout = run.dir() / "robot.yaml";
@@ -657,6 +659,24 @@ TEST(DataflowDds, EachHostsLauncherReportsTheOtherHostsProcesses) {
             std::string::npos)
       << logs();
   EXPECT_EQ(readFile(robot_log).find("runs another configuration"), std::string::npos) << logs();
+  EXPECT_TRUE(waitUntil(
+      [&] {
+        return readFile(offboard_log).find("robot@robot's clock is ") != std::string::npos &&
+               readFile(offboard_log).find("ahead of this host's") != std::string::npos;
+      },
+      20000))
+      << logs();
+  {
+    // 3000 ms less the delivery and poll delay of the fastest sample of a window (< 150 ms).
+    const std::string t = readFile(offboard_log);
+    const std::string key = "robot@robot's clock is ";
+    const auto at = t.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const double ms = std::stod(t.substr(at + key.size()));
+    EXPECT_GT(ms, 2850.0) << t;
+    EXPECT_LE(ms, 3000.0) << t;
+  }
+  EXPECT_EQ(readFile(robot_log).find("'s clock is"), std::string::npos) << logs();
   EXPECT_EQ(readFile(robot_log).find("a different build"), std::string::npos) << logs();
   // Only its own part: the robot launcher never started the offboard process.
   EXPECT_EQ(readFile(robot_log).find("started offboard"), std::string::npos) << logs();

@@ -78,14 +78,14 @@ TEST(SystemdUnits, OneServicePerProcessOfTheHostAndItsTarget) {
 }
 
 TEST(SystemdUnits, BadRequestsAreErrorsAndWriteNothing) {
-  const fs::path out = fs::temp_directory_path() / ("divnav_units_bad" + std::to_string(::getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("divnav_units_bad" + std::to_string(::getpid()));
   fs::remove_all(out);
   SystemdOptions o;
   o.out_dir = out.string();
   o.executable = "/usr/bin/true";
   o.host = "nowhere";
-  EXPECT_EQ(writeSystemdUnits(YAML::Load(kLayout), o).status().code(),
-            ErrorCode::kInvalidArgument);
+  EXPECT_EQ(writeSystemdUnits(YAML::Load(kLayout), o).status().code(), ErrorCode::kInvalidArgument);
   o.host = "robot";
   o.executable = "divnav";  // relative: systemd needs an absolute path
   EXPECT_FALSE(writeSystemdUnits(YAML::Load(kLayout), o));

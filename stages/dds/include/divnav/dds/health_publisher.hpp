@@ -28,6 +28,8 @@ struct HealthIdentity {
   std::string host;
   std::string version;
   std::uint64_t config_digest = 0;
+  /// TEST ONLY: added to the published wall stamp (a host whose clock is off, for the skew test).
+  std::int64_t test_wall_offset_ns = 0;
 };
 
 /// One per stage. publish() is called from the stage's worker once per tick; NOT thread safe.

@@ -9,6 +9,7 @@
 ///   name: robot-offboard
 ///   restart_limit: 3            # per process (default 3)
 ///   stop_timeout_ms: 10000
+///   clock_skew_bound_ms: 250    # report another host's clock further off (default 250)
 ///   dds: {domain: 0, config: deploy/cyclone/loopback.xml}   # copied into every process
 ///   bridge: {durable_depth: 256}                            # likewise
 ///   processes:
@@ -57,6 +58,9 @@ struct Layout {
   std::string name = "layout";
   int restart_limit = 3;
   int stop_timeout_ms = 10000;
+  /// The other hosts' clocks may differ from this one's by this much before it is reported. The
+  /// estimate includes the transit and up to one launcher poll (100 ms): keep the bound above.
+  double clock_skew_bound_ms = 250.0;
   DdsOptions dds;  ///< The layout's dds map (the launcher reads health on it).
   std::vector<Process> processes;
 };

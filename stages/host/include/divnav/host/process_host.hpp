@@ -8,6 +8,7 @@
 /// Process config (YAML map):
 ///   name: offboard                  # process name (logs, the bridge's health entry)
 ///   host: offboard-pc               # optional: the layout's host name, reported in health
+///   test_clock_offset_ms: 0         # TEST ONLY: the health wall stamps this far off (skew test)
 ///   dds:                            # omit or enabled: false for in-process only
 ///     enabled: true
 ///     domain: 0                     # default: $DIVNAV_DDS_DOMAIN, else Cyclone's default
@@ -93,6 +94,7 @@ class ProcessHost {
   std::string name_ = "process";
   std::string host_;
   std::uint64_t config_digest_ = 0;
+  std::int64_t test_clock_offset_ns_ = 0;  ///< TEST ONLY (`test_clock_offset_ms`).
   DdsOptions dds_;
   RealtimeOptions rt_;
   bridge::BridgeOptions bridge_options_;
