@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "command_registry.hpp"
 #include "divnav/graph/stage_registry.hpp"
@@ -74,6 +75,50 @@ void setupDeploy(CLI::App& app) {
   });
 }
 
+void setupDeployCyclone(CLI::App& app) {
+  static std::string layout_path, host, out_path;
+  CLI::App* deploy = app.get_subcommand("deploy");
+  auto* cmd = deploy->add_subcommand(
+      "cyclone", "The Cyclone DDS config of one host, from the layout's network map");
+  cmd->add_option("layout", layout_path, "Layout YAML")->required();
+  cmd->add_option("--host", host, "The layout host")->required();
+  cmd->add_option("--out", out_path, "Output XML file (default: standard output)");
+  cmd->callback([] {
+    auto layout = divnav::host::loadYamlFile(layout_path);
+    auto parsed = layout ? divnav::host::parseLayout(*layout)
+                         : divnav::Expected<divnav::host::Layout>(layout.status());
+    if (!parsed) {
+      spdlog::error("{}", parsed.status().toString());
+      divnav::cli::setExitCode(2);
+      return;
+    }
+    if (!parsed->network) {
+      spdlog::error("{}: the layout has no 'network' map (docs/deploy.md)", layout_path);
+      divnav::cli::setExitCode(2);
+      return;
+    }
+    auto xml = divnav::host::cycloneConfigXml(*parsed->network, host);
+    if (!xml) {
+      spdlog::error("{}", xml.status().toString());
+      divnav::cli::setExitCode(2);
+      return;
+    }
+    if (out_path.empty()) {
+      std::fputs(xml->c_str(), stdout);
+      return;
+    }
+    std::ofstream out(out_path);
+    out << *xml;
+    if (!out) {
+      spdlog::error("cannot write {}", out_path);
+      divnav::cli::setExitCode(1);
+      return;
+    }
+    std::printf("wrote %s\n", out_path.c_str());
+  });
+}
+
 }  // namespace
 
 DIVNAV_CLI_COMMAND(setupDeploy);
+DIVNAV_CLI_COMMAND(setupDeployCyclone);

@@ -194,7 +194,19 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
   (void)f.child("dds");
   (void)f.child("bridge");
   (void)f.child("processes");
+  auto network = f.child("network");
+  if (!network) return network.status();
   if (Status s = f.finish(); !s) return s;
+  if (*network && !network->IsNull()) {
+    auto n = parseNetworkConfig(*network);
+    if (!n) return n.status();
+    out.network = std::move(*n);
+    if (layout["dds"] && layout["dds"]["config"]) {
+      return bad(
+          "layout: with 'network' the Cyclone config is generated per host; remove "
+          "dds.config");
+    }
+  }
   if (out.restart_limit < 0 || out.stop_timeout_ms < 0 || !(out.clock_skew_bound_ms > 0.0)) {
     return bad("layout: restart_limit and stop_timeout_ms must be >= 0, clock_skew_bound_ms > 0");
   }
@@ -237,6 +249,14 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
     cfg["stages"] = p["stages"];
     out.processes.push_back(Layout::Process{pname, host, cfg});
   }
+  if (out.network) {
+    for (const Layout::Process& p : out.processes) {
+      if (out.network->hosts.count(p.host) == 0) {
+        return bad("layout process '" + p.name + "': host '" + p.host +
+                   "' is not in network.hosts");
+      }
+    }
+  }
   if (layout["dds"]) {
     auto o = parseDdsOptions(layout["dds"], "layout dds");
     if (!o) return o.status();
@@ -278,14 +298,36 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
     }
   }
   if (local.empty()) return bad("layout: no process on host '" + options.host + "'");
+  // A layout with a network map: this host's Cyclone config, generated, for its processes and
+  // for the launcher's own health reader.
+  DdsOptions dds_options = layout.dds;
+  std::string cyclone_path;
+  if (layout.network) {
+    if (options.host.empty()) {
+      return bad(
+          "layout: a layout with 'network' is started per host: divnav launch LAYOUT "
+          "--host NAME");
+    }
+    auto xml = cycloneConfigXml(*layout.network, options.host);
+    if (!xml) return xml.status();
+    cyclone_path = (dir / ("cyclone-" + options.host + ".xml")).string();
+    std::ofstream x(cyclone_path);
+    x << *xml;
+    if (!x) return Status(ErrorCode::kIo, "cannot write " + cyclone_path);
+    dds_options.config_path = cyclone_path;
+    spdlog::info("[launch] Cyclone config for host '{}' generated from the layout: {}",
+                 options.host, cyclone_path);
+  }
   std::vector<ChildProc> children;
   for (const Layout::Process* lp : local) {
     const Layout::Process& p = *lp;
     ChildProc c;
     c.name = p.name;
     c.config_path = (dir / (p.name + ".yaml")).string();
+    YAML::Node cfg = YAML::Clone(p.config);
+    if (!cyclone_path.empty()) cfg["dds"]["config"] = cyclone_path;
     std::ofstream out(c.config_path);
-    out << p.config << "\n";
+    out << cfg << "\n";
     if (!out) return Status(ErrorCode::kIo, "cannot write " + c.config_path);
     children.push_back(std::move(c));
   }
@@ -310,7 +352,6 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
   std::optional<DdsSession> session;
   std::optional<dds::HealthMonitor> health;
   {
-    const DdsOptions& dds_options = layout.dds;
     if (dds_options.enabled) {
       auto s = openDdsSession(dds_options, "launch");
       if (s) {

@@ -72,8 +72,13 @@ Expected<DdsSession> openDdsSession(const DdsOptions& options, const std::string
 const char* divnavVersion() noexcept { return DIVNAV_VERSION; }
 
 std::uint64_t configDigest(const YAML::Node& config) {
+  // The Cyclone config file is per host by design (generated from the layout's network map).
+  YAML::Node copy = YAML::Clone(config);
+  if (copy.IsMap() && copy["dds"] && copy["dds"].IsMap() && copy["dds"]["config"]) {
+    copy["dds"].remove("config");
+  }
   YAML::Emitter e;
-  e << config;
+  e << copy;
   std::uint64_t h = 1469598103934665603ull;
   for (const char* c = e.c_str(); *c != '\0'; ++c) {
     h ^= static_cast<unsigned char>(*c);

@@ -69,11 +69,23 @@ Expected<std::vector<std::string>> writeSystemdUnits(const YAML::Node& layout_no
       prefix + "-" + unitNamePart(o.host.empty() ? "all" : o.host) + ".target";
 
   std::vector<std::string> written;
+  // A layout with a network map: the host's Cyclone config is generated beside the units.
+  std::string generated_cyclone;
+  if (layout.network) {
+    if (o.host.empty()) return bad("deploy systemd: a layout with 'network' needs --host");
+    auto xml = cycloneConfigXml(*layout.network, o.host);
+    if (!xml) return xml.status();
+    generated_cyclone = (out / "cyclone.xml").string();
+    if (Status s = writeFile(generated_cyclone, *xml); !s) return s;
+    written.push_back(generated_cyclone);
+  }
   std::string wants;
   for (const Layout::Process* p : procs) {
     YAML::Node cfg = YAML::Clone(p->config);
-    std::string cyclone;
-    if (cfg["dds"] && cfg["dds"].IsMap() && cfg["dds"]["config"]) {
+    std::string cyclone = generated_cyclone;
+    if (!cyclone.empty()) {
+      cfg["dds"]["config"] = cyclone;
+    } else if (cfg["dds"] && cfg["dds"].IsMap() && cfg["dds"]["config"]) {
       fs::path c = cfg["dds"]["config"].as<std::string>();
       if (c.is_relative()) c = base / c;
       cyclone = fs::absolute(c).lexically_normal().string();

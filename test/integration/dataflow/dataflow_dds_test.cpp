@@ -627,9 +627,13 @@ TEST(DataflowDds, EachHostsLauncherReportsTheOtherHostsProcesses) {
   DdsRun run;
   auto writeLayout = [&](const fs::path& path, int integrate_period_ms) {
     std::ofstream out(path);
+    // Each launcher generates its host's Cyclone config from the network map (both "hosts"
+    // on lo here).
     out << "name: two-hosts\nrestart_limit: 0\nstop_timeout_ms: 5000\n"
-        << "dds: {domain: " << run.domainId() << ", config: " << DIVNAV_SOURCE_DIR
-        << "/deploy/cyclone/loopback.xml}\nprocesses:\n"
+        << "dds: {domain: " << run.domainId() << "}\n"
+        << "network: {socket_buffers: best_effort, hosts: {"
+        << "robot: {address: 127.0.0.1, interface: lo}, "
+        << "offboard: {address: 127.0.0.1, interface: lo}}}\nprocesses:\n"
         // The robot's clock is 3 s ahead (TEST ONLY option): the offboard launcher reports it.
         << "  - {name: robot, host: robot, test_clock_offset_ms: 3000, stages: [{type: "
         << "integrate, period_ms: " << integrate_period_ms << "}]}\n"
@@ -652,6 +656,10 @@ TEST(DataflowDds, EachHostsLauncherReportsTheOtherHostsProcesses) {
       },
       20000))
       << logs();
+  EXPECT_NE(readFile(robot_log).find("Cyclone config for host 'robot' generated"),
+            std::string::npos)
+      << logs();
+  EXPECT_TRUE(fs::exists(run.dir() / "wr" / "cyclone-robot.xml"));
   EXPECT_TRUE(waitUntil(
       [&] { return readFile(offboard_log).find("robot@robot is up") != std::string::npos; }, 20000))
       << logs();

@@ -4,5 +4,5 @@ if(NOT TARGET divnav_host)
 endif()
 divnav_test(test_host
   SOURCES realtime_test.cpp process_host_config_test.cpp launcher_test.cpp
-          systemd_units_test.cpp
+          systemd_units_test.cpp cyclone_config_test.cpp
   DEPS divnav_host)

@@ -77,6 +77,32 @@ TEST(SystemdUnits, OneServicePerProcessOfTheHostAndItsTarget) {
   fs::remove_all(out);
 }
 
+TEST(SystemdUnits, ALayoutWithANetworkMapGetsItsHostsCycloneConfig) {
+  const fs::path out =
+      fs::temp_directory_path() / ("divnav_units_net" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  SystemdOptions o;
+  o.host = "offboard";
+  o.out_dir = out.string();
+  o.executable = "/usr/bin/true";
+  auto files = writeSystemdUnits(
+      YAML::Load("{name: two, network: {hosts: {robot: {address: 10.0.0.1, interface: eth0}, "
+                 "offboard: {address: 10.0.0.2, interface: wlan0}}}, processes: ["
+                 "{name: robot, host: robot, stages: [{type: integrate}]},"
+                 "{name: offboard, host: offboard, stages: [{type: query}]}]}"),
+      o);
+  ASSERT_TRUE(files.hasValue()) << files.status().toString();
+  const std::string xml = readAll(out / "cyclone.xml");
+  EXPECT_NE(xml.find("<NetworkInterface name=\"wlan0\"/>"), std::string::npos) << xml;
+  const std::string service = readAll(out / "divnav-two-offboard.service");
+  EXPECT_NE(service.find("CYCLONEDDS_URI=file://" + (out / "cyclone.xml").string()),
+            std::string::npos)
+      << service;
+  EXPECT_EQ(YAML::LoadFile((out / "offboard.yaml").string())["dds"]["config"].as<std::string>(),
+            (out / "cyclone.xml").string());
+  fs::remove_all(out);
+}
+
 TEST(SystemdUnits, BadRequestsAreErrorsAndWriteNothing) {
   const fs::path out =
       fs::temp_directory_path() / ("divnav_units_bad" + std::to_string(::getpid()));

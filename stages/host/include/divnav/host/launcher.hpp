@@ -12,6 +12,8 @@
 ///   clock_skew_bound_ms: 250    # report another host's clock further off (default 250)
 ///   dds: {domain: 0, config: deploy/cyclone/loopback.xml}   # copied into every process
 ///   bridge: {durable_depth: 256}                            # likewise
+///   network: {hosts: {robot: {address: 10.0.0.2, interface: eth0}, ...}}   # optional:
+///                  # the Cyclone config of each host generated from it (cyclone_config.hpp)
 ///   processes:
 ///     - name: robot
 ///       host: robot             # optional; `divnav launch LAYOUT --host robot` starts robot's
@@ -21,12 +23,14 @@
 ///       stages: [{type: integrate}, {type: update, checkpoint_path: /tmp/map.ckpt.d}]
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 #include "divnav/core/status.hpp"
+#include "divnav/host/cyclone_config.hpp"
 #include "divnav/host/process_host.hpp"
 
 namespace divnav::host {
@@ -62,6 +66,8 @@ struct Layout {
   /// estimate includes the transit and up to one launcher poll (100 ms): keep the bound above.
   double clock_skew_bound_ms = 250.0;
   DdsOptions dds;  ///< The layout's dds map (the launcher reads health on it).
+  /// The `network:` map (cyclone_config.hpp): the Cyclone config is generated per host.
+  std::optional<NetworkConfig> network;
   std::vector<Process> processes;
 };
 

@@ -55,8 +55,9 @@ struct DdsSession {
 
 /// This build's version: "<project version>+<git commit at configure time>" (health topic).
 const char* divnavVersion() noexcept;
-/// FNV-1a of `config` emitted as YAML: the same for the launcher that wrote a process config and
-/// the process that read it back (reported on the health topic, compared across hosts).
+/// FNV-1a of `config` emitted as YAML, without `dds.config` (the Cyclone file is per host): the
+/// same for the launcher that wrote a process config and the process that read it back (reported
+/// on the health topic, compared across hosts).
 std::uint64_t configDigest(const YAML::Node& config);
 
 /// Opens the session `options` describe, with the environment defaults; `who` names the caller

@@ -12,6 +12,8 @@
 ///                                          needs (LimitMEMLOCK, LimitRTPRIO, CPUAffinity)
 ///   DIR/divnav-<layout>-<host>.target      wants every service of the host; WantedBy
 ///                                          multi-user.target
+///   DIR/cyclone.xml                        the host's Cyclone config, when the layout has a
+///                                          `network:` map (cyclone_config.hpp)
 ///
 /// Install: copy DIR/*.service DIR/*.target to /etc/systemd/system, `systemctl daemon-reload`,
 /// `systemctl enable --now divnav-<layout>-<host>.target` (docs/deploy.md).
