@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "divnav/dataflow/topic_kind.hpp"
+#include "divnav/runtime/host_clock.hpp"
 
 namespace divnav::dataflow {
 
@@ -49,7 +50,11 @@ void Stage::lost(std::string_view what, std::uint64_t count) {
 
 bool Stage::noteInputAge(const MsgHeader& input, std::int64_t now_ns, std::string_view what) {
   if (input.source_stamp_ns == 0) return true;
-  const std::int64_t age = now_ns - input.source_stamp_ns;
+  // From another host: its monotonic stamp means nothing here; the shared clock does.
+  const bool remote = input.source_host != 0 && input.source_host != runtime::localHostId() &&
+                      input.source_wall_ns != 0;
+  const std::int64_t age =
+      remote ? runtime::wallNowNs() - input.source_wall_ns : now_ns - input.source_stamp_ns;
   health_.recordInputAge(age);
   if (age <= maxInputAgeNs()) return true;
   health_.addStale(1);

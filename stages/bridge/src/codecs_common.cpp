@@ -7,6 +7,7 @@
 #include "codec_support.hpp"
 #include "divnav/bridge/codecs.hpp"
 #include "divnav/dds/sequence.hpp"
+#include "divnav/runtime/host_clock.hpp"
 
 namespace divnav::bridge {
 
@@ -20,6 +21,15 @@ void toHeader(const MsgHeader& in, divnav_msg_Header& out) noexcept {
   out.publish_ns = in.publish_ns;
   out.query_epoch = in.query_epoch;
   out.search_epoch = in.search_epoch;
+  out.source_host = in.source_host;
+  out.source_wall_ns = in.source_wall_ns;
+  // First over DDS from this host: mark the stamp with the host and its shared-clock value.
+  if (in.source_host == 0 && in.source_stamp_ns != 0) {
+    if (const std::uint64_t host = runtime::localHostId(); host != 0) {
+      out.source_host = host;
+      out.source_wall_ns = runtime::monotonicToWallNs(in.source_stamp_ns);
+    }
+  }
 }
 
 void fromHeader(const divnav_msg_Header& in, MsgHeader& out) noexcept {
@@ -29,6 +39,8 @@ void fromHeader(const divnav_msg_Header& in, MsgHeader& out) noexcept {
   out.publish_ns = in.publish_ns;
   out.query_epoch = in.query_epoch;
   out.search_epoch = in.search_epoch;
+  out.source_host = in.source_host;
+  out.source_wall_ns = in.source_wall_ns;
 }
 
 // ---- decomposition ----------------------------------------------------------------------------

@@ -1,12 +1,14 @@
 #include "divnav/host/process_host.hpp"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
+#include "divnav/runtime/host_clock.hpp"
 #include "divnav/runtime/shutdown.hpp"
 
 namespace divnav::host {
@@ -185,6 +187,16 @@ ProcessHost::~ProcessHost() { stop(); }
 
 Status ProcessHost::start() {
   if (started_) return bad("process already started");
+  if (dds_.enabled) {
+    // The host this process's stamps are marked with when they first go over DDS: the layout's
+    // host name, else the machine's (runtime/host_clock.hpp).
+    std::string host = host_;
+    if (host.empty()) {
+      char name[256] = {};
+      if (::gethostname(name, sizeof(name) - 1) == 0) host = name;
+    }
+    runtime::setLocalHost(host);
+  }
   // Before any thread exists (DDS's and the stages'), so all of them inherit the settings.
   if (rt_.any()) {
     const RealtimeReport r = applyRealtime(rt_);

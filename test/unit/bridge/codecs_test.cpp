@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "divnav/bridge/codecs.hpp"
+#include "divnav/runtime/host_clock.hpp"
 
 namespace divnav::bridge {
 namespace {
@@ -86,6 +87,34 @@ TEST(Codecs, ObservationRoundTripsAndBadOnesAreRefused) {
   bad.rgb.resize(10);
   expectRefused(bad);
   EXPECT_EQ(refused, 4);
+}
+
+// The first process that sends a frame's data over DDS marks its stamp with its host and the
+// shared clock; later hops keep that mark, and a process off the network marks nothing.
+TEST(Codecs, TheHeaderIsMarkedWithTheSendingHostOnce) {
+  dataflow::MsgHeader h;
+  h.source_stamp_ns = dataflow::monotonicNowNs() - 1'000'000'000;
+  h.source_seq = 4;
+  divnav_msg_Header wire{};
+  runtime::setLocalHost("");
+  toHeader(h, wire);
+  EXPECT_EQ(wire.source_host, 0u);
+  EXPECT_EQ(wire.source_wall_ns, 0);
+  runtime::setLocalHost("robot");
+  toHeader(h, wire);
+  EXPECT_EQ(wire.source_host, runtime::hostIdOf("robot"));
+  EXPECT_NEAR(static_cast<double>(runtime::wallNowNs() - wire.source_wall_ns), 1e9, 5e8);
+  dataflow::MsgHeader back;
+  fromHeader(wire, back);
+  EXPECT_EQ(back.source_host, wire.source_host);
+  EXPECT_EQ(back.source_wall_ns, wire.source_wall_ns);
+  EXPECT_EQ(back.source_stamp_ns, h.source_stamp_ns);
+  // Forwarded by a process on another host: the robot's mark stays.
+  runtime::setLocalHost("offboard");
+  toHeader(back, wire);
+  EXPECT_EQ(wire.source_host, runtime::hostIdOf("robot"));
+  EXPECT_EQ(wire.source_wall_ns, back.source_wall_ns);
+  runtime::setLocalHost("");
 }
 
 TEST(Codecs, CellMeasurementsAreChunkedAndReassembled) {

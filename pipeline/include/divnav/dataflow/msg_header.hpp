@@ -23,6 +23,11 @@ struct MsgHeader {
   /// searched map C starts empty again, as OneMap) when it decided that action. The map owner
   /// resets C before it fuses the first frame with a larger count.
   std::uint32_t search_epoch = 0;
+  /// The host that first sent this observation's data over DDS (runtime::hostIdOf; 0: not yet
+  /// sent, or not on a network) and source_stamp_ns on that host's CLOCK_REALTIME. A stage on
+  /// another host takes the input's age from them (runtime/host_clock.hpp).
+  std::uint64_t source_host = 0;
+  std::int64_t source_wall_ns = 0;
 };
 
 using runtime::monotonicNowNs;  ///< CLOCK_MONOTONIC ns (runtime/clock.hpp).

@@ -92,8 +92,10 @@ class Stage {
   /// (rate limited like reject()).
   void lost(std::string_view what, std::uint64_t count);
   /// Records the age of an input the stage acts on: now_ns (the tick's clock time) minus the
-  /// source frame's stamp. Returns false (counted as stale, logged rate-limited) if it is older
-  /// than maxInputAgeNs(). Inputs without a stamp (0) are not recorded.
+  /// source frame's stamp; for a frame from another host (header.source_host), CLOCK_REALTIME
+  /// now minus its shared-clock stamp (runtime/host_clock.hpp). Returns false (counted as stale,
+  /// logged rate-limited) if it is older than maxInputAgeNs(). Inputs without a stamp (0) are
+  /// not recorded.
   bool noteInputAge(const MsgHeader& input, std::int64_t now_ns, std::string_view what);
 
  private:
