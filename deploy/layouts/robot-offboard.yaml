@@ -1,8 +1,10 @@
 # Robot + offboard split (real-robot map preset): the robot keeps integrate + update (the map and
 # its checkpoint live where the sensors are); the offboard computer runs query (which blends S_comb) + select.
-# On two machines, run each entry with `divnav process --config` on its host with
-# deploy/cyclone/robot_lan.xml (the launcher starts local processes only); on one host for a test:
+# On one host (as shipped, both processes on localhost):
 #   DIVNAV_DDS_TAG=run-$$ divnav launch deploy/layouts/robot-offboard.yaml
+# On two machines: set `host: robot` / `host: offboard`, replace `dds.config` by a `network:` map
+# (addresses and interfaces; docs/deploy.md), and run `divnav launch THIS --host robot` on the
+# robot and `--host offboard` on the offboard PC (or `divnav deploy systemd ... --host` for boot).
 name: robot-offboard
 restart_limit: 3
 dds: {domain: 0, config: deploy/cyclone/loopback.xml}
