@@ -33,6 +33,7 @@
 #include "divnav/dds/health_monitor.hpp"
 #include "divnav/dds/participant.hpp"
 #include "divnav/graph/stage_registry.hpp"
+#include "divnav/host/launcher.hpp"
 #include "health_json.hpp"
 #include "proc_stats.hpp"
 #include "synthetic_stream.hpp"
@@ -311,7 +312,7 @@ Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string&
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, child.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::string exe = selfExe();
+  const std::string exe = host::thisExecutable();
   std::vector<std::string> args = {exe, "process", "--config", cfg};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

@@ -1,27 +1,38 @@
 // `divnav deploy systemd LAYOUT --host NAME --out DIR`: systemd units that start one host's part
-// of a layout on boot (stages/host systemd_units.hpp); the layout is checked first, as
-// `divnav launch` checks it.
+// of a layout on boot (stages/host systemd_units.hpp); every process config is checked first, as
+// `divnav launch` checks it. `divnav deploy cyclone LAYOUT --host NAME`: that host's Cyclone
+// config from the layout's network map (cyclone_config.hpp).
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "command_registry.hpp"
-#include "divnav/graph/stage_registry.hpp"
+#include "divnav/host/cyclone_config.hpp"
 #include "divnav/host/launcher.hpp"
 #include "divnav/host/process_host.hpp"
 #include "divnav/host/systemd_units.hpp"
-#include "divnav/sim_stages/simulated_stages.hpp"
+#include "process_check.hpp"
 
 namespace {
 
-void setupDeploy(CLI::App& app) {
+/// The layout file as YAML, or nullopt (logged, exit code 2).
+std::optional<YAML::Node> loadLayoutFile(const std::string& path) {
+  auto layout = divnav::host::loadYamlFile(path);
+  if (!layout) {
+    spdlog::error("{}", layout.status().toString());
+    divnav::cli::setExitCode(2);
+    return std::nullopt;
+  }
+  return *layout;
+}
+
+void addSystemd(CLI::App& deploy) {
   static std::string layout_path;
   static divnav::host::SystemdOptions options;
-  auto* deploy = app.add_subcommand("deploy", "Write deployment files for a layout");
-  deploy->require_subcommand(1);
-  auto* cmd = deploy->add_subcommand("systemd", "systemd units that start a host's part on boot");
+  auto* cmd = deploy.add_subcommand("systemd", "systemd units that start a host's part on boot");
   cmd->add_option("layout", layout_path, "Layout YAML")->required();
   cmd->add_option("--host", options.host, "The layout host to write units for (default: all)");
   cmd->add_option("--out", options.out_dir, "Output folder")->required();
@@ -30,35 +41,10 @@ void setupDeploy(CLI::App& app) {
   cmd->add_option("--base-dir", options.base_dir,
                   "Folder the layout's relative paths are relative to (default: the current one)");
   cmd->callback([] {
-    auto layout = divnav::host::loadYamlFile(layout_path);
-    if (!layout) {
-      spdlog::error("{}", layout.status().toString());
-      divnav::cli::setExitCode(2);
-      return;
-    }
-    auto parsed = divnav::host::parseLayout(*layout);
-    if (!parsed) {
-      spdlog::error("{}", parsed.status().toString());
-      divnav::cli::setExitCode(2);
-      return;
-    }
-    divnav::graph::StageRegistry registry;
-    if (divnav::Status s = divnav::graph::registerBuiltinStages(registry); !s) {
-      spdlog::error("stage registry: {}", s.toString());
-      divnav::cli::setExitCode(1);
-      return;
-    }
-    for (const auto& p : parsed->processes) {
-      if (auto h = divnav::host::ProcessHost::create(p.config, registry); !h) {
-        spdlog::error("layout process '{}': {}", p.name, h.status().toString());
-        divnav::cli::setExitCode(2);
-        return;
-      }
-    }
-    if (options.executable.empty()) {
-      std::error_code ec;
-      options.executable = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-    }
+    const auto layout = loadLayoutFile(layout_path);
+    if (!layout) return;
+    if (options.executable.empty()) options.executable = divnav::host::thisExecutable();
+    options.check = divnav::cli::builtinProcessCheck();
     auto files = divnav::host::writeSystemdUnits(*layout, options);
     if (!files) {
       spdlog::error("{}", files.status().toString());
@@ -75,18 +61,17 @@ void setupDeploy(CLI::App& app) {
   });
 }
 
-void setupDeployCyclone(CLI::App& app) {
+void addCyclone(CLI::App& deploy) {
   static std::string layout_path, host, out_path;
-  CLI::App* deploy = app.get_subcommand("deploy");
-  auto* cmd = deploy->add_subcommand(
+  auto* cmd = deploy.add_subcommand(
       "cyclone", "The Cyclone DDS config of one host, from the layout's network map");
   cmd->add_option("layout", layout_path, "Layout YAML")->required();
   cmd->add_option("--host", host, "The layout host")->required();
   cmd->add_option("--out", out_path, "Output XML file (default: standard output)");
   cmd->callback([] {
-    auto layout = divnav::host::loadYamlFile(layout_path);
-    auto parsed = layout ? divnav::host::parseLayout(*layout)
-                         : divnav::Expected<divnav::host::Layout>(layout.status());
+    const auto layout = loadLayoutFile(layout_path);
+    if (!layout) return;
+    auto parsed = divnav::host::parseLayout(*layout);
     if (!parsed) {
       spdlog::error("{}", parsed.status().toString());
       divnav::cli::setExitCode(2);
@@ -118,7 +103,13 @@ void setupDeployCyclone(CLI::App& app) {
   });
 }
 
+void setupDeploy(CLI::App& app) {
+  auto* deploy = app.add_subcommand("deploy", "Write deployment files for a layout");
+  deploy->require_subcommand(1);
+  addSystemd(*deploy);
+  addCyclone(*deploy);
+}
+
 }  // namespace
 
 DIVNAV_CLI_COMMAND(setupDeploy);
-DIVNAV_CLI_COMMAND(setupDeployCyclone);

@@ -6,7 +6,7 @@
 #include "command_registry.hpp"
 #include "divnav/host/launcher.hpp"
 #include "divnav/host/process_host.hpp"
-#include "divnav/sim_stages/simulated_stages.hpp"
+#include "process_check.hpp"
 
 namespace {
 
@@ -27,15 +27,7 @@ void setupLaunch(CLI::App& app) {
       return;
     }
     // Every process config is checked as `divnav process` would, before anything starts.
-    static divnav::graph::StageRegistry registry;
-    if (divnav::Status s = divnav::graph::registerBuiltinStages(registry); !s) {
-      spdlog::error("stage registry: {}", s.toString());
-      divnav::cli::setExitCode(1);
-      return;
-    }
-    options.validate = [](const YAML::Node& process) {
-      return divnav::host::ProcessHost::create(process, registry).status();
-    };
+    options.validate = divnav::cli::builtinProcessCheck();
     if (divnav::Status s = divnav::host::runLayout(*layout, options); !s) {
       spdlog::error("launch: {}", s.toString());
       divnav::cli::setExitCode(1);

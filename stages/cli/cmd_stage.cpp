@@ -8,17 +8,14 @@
 #include "divnav/host/launcher.hpp"
 #include "divnav/host/process_host.hpp"
 #include "divnav/runtime/shutdown.hpp"
-#include "divnav/sim_stages/simulated_stages.hpp"
+#include "process_check.hpp"
 
 namespace {
 
 int runProcess(const YAML::Node& config) {
-  divnav::graph::StageRegistry registry;
-  if (divnav::Status s = divnav::graph::registerBuiltinStages(registry); !s) {
-    spdlog::error("stage registry: {}", s.toString());
-    return 1;
-  }
-  auto host = divnav::host::ProcessHost::create(config, registry);
+  const divnav::graph::StageRegistry* registry = divnav::cli::builtinRegistry();
+  if (registry == nullptr) return 1;  // logged
+  auto host = divnav::host::ProcessHost::create(config, *registry);
   if (!host) {
     spdlog::error("{}", host.status().toString());
     return divnav::host::kExitConfigError;  // the launcher does not restart a config error

@@ -37,6 +37,7 @@
 #include "divnav/dds/participant.hpp"
 #include "divnav/eval/episode_scorer.hpp"
 #include "divnav/graph/mission_stage.hpp"
+#include "divnav/host/launcher.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/shutdown.hpp"
 #include "divnav/sim/sim_random.hpp"
@@ -189,10 +190,8 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
 /// the demo, which stops the launcher), SIGINT to it if the demo dies, output to `log`.
 Expected<pid_t> spawnLauncher(const std::string& layout, const std::string& work_dir,
                               const std::string& log) {
-  std::error_code ec;
-  const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
-  if (ec) return Status(ErrorCode::kIo, "cannot find the divnav binary: " + ec.message());
-  std::vector<std::string> args = {exe, "launch", layout, "--work-dir", work_dir};
+  std::vector<std::string> args = {host::thisExecutable(), "launch", layout, "--work-dir",
+                                   work_dir};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

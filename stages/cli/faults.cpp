@@ -31,12 +31,14 @@
 
 #include "bench_latency.hpp"
 #include "divnav/bridge/bridge.hpp"
+#include "divnav/core/fnv1a.hpp"
 #include "divnav/dataflow/candidates_msg.hpp"
 #include "divnav/dataflow/map_tile_msg.hpp"
 #include "divnav/dataflow/map_window_msg.hpp"
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/dds/health_monitor.hpp"
 #include "divnav/dds/participant.hpp"
+#include "divnav/host/launcher.hpp"
 #include "divnav/map/map_checkpoint.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "proc_stats.hpp"
@@ -319,7 +321,8 @@ class Launch {
     posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
     posix_spawn_file_actions_addclose(&fa, fds[0]);
     std::vector<std::string> args = prefix;
-    for (const std::string& a : {selfExe(), std::string("launch"), layout}) args.push_back(a);
+    for (const std::string& a : {host::thisExecutable(), std::string("launch"), layout})
+      args.push_back(a);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -427,11 +430,8 @@ class Launch {
 // ---- digests ------------------------------------------------------------------------------
 
 struct Fnv {
-  std::uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  }
+  std::uint64_t h = kFnv1aOffset;
+  void bytes(const void* p, std::size_t n) { h = fnv1a64(p, n, h); }
   template <typename T>
   void vec(const std::vector<T>& v) {
     const std::uint64_t n = v.size();
@@ -660,6 +660,9 @@ LatencyBenchConfig workloadConfig(const FaultRunOptions& o) {
   return c;
 }
 
+/// The default layout's update checkpoint folder in a scenario's folder.
+fs::path defaultCheckpointDir(const fs::path& dir) { return dir / "ckpt" / "update-update.ckpt.d"; }
+
 /// The processes of the layout under test: name -> stage YAMLs.
 Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> layoutProcesses(
     const FaultRunOptions& o, const fs::path& dir) {
@@ -682,7 +685,7 @@ Expected<std::vector<std::pair<std::string, std::vector<std::string>>>> layoutPr
       map["feature_dim"] = c.feature_dim;
       n["map"] = map;
       if (std::string(s) == "update") {
-        n["checkpoint_path"] = (dir / "ckpt" / "update-update.ckpt.d").string();
+        n["checkpoint_path"] = defaultCheckpointDir(dir).string();
         n["checkpoint_every"] = 1;
       }
       if (std::string(s) == "query") n["full_refresh_ticks"] = 8;
@@ -1366,7 +1369,7 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   }
   if (sc.kind == Kind::kDiskReadOnlyAtStart && o.layout_file.empty()) {
     // Stopped: the final checkpoint is committed once the folder could be made.
-    const fs::path ck = fs::path(dir) / "ckpt" / "update-update.ckpt.d";
+    const fs::path ck = defaultCheckpointDir(dir);
     if (!CheckpointStore::exists(ck.string())) {
       r.failed.push_back("no checkpoint in " + ck.string() + " after the file system was fixed");
     }
@@ -1398,6 +1401,17 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
   const bool map_ok = r.map_equal.value_or(false);
   const bool scomb_ok = r.scomb_equal.value_or(false);
   const int outage_frames = static_cast<int>(std::ceil(3.0 * scale)) + 1;
+  // The stateless integrate stage may lose the frames of its outage (at most `bound`); the
+  // stateful ones must end with the fault-free map and S_comb.
+  auto lostAtMostOrEqual = [&](int bound, const char* outage) {
+    if (sc.stage == "integrate") {
+      need(r.periods_lost <= bound, "more frames lost (" + std::to_string(r.periods_lost) +
+                                        ") than " + outage + " (" + std::to_string(bound) + ")");
+    } else {
+      need(map_ok, "final map differs from the fault-free run");
+      need(scomb_ok, "final S_comb differs from the fault-free run");
+    }
+  };
   switch (sc.kind) {
     case Kind::kBaseline:
       need(r.periods_lost == 0, "the fault-free run lost frames");
@@ -1408,27 +1422,14 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
       // from the OOM kill (the wait before it is a note).
       detectWithin(detect_bound_ms);
       recoverWithin(recover_bound_ms);
-      if (sc.stage == "integrate") {
-        need(r.periods_lost <= outage_frames,
-             "more frames lost (" + std::to_string(r.periods_lost) + ") than were in flight (" +
-                 std::to_string(outage_frames) + ")");
-      } else {
-        need(map_ok, "final map differs from the fault-free run");
-        need(scomb_ok, "final S_comb differs from the fault-free run");
-      }
+      lostAtMostOrEqual(outage_frames, "were in flight");
       break;
     case Kind::kStop:
       detectWithin(2.0 * o.period_ms * scale);
       recoverWithin(recover_bound_ms);
-      if (sc.stage == "integrate") {  // its camera frames of the stall are gone (latest value)
-        const int stall_frames = static_cast<int>(std::ceil(o.stall_s * 1000.0 / o.period_ms)) + 2;
-        need(r.periods_lost <= stall_frames, "more frames lost (" + std::to_string(r.periods_lost) +
-                                                 ") than the stall held (" +
-                                                 std::to_string(stall_frames) + ")");
-      } else {
-        need(map_ok, "final map differs from the fault-free run");
-        need(scomb_ok, "final S_comb differs from the fault-free run");
-      }
+      // integrate's camera frames of the stall are gone (latest value)
+      lostAtMostOrEqual(static_cast<int>(std::ceil(o.stall_s * 1000.0 / o.period_ms)) + 2,
+                        "the stall held");
       break;
     case Kind::kLoss:
     case Kind::kPartition:

@@ -5,7 +5,6 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -54,10 +53,5 @@ inline double threadCpuS() {
 }
 
 /// The running `divnav` binary ("divnav" if /proc/self/exe cannot be read).
-inline std::string selfExe() {
-  std::error_code ec;
-  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("divnav") : p.string();
-}
 
 }  // namespace divnav::cli

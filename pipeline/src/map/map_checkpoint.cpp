@@ -9,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "divnav/core/fnv1a.hpp"
+
 namespace divnav {
 namespace {
 
@@ -17,15 +19,6 @@ constexpr char kTileMagic[8] = {'D', 'I', 'V', 'N', 'A', 'V', 'T', 'L'};
 constexpr std::uint32_t kIndexVersion = 4;
 constexpr std::uint32_t kOldestIndexVersion = 3;  ///< Without last_source_stamp_ns.
 constexpr std::uint32_t kTileVersion = 1;
-
-std::uint64_t fnv1a(const std::uint8_t* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= data[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 /// Appends to a byte buffer whose capacity was reserved (no allocation when it suffices).
 class Out {
@@ -41,7 +34,7 @@ class Out {
     const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
     b_.insert(b_.end(), p, p + v.size() * sizeof(T));
   }
-  void seal() { put(fnv1a(b_.data(), b_.size())); }
+  void seal() { put(fnv1a64(b_.data(), b_.size())); }
 
  private:
   std::vector<std::uint8_t>& b_;
@@ -101,7 +94,7 @@ Status readChecked(const std::string& path, const char (&magic)[8],
   }
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (fnv1a(bytes.data(), bytes.size() - 8) != stored) {
+  if (fnv1a64(bytes.data(), bytes.size() - 8) != stored) {
     return {ErrorCode::kParse,
             path + " is corrupt (checksum mismatch): delete the checkpoint folder to start empty"};
   }

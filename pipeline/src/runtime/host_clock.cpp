@@ -4,6 +4,8 @@
 
 #include <atomic>
 
+#include "divnav/core/fnv1a.hpp"
+
 namespace divnav::runtime {
 namespace {
 
@@ -18,11 +20,7 @@ std::int64_t read(clockid_t id) noexcept {
 }  // namespace
 
 std::uint64_t hostIdOf(std::string_view name) noexcept {
-  std::uint64_t h = 1469598103934665603ull;
-  for (char c : name) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
-  }
+  const std::uint64_t h = fnv1a64(name);
   return h == 0 ? 1 : h;
 }
 

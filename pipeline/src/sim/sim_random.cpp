@@ -3,16 +3,11 @@
 
 #include <cmath>
 
+#include "divnav/core/fnv1a.hpp"
+
 namespace divnav::sim {
 
-std::uint64_t fnv1a64(std::string_view text) noexcept {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (const char c : text) {
-    h ^= static_cast<std::uint8_t>(c);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
+std::uint64_t fnv1a64(std::string_view text) noexcept { return divnav::fnv1a64(text); }
 
 std::uint64_t splitMix64(std::uint64_t x) noexcept {
   x += 0x9E3779B97F4A7C15ULL;

@@ -1,10 +1,9 @@
 #include "divnav/dds/health_monitor.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 
 #include "divnav/dds/qos.hpp"
+#include "divnav/runtime/host_clock.hpp"
 
 namespace divnav::dds {
 
@@ -28,9 +27,7 @@ void HealthMonitor::poll() {
     if (!info.valid_data) continue;
     latest_[std::string(sample_->stage)] = sample_.get();
     if (sample_->wall_stamp_ns > 0) {
-      timespec t{};
-      ::clock_gettime(CLOCK_REALTIME, &t);
-      const std::int64_t now = static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+      const std::int64_t now = runtime::wallNowNs();
       PeerClock& c = clocks_[std::string(sample_->process) + "@" + sample_->host];
       c.window_min = std::min(c.window_min, now - sample_->wall_stamp_ns);
       if (++c.in_window >= kClockWindow) {

@@ -1,8 +1,7 @@
 #include "divnav/dds/health_publisher.hpp"
 
 #include "divnav/dds/qos.hpp"
-
-#include <time.h>
+#include "divnav/runtime/host_clock.hpp"
 
 #include <cstdio>
 
@@ -61,10 +60,7 @@ Expected<HealthPublisher> HealthPublisher::create(const Participant& participant
 Status HealthPublisher::publish(const runtime::StageHealthSnapshot& health,
                                 divnav_msg_StageState state) {
   toHealthMessage(health, stage_.c_str(), state, clock_->nowNs(), sample_);
-  timespec wall{};
-  ::clock_gettime(CLOCK_REALTIME, &wall);
-  sample_.wall_stamp_ns = static_cast<std::int64_t>(wall.tv_sec) * 1'000'000'000 + wall.tv_nsec +
-                          identity_.test_wall_offset_ns;
+  sample_.wall_stamp_ns = runtime::wallNowNs() + identity_.test_wall_offset_ns;
   std::snprintf(sample_.process, sizeof(sample_.process), "%s", identity_.process.c_str());
   std::snprintf(sample_.host, sizeof(sample_.host), "%s", identity_.host.c_str());
   std::snprintf(sample_.version, sizeof(sample_.version), "%s", identity_.version.c_str());

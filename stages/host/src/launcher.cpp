@@ -182,6 +182,12 @@ class RemoteWatch {
 
 }  // namespace
 
+std::string thisExecutable() {
+  std::error_code ec;
+  const fs::path real = fs::read_symlink("/proc/self/exe", ec);
+  return !ec && fs::exists(real) ? real.string() : "/proc/self/exe";
+}
+
 Expected<Layout> parseLayout(const YAML::Node& layout) {
   if (!layout || !layout.IsMap()) return bad("layout must be a YAML map");
   Layout out;
@@ -265,6 +271,15 @@ Expected<Layout> parseLayout(const YAML::Node& layout) {
   return out;
 }
 
+Status checkLayoutProcesses(const Layout& layout, const ProcessCheck& check) {
+  for (const Layout::Process& p : layout.processes) {
+    if (Status s = check(p.config); !s) {
+      return Status(s.code(), "layout process '" + p.name + "': " + s.message());
+    }
+  }
+  return Status::ok();
+}
+
 Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
   auto parsed = parseLayout(layout_node);
   if (!parsed) return parsed.status();
@@ -331,22 +346,11 @@ Status runLayout(const YAML::Node& layout_node, const LaunchOptions& options) {
     if (!out) return Status(ErrorCode::kIo, "cannot write " + c.config_path);
     children.push_back(std::move(c));
   }
-  // The real path, not /proc/self/exe: `ps`, `top` and the journal show the executable.
-  std::string exe = options.executable;
-  if (exe.empty()) {
-    std::error_code link_ec;
-    const fs::path real = fs::read_symlink("/proc/self/exe", link_ec);
-    // (A binary replaced while it runs reads as "... (deleted)": keep /proc/self/exe then.)
-    exe = !link_ec && fs::exists(real) ? real.string() : "/proc/self/exe";
-  }
+  const std::string exe = options.executable.empty() ? thisExecutable() : options.executable;
   // The whole layout is checked before anything starts: a config error is found here, once,
   // not by a child that is then restarted.
   if (options.validate) {
-    for (const Layout::Process& p : layout.processes) {  // the other hosts' parts too
-      if (Status s = options.validate(p.config); !s) {
-        return Status(s.code(), "layout process '" + p.name + "': " + s.message());
-      }
-    }
+    if (Status s = checkLayoutProcesses(layout, options.validate); !s) return s;
   }
   // The launcher reads the stages' health on the layout's domain, for the table at the end.
   std::optional<DdsSession> session;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "divnav/core/fnv1a.hpp"
 #include "divnav/runtime/host_clock.hpp"
 #include "divnav/runtime/shutdown.hpp"
 
@@ -81,12 +82,7 @@ std::uint64_t configDigest(const YAML::Node& config) {
   }
   YAML::Emitter e;
   e << copy;
-  std::uint64_t h = 1469598103934665603ull;
-  for (const char* c = e.c_str(); *c != '\0'; ++c) {
-    h ^= static_cast<unsigned char>(*c);
-    h *= 1099511628211ull;
-  }
-  return h;
+  return fnv1a64(e.c_str(), e.size());
 }
 
 Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& config,

@@ -50,6 +50,9 @@ Expected<std::vector<std::string>> writeSystemdUnits(const YAML::Node& layout_no
   auto parsed = parseLayout(layout_node);
   if (!parsed) return parsed.status();
   const Layout& layout = *parsed;
+  if (o.check) {
+    if (Status s = checkLayoutProcesses(layout, o.check); !s) return s;
+  }
   if (o.out_dir.empty()) return bad("deploy systemd: --out is required");
   if (o.executable.empty() || !fs::path(o.executable).is_absolute()) {
     return bad("deploy systemd: the executable must be an absolute path");

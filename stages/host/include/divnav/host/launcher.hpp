@@ -39,6 +39,9 @@ namespace divnav::host {
 /// launcher does not restart it.
 inline constexpr int kExitConfigError = 78;
 
+/// Checks one process config (what `divnav process` would refuse), without starting anything.
+using ProcessCheck = std::function<Status(const YAML::Node& process_config)>;
+
 struct LaunchOptions {
   /// The `divnav` binary to run (default: this executable, by its real path).
   std::string executable;
@@ -47,9 +50,9 @@ struct LaunchOptions {
   /// processes (up, missing, their build and configuration) from the health topic. Empty: every
   /// process, each on this machine.
   std::string host;
-  /// Checks one process config (what `divnav process` would refuse) before anything starts;
+  /// Checks every process config of the layout (checkLayoutProcesses) before anything starts;
   /// empty: no check here (each child checks its own).
-  std::function<Status(const YAML::Node& process_config)> validate;
+  ProcessCheck validate;
 };
 
 /// A checked layout: what runLayout() starts.
@@ -71,9 +74,17 @@ struct Layout {
   std::vector<Process> processes;
 };
 
+/// This executable by its real path (what `ps`, `top` and the journal should show for a child);
+/// /proc/self/exe if that cannot be read or the file was replaced while running ("(deleted)").
+std::string thisExecutable();
+
 /// Checks a layout (unknown keys, types, bounds, process names, hosts) without starting anything.
 /// Errors: kInvalidArgument naming the key. The stages are checked by each process, not here.
 Expected<Layout> parseLayout(const YAML::Node& layout);
+
+/// Every process of `layout` through `check`, the other hosts' parts too; the first error, with
+/// the name of its process.
+Status checkLayoutProcesses(const Layout& layout, const ProcessCheck& check);
 
 /// Runs the layout until shutdown is requested or every process has exited for good. Returns ok if
 /// every child finally exited with status 0.

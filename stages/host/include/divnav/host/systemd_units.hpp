@@ -24,6 +24,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "divnav/core/status.hpp"
+#include "divnav/host/launcher.hpp"
 
 namespace divnav::host {
 
@@ -34,10 +35,12 @@ struct SystemdOptions {
   /// Relative paths in the layout (the Cyclone config) are relative to this folder (the repo
   /// root for the shipped layouts).
   std::string base_dir;
+  /// Checks every process config before anything is written (checkLayoutProcesses); empty: none.
+  ProcessCheck check;
 };
 
 /// Writes the units and configs; returns the paths written. The layout is checked as
-/// parseLayout() does; kInvalidArgument for a host with no process.
+/// parseLayout() does, and each process by `check`; kInvalidArgument for a host with no process.
 Expected<std::vector<std::string>> writeSystemdUnits(const YAML::Node& layout,
                                                      const SystemdOptions& options);
 
