@@ -1,7 +1,9 @@
 # The `divnav` command line: each cmd_*.cpp is one subcommand; the other files are their shared parts.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-# `divnav faults` parts that tests link directly go into a static library.
-set(faults_lib_sources ${CMAKE_CURRENT_SOURCE_DIR}/faults_lvlm.cpp)
+# `divnav faults` parts that tests link directly (the LVLM scenarios, the network-namespace link
+# and the tool runner) go into a static library.
+set(faults_lib_sources ${CMAKE_CURRENT_SOURCE_DIR}/faults_lvlm.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/netns_link.cpp ${CMAKE_CURRENT_SOURCE_DIR}/run_tool.cpp)
 list(REMOVE_ITEM cli_sources ${faults_lib_sources})
 # Debian's cpp-httplib is a compiled library whose ABI depends on the defines in its .pc file.
 find_package(PkgConfig REQUIRED)

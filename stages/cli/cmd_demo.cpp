@@ -44,6 +44,14 @@ int runDemo(const DemoOptions& o) {
   // All three targets are attempted (the real-world protocol).
   auto run_config = cli::toRunConfig(o.run, eval::Protocol::kRealWorld);
   const Status dds_check = cli::checkDdsOptions(o.dds);
+  if (run_config && dds_check && o.in_process && o.dds.two_hosts) {
+    spdlog::error("demo: --two-hosts runs processes over DDS; it does not go with --in-process");
+    return 2;
+  }
+  if (run_config && dds_check && o.dds.partition_s > 0 && !o.dds.two_hosts) {
+    spdlog::error("demo: --partition-s needs --two-hosts (the link it cuts)");
+    return 2;
+  }
   if (!run_config || !dds_check) {
     spdlog::error("demo: {}", (!run_config ? run_config.status() : dds_check).message());
     return 2;
@@ -134,10 +142,39 @@ int runDemo(const DemoOptions& o) {
   summary["mode"] =
       o.in_process ? "in-process lockstep (simulated time)" : "multi-process over DDS";
   if (!o.in_process) {
-    summary["dds"] = {{"domain", dds_info.domain},       {"tag", dds_info.tag},
-                      {"processes", dds_info.processes}, {"period_ms", o.dds.period_ms},
-                      {"layout", "layout.yaml"},         {"log", "launch.log"},
+    summary["dds"] = {{"domain", dds_info.domain},
+                      {"tag", dds_info.tag},
+                      {"processes", dds_info.processes},
+                      {"period_ms", o.dds.period_ms},
+                      {"layout", "layout.yaml"},
+                      {"log", std::filesystem::path(dds_info.log_path).filename().string()},
                       {"end", dds_info.end_reason}};
+    nlohmann::json hops = nlohmann::json::array();
+    for (const auto& h : dds_info.hops) {
+      hops.push_back({{"topic", h.topic},
+                      {"from_host", h.from_host},
+                      {"count", h.count},
+                      {"p50_us", h.p50_us},
+                      {"p99_us", h.p99_us},
+                      {"max_us", h.max_us},
+                      {"mean_bytes", h.mean_bytes}});
+    }
+    summary["dds"]["hops_to_monitor"] = hops;
+    if (dds_info.two_hosts) {
+      const cli::TwoHostInfo& t = dds_info.two_host;
+      summary["two_hosts"] = {
+          {"simulated", "two network namespaces on one machine, joined by a veth pair"},
+          {"robot_ns", t.robot_ns},
+          {"offboard_ns", t.offboard_ns},
+          {"offboard_log", std::filesystem::path(dds_info.offboard_log_path).filename().string()},
+          {"lease_ms", t.lease_ms},
+          {"partitioned", t.partitioned},
+          {"cut_at_frame", t.cut_at_frame},
+          {"down_ms", t.down_ms},
+          {"link_recovered_ms", t.link_recovered_ms},
+          {"graph_recovered_ms", t.graph_recovered_ms},
+          {"mission_status_gaps", t.status_gaps}};
+    }
   }
   summary["episode"] = nlohmann::json::parse(eval::episodeToJson(*r));
   summary["health"] = cli::healthToJson(trace.health);
@@ -181,6 +218,20 @@ void setupDemo(CLI::App& app) {
   cmd->add_flag("--in-process", opt->in_process, "All stages in this process (lockstep)");
   cli::addRunOptions(*cmd, opt->run);
   cli::addDdsRunOptions(*cmd, opt->dds, "Multi-process: ");
+  cmd->add_flag("--two-hosts", opt->dds.two_hosts,
+                "Multi-process, SIMULATED robot + offboard PC on this machine (root): two network "
+                "namespaces joined by a veth pair, the graph split by host, each half started by "
+                "`divnav launch --host`");
+  cmd->add_option("--partition-s", opt->dds.partition_s,
+                  "With --two-hosts: cut the link for this long (a partition) during the episode")
+      ->check(CLI::Range(0.0, 60.0));
+  cmd->add_option("--partition-at-frame", opt->dds.partition_at_frame,
+                  "With --partition-s: cut it once this frame is seen")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--lease-ms", opt->dds.lease_ms,
+                  "With --two-hosts: the Cyclone lease (0: 5 s longer than the partition)")
+      ->check(CLI::Range(0, 60000));
   cmd->add_flag("--every-step", opt->every_step,
                 "Print the mission status of every step (to compare two runs line by line)");
   cmd->callback([opt] { divnav::cli::setExitCode(runDemo(*opt)); });

@@ -37,10 +37,12 @@
 #include "divnav/dds/participant.hpp"
 #include "divnav/eval/episode_scorer.hpp"
 #include "divnav/graph/mission_stage.hpp"
+#include "divnav/host/cyclone_config.hpp"
 #include "divnav/host/launcher.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/shutdown.hpp"
 #include "divnav/sim/sim_random.hpp"
+#include "netns_link.hpp"
 #include "text_file.hpp"
 
 #ifndef DIVNAV_DEFAULT_DDS_CONFIG
@@ -60,15 +62,32 @@ using Clock = std::chrono::steady_clock;
 /// simulated component draws the same noise in both modes.
 std::uint64_t seedKey(std::uint64_t seed, const char* tag) { return sim::deriveSeed(seed, tag); }
 
+/// Two hosts: the robot keeps the sensors' side of the graph and the map (what must run where
+/// the camera is, and the map's checkpoint next to it); the offboard PC the language side and
+/// everything after the map.
+const char* hostOfStage(const std::string& type) {
+  for (const char* robot : {"sim", "encode", "detect", "integrate", "update"}) {
+    if (type == robot) return "robot";
+  }
+  return "offboard";
+}
+
 /// The layout: one process per stage. The simulator renders a frame per period once the action
 /// answering the previous one is in (step_on_action, as a benchmark simulator steps); every other
 /// stage is released by the arrival of its input, so a frame's way through the graph takes what
 /// its compute and hops take, not a chain of phase offsets. (--release timer: the old fixed
 /// phases spread over the period in pipeline order.)
+///
+/// Two hosts (o.two_hosts, `link` set): each process gets the host its stage runs on in a split
+/// robot | offboard deployment, the layout a `network:` map instead of a Cyclone config, with a
+/// lease longer than the partition (a cut shorter than the lease is packet loss that the reliable
+/// protocol repairs; a longer one is a disconnect, docs/deploy.md), and the waits for inputs
+/// outlast the partition.
 YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunConfig& rc,
                       const DemoDdsOptions& o, const std::string& dir, int domain,
-                      const std::string& cyclone) {
+                      const std::string& cyclone, const NetnsLinkSpec* link, int lease_ms) {
   const double period = o.period_ms;
+  const double partition_wait_ms = o.partition_s > 0 ? o.partition_s * 1000.0 + lease_ms : 0.0;
   const bool by_input = o.release == "input";
   // sim, encode, detect, integrate, update, query, (blend), select, mission.
   auto phase = [&](int slot) { return period * slot / 9.0; };
@@ -88,7 +107,7 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
       // A frame waits this long for what it depends on (the query set of a new instruction,
       // a verdict) before a stage goes on without it: far above any hop, so a wait that runs
       // out means a stage is stalled or dead (counted stale, logged).
-      s["max_wait_ms"] = std::max(5000.0, 20.0 * period);
+      s["max_wait_ms"] = std::max(5000.0, 20.0 * period) + partition_wait_ms;
     } else {
       s["phase_ms"] = phase(slot);
     }
@@ -176,10 +195,23 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
   layout["restart_limit"] = 1;
   layout["stop_timeout_ms"] = 5000;
   layout["dds"]["domain"] = domain;
-  layout["dds"]["config"] = cyclone;
+  if (link == nullptr) {
+    layout["dds"]["config"] = cyclone;
+  } else {
+    YAML::Node net;
+    net["socket_buffers"] = "best_effort";
+    net["lease_ms"] = lease_ms;
+    net["hosts"]["robot"]["address"] = link->addr_a;
+    net["hosts"]["robot"]["interface"] = link->if_a;
+    net["hosts"]["offboard"]["address"] = link->addr_b;
+    net["hosts"]["offboard"]["interface"] = link->if_b;
+    layout["network"] = net;
+  }
   for (const auto& s : stages) {
     YAML::Node p;
-    p["name"] = s["type"].as<std::string>();
+    const std::string type = s["type"].as<std::string>();
+    p["name"] = type;
+    if (link != nullptr) p["host"] = hostOfStage(type);
     p["stages"].push_back(s);
     layout["processes"].push_back(p);
   }
@@ -188,10 +220,26 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
 
 /// `divnav launch LAYOUT` as a child in its own process group (a terminal's Ctrl-C reaches only
 /// the demo, which stops the launcher), SIGINT to it if the demo dies, output to `log`.
-Expected<pid_t> spawnLauncher(const std::string& layout, const std::string& work_dir,
+/// `prefix`: {"ip", "netns", "exec", NS} to start it in a namespace; `host`: --host.
+Expected<pid_t> spawnLauncher(const std::vector<std::string>& prefix, const std::string& layout,
+                              const std::string& work_dir, const std::string& host,
                               const std::string& log) {
-  std::vector<std::string> args = {host::thisExecutable(), "launch", layout, "--work-dir",
-                                   work_dir};
+  std::vector<std::string> args = prefix;
+  for (const std::string& a :
+       {host::thisExecutable(), std::string("launch"), layout, std::string("--work-dir"), work_dir})
+    args.push_back(a);
+  if (!host.empty()) {
+    args.push_back("--host");
+    args.push_back(host);
+  }
+  if (args[0].find('/') == std::string::npos) {  // resolved before fork: exec only after it
+    for (const char* dir : {"/usr/sbin/", "/usr/bin/", "/sbin/", "/bin/"}) {
+      if (::access((dir + args[0]).c_str(), X_OK) == 0) {
+        args[0] = dir + args[0];
+        break;
+      }
+    }
+  }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -253,22 +301,54 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   if (Status s = sim::saveEpisodes({episode}, dir + "/episode.json"); !s) return s;
 
   // A run of our own: fresh discovery tag (inherited by the launcher) and domain id.
-  std::string cyclone = o.dds_config;
-  if (cyclone.empty()) {
-    if (const char* env = std::getenv("DIVNAV_DDS_CONFIG"); env != nullptr) cyclone = env;
+  std::string cyclone;
+  if (!o.two_hosts) {
+    cyclone = o.dds_config;
+    if (cyclone.empty()) {
+      if (const char* env = std::getenv("DIVNAV_DDS_CONFIG"); env != nullptr) cyclone = env;
+    }
+    if (cyclone.empty()) cyclone = DIVNAV_DEFAULT_DDS_CONFIG;
+    if (cyclone.empty() || !fs::exists(cyclone)) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "demo: no Cyclone config (pass --dds-config deploy/cyclone/loopback.xml)");
+    }
+    cyclone = fs::absolute(cyclone).string();
   }
-  if (cyclone.empty()) cyclone = DIVNAV_DEFAULT_DDS_CONFIG;
-  if (cyclone.empty() || !fs::exists(cyclone)) {
-    return Status(ErrorCode::kInvalidArgument,
-                  "demo: no Cyclone config (pass --dds-config deploy/cyclone/loopback.xml)");
-  }
-  cyclone = fs::absolute(cyclone).string();
   std::random_device rd;
   const std::string tag = "divnav-demo-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
   const int domain = 1 + static_cast<int>((static_cast<unsigned>(::getpid()) + rd()) % 200);
   ::setenv("DIVNAV_DDS_TAG", tag.c_str(), 1);
 
-  const YAML::Node layout = makeLayout(gen, rc, o, dir, domain, cyclone);
+  DemoDdsInfo local_info;
+  DemoDdsInfo& inf = info ? *info : local_info;
+  inf.two_hosts = o.two_hosts;
+
+  // Two hosts: the namespaces first (the layout names their interfaces and addresses).
+  std::unique_ptr<NetnsLink> link;
+  int lease_ms = 0;
+  if (o.two_hosts) {
+    NetnsLink::removeStale("dvrobot");
+    NetnsLink::removeStale("dvoffboard");
+    NetnsLinkSpec spec;
+    spec.ns_a = "dvrobot" + std::to_string(::getpid());
+    spec.ns_b = "dvoffboard" + std::to_string(::getpid());
+    auto made = NetnsLink::create(spec);
+    if (!made) {
+      return Status(
+          made.status().code(),
+          "demo --two-hosts: cannot make the two network namespaces: " + made.status().message());
+    }
+    link = std::move(*made);
+    // Longer than the partition: the cut is then packet loss the reliable protocol repairs.
+    lease_ms = o.lease_ms > 0 ? o.lease_ms
+                              : std::max(2000, static_cast<int>(o.partition_s * 1000.0) + 5000);
+    inf.two_host.robot_ns = spec.ns_a;
+    inf.two_host.offboard_ns = spec.ns_b;
+    inf.two_host.lease_ms = lease_ms;
+  }
+
+  const YAML::Node layout =
+      makeLayout(gen, rc, o, dir, domain, cyclone, link ? &link->spec() : nullptr, lease_ms);
   const std::string layout_path = dir + "/layout.yaml";
   {
     YAML::Emitter em;
@@ -278,18 +358,33 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
         << em.c_str() << "\n";
     if (!out) return Status(ErrorCode::kIo, "cannot write '" + layout_path + "'");
   }
-  DemoDdsInfo local_info;
-  DemoDdsInfo& inf = info ? *info : local_info;
   inf.domain = domain;
   inf.tag = tag;
   inf.layout_path = layout_path;
-  inf.log_path = dir + "/launch.log";
+  inf.log_path = dir + (o.two_hosts ? "/launch-robot.log" : "/launch.log");
+  if (o.two_hosts) inf.offboard_log_path = dir + "/launch-offboard.log";
   inf.processes = static_cast<int>(layout["processes"].size());
 
-  // The monitor: our own bus whose topics are all bridged from DDS.
-  auto dom = dds::Domain::create(static_cast<dds_domainid_t>(domain), readTextFile(cyclone));
+  // The monitor (on the robot's side with two hosts): our own bus whose topics are all bridged
+  // from DDS. Its Cyclone threads start in the namespace the domain is made in.
+  std::string monitor_xml;
+  std::unique_ptr<NetnsScope> in_robot_ns;
+  if (o.two_hosts) {
+    auto net = host::parseNetworkConfig(layout["network"]);
+    if (!net) return net.status();
+    auto xml = host::cycloneConfigXml(*net, "robot");
+    if (!xml) return xml.status();
+    monitor_xml = std::move(*xml);
+    auto scope = NetnsScope::enter(inf.two_host.robot_ns);
+    if (!scope) return scope.status();
+    in_robot_ns = std::move(*scope);
+  } else {
+    monitor_xml = readTextFile(cyclone);
+  }
+  auto dom = dds::Domain::create(static_cast<dds_domainid_t>(domain), monitor_xml);
   if (!dom) return dom.status();
   auto participant = dds::Participant::create(static_cast<dds_domainid_t>(domain));
+  in_robot_ns.reset();  // this thread back home; Cyclone's stay in the robot's namespace
   if (!participant) return participant.status();
   Bus bus;
   Subscription<MissionStatusMsg> status_in;
@@ -315,16 +410,46 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   if (Status s = (*bridges)->start(); !s) return s;
 
   runtime::installShutdownHandlers();
-  auto spawned = spawnLauncher(layout_path, dir + "/launch", inf.log_path);
-  if (!spawned) {
-    (*bridges)->stop();
-    return spawned.status();
+  // One launcher (two with two hosts, each `--host` in its namespace).
+  struct Side {
+    pid_t pid = -1;
+    std::string host, log;
+  };
+  std::vector<Side> sides;
+  if (o.two_hosts) {
+    sides.push_back({-1, "robot", inf.log_path});
+    sides.push_back({-1, "offboard", inf.offboard_log_path});
+  } else {
+    sides.push_back({-1, "", inf.log_path});
   }
-  pid_t launcher = *spawned;
-  if (!o.quiet)
+  for (std::size_t i = 0; i < sides.size(); ++i) {
+    const std::vector<std::string> prefix =
+        link ? link->execPrefix(i == 1) : std::vector<std::string>{};
+    auto spawned = spawnLauncher(
+        prefix, layout_path, dir + (sides[i].host.empty() ? "/launch" : "/launch-" + sides[i].host),
+        sides[i].host, sides[i].log);
+    if (!spawned) {
+      for (const Side& sd : sides) {
+        if (sd.pid > 0) stopLauncher(sd.pid, 30.0);
+      }
+      (*bridges)->stop();
+      return spawned.status();
+    }
+    sides[i].pid = *spawned;
+  }
+  if (!o.quiet) {
+    if (o.two_hosts) {
+      std::printf(
+          "demo: TWO HOSTS SIMULATED on this machine: network namespaces %s (robot, %s) and %s "
+          "(offboard, %s) joined by a veth pair\n",
+          link->spec().ns_a.c_str(), link->spec().addr_a.c_str(), link->spec().ns_b.c_str(),
+          link->spec().addr_b.c_str());
+    }
     std::printf(
-        "demo: %d processes over DDS (domain %d, tag %s, period %.0f ms); layout %s, log %s\n",
-        inf.processes, domain, tag.c_str(), o.period_ms, layout_path.c_str(), inf.log_path.c_str());
+        "demo: %d processes over DDS (domain %d, tag %s, period %.0f ms); layout %s, log %s%s%s\n",
+        inf.processes, domain, tag.c_str(), o.period_ms, layout_path.c_str(), inf.log_path.c_str(),
+        o.two_hosts ? " and " : "", inf.offboard_log_path.c_str());
+  }
   std::fflush(stdout);
 
   // --- evaluation: the one scoring of both runners (eval/episode_scorer.hpp) -------------------
@@ -341,10 +466,15 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
                                t.query_texts = r.query_set;
                              });
   bool finished = false;
+  TwoHostInfo& th = inf.two_host;
+  std::uint64_t newest_frame = 0, status_seq = 0;
+  std::int64_t link_down_ns = 0, link_up_ns = 0;
+  Status partition_error = Status::ok();
 
-  const double limit_s = o.time_limit_s > 0
-                             ? o.time_limit_s
-                             : n_targets * (rc.step_budget + 100) * o.period_ms / 1000.0 + 60.0;
+  const double limit_s =
+      o.time_limit_s > 0
+          ? o.time_limit_s
+          : n_targets * (rc.step_budget + 100) * o.period_ms / 1000.0 + 60.0 + o.partition_s;
   inf.end_reason = "time limit";
   for (;;) {
     if (runtime::shutdownRequested()) {
@@ -352,22 +482,80 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
       break;
     }
     if (std::chrono::duration<double>(Clock::now() - t0).count() > limit_s) break;
-    int wstatus = 0;
-    if (::waitpid(launcher, &wstatus, WNOHANG) == launcher) {
+    bool exited = false;
+    for (Side& sd : sides) {
+      int wstatus = 0;
+      if (sd.pid > 0 && ::waitpid(sd.pid, &wstatus, WNOHANG) == sd.pid) {
+        sd.pid = -1;
+        exited = true;
+      }
+    }
+    if (exited) {
       inf.end_reason = "launcher exited";
-      launcher = -1;
       break;
     }
     scorer.onGroundTruth(gt_in.take());
-    scorer.onObservation(obs_in.take());
+    auto obs = obs_in.take();
+    const std::int64_t now = runtime::monotonicNowNs();
+    if (obs) {
+      newest_frame = std::max<std::uint64_t>(newest_frame, obs->header.source_seq);
+      if (link_up_ns > 0 && th.graph_recovered_ms < 0) {
+        th.graph_recovered_ms = static_cast<double>(now - link_up_ns) / 1e6;
+      }
+    }
+    scorer.onObservation(std::move(obs));
     health->poll();
-    if (auto q = qs_in.take()) scorer.onQuerySet(*q);
-    while (auto w = sim_in.take()) applyWindow(*w, s_i[w->query_id]);
-    while (auto w = comb_in.take()) applyWindow(*w, s_comb[w->query_id]);
+    bool from_offboard = false;
+    if (auto q = qs_in.take()) {
+      scorer.onQuerySet(*q);
+      from_offboard = true;
+    }
+    while (auto w = sim_in.take()) {
+      applyWindow(*w, s_i[w->query_id]);
+      from_offboard = true;
+    }
+    while (auto w = comb_in.take()) {
+      applyWindow(*w, s_comb[w->query_id]);
+      from_offboard = true;
+    }
     while (auto st = status_in.take()) {
+      if (status_seq > 0 && st->header.seq > status_seq + 1) {
+        th.status_gaps += st->header.seq - status_seq - 1;
+      }
+      status_seq = std::max(status_seq, st->header.seq);
+      from_offboard = true;
       if (on_status) on_status(*st);
       if (st->finished) finished = true;
       scorer.onStatus(*st);
+    }
+    if (from_offboard && link_up_ns > 0 && th.link_recovered_ms < 0) {
+      th.link_recovered_ms = static_cast<double>(now - link_up_ns) / 1e6;
+    }
+    // The partition: the veth cut once the frame is reached, restored after partition_s.
+    if (link && o.partition_s > 0) {
+      if (link_down_ns == 0 && newest_frame >= static_cast<std::uint64_t>(o.partition_at_frame)) {
+        if (Status s = link->setLinkUp(false); !s) {
+          partition_error = s;
+          inf.end_reason = "partition failed";
+          break;
+        }
+        link_down_ns = runtime::monotonicNowNs();
+        th.cut_at_frame = newest_frame;
+        if (!o.quiet)
+          std::printf("demo: link robot <-> offboard CUT at frame %llu for %.1f s\n",
+                      static_cast<unsigned long long>(newest_frame), o.partition_s);
+      } else if (link_down_ns > 0 && link_up_ns == 0 &&
+                 now - link_down_ns >= static_cast<std::int64_t>(o.partition_s * 1e9)) {
+        if (Status s = link->setLinkUp(true); !s) {
+          partition_error = s;
+          inf.end_reason = "partition failed";
+          break;
+        }
+        link_up_ns = runtime::monotonicNowNs();
+        th.partitioned = true;
+        th.down_ms = static_cast<double>(link_up_ns - link_down_ns) / 1e6;
+        if (!o.quiet) std::printf("demo: link robot <-> offboard UP again\n");
+      }
     }
     if (finished) {
       inf.end_reason = "mission finished";
@@ -383,12 +571,31 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     std::printf("demo: %s after %.1f s; stopping the processes\n", inf.end_reason.c_str(),
                 std::chrono::duration<double>(Clock::now() - t0).count());
   std::fflush(stdout);
+  if (link && link_down_ns > 0 && link_up_ns == 0) (void)link->setLinkUp(true);
+  bool clean_exit = true;
   int launcher_status = 0;
-  if (launcher > 0) launcher_status = stopLauncher(launcher, 30.0);
+  for (Side& sd : sides) {
+    if (sd.pid <= 0) continue;
+    launcher_status = stopLauncher(sd.pid, 30.0);
+    clean_exit = clean_exit && WIFEXITED(launcher_status) && WEXITSTATUS(launcher_status) == 0;
+  }
   // The processes publish their final counters as they stop.
   health->poll();
   tr.health = health->rows();
   (*bridges)->stop(200);
+  // Hop latency of what this monitor received, by the host that wrote it.
+  const std::pair<topics::TopicName, const char*> received[] = {
+      {topics::kObservation, "sim"},    {topics::kGroundTruth, "sim"},
+      {topics::kQuerySet, "decompose"}, {topics::kSimilarity, "query"},
+      {topics::kCombined, "query"},     {topics::kMissionStatus, "mission"}};
+  for (const auto& [t, writer] : received) {
+    const bridge::TopicBridge* b = (*bridges)->find(t.name);
+    if (b == nullptr || b->isWriter()) continue;
+    const bridge::HopSummary h = b->hopSummary();
+    inf.hops.push_back({t.name, o.two_hosts ? hostOfStage(writer) : "localhost", h.count, h.p50_us,
+                        h.p99_us, h.max_us, h.mean_bytes});
+  }
+
   if (scorer.endFrame() > 0) {
     // As eval::runEpisode counts steps: the frames until the one the last target ended on.
     result.total_steps = static_cast<int>(scorer.endFrame()) - 1;
@@ -396,12 +603,13 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     for (const auto& r : result.targets) result.total_steps += r.steps;
   }
   result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!partition_error) return partition_error;
   if (inf.end_reason == "launcher exited") {
     return Status(ErrorCode::kInternal,
                   "demo: the launcher exited before the mission finished; see " + inf.log_path);
   }
-  if (!(WIFEXITED(launcher_status) && WEXITSTATUS(launcher_status) == 0)) {
-    spdlog::warn("demo: the launcher did not exit cleanly (status {}); see {}", launcher_status,
+  if (!clean_exit) {
+    spdlog::warn("demo: a launcher did not exit cleanly (status {}); see {}", launcher_status,
                  inf.log_path);
   }
   return result;

@@ -41,7 +41,9 @@
 #include "divnav/host/launcher.hpp"
 #include "divnav/map/map_checkpoint.hpp"
 #include "divnav/runtime/clock.hpp"
+#include "netns_link.hpp"
 #include "proc_stats.hpp"
+#include "run_tool.hpp"
 #include "synthetic_stream.hpp"
 #include "text_file.hpp"
 
@@ -153,51 +155,6 @@ std::vector<Scenario> coreScenarios() {
 }
 
 // ---- tools: commands, isolation -----------------------------------------------------------
-
-/// Runs a command (no shell), waits; its output goes to `out` if given. Returns the exit code
-/// (127: could not start).
-int runTool(const std::vector<std::string>& args, std::string* out = nullptr) {
-  int fds[2];
-  if (pipe(fds) != 0) return 127;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
-  posix_spawn_file_actions_addclose(&fa, fds[0]);
-  std::vector<std::string> a = args;
-  std::vector<char*> argv;
-  for (auto& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, a[0].c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  close(fds[1]);
-  std::string text;
-  char buf[4096];
-  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) text.append(buf, buf + n);
-  close(fds[0]);
-  if (rc != 0) return 127;
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (out) *out = text;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-Status tool(const std::vector<std::string>& args) {
-  std::string out;
-  const int rc = runTool(args, &out);
-  if (rc == 0) return Status::ok();
-  std::string cmd;
-  for (const auto& a : args) cmd += (cmd.empty() ? "" : " ") + a;
-  return Status(ErrorCode::kIo, "`" + cmd + "` failed (" + std::to_string(rc) + "): " + out);
-}
-
-bool haveTool(const std::string& name) {
-  for (const char* dir : {"/usr/sbin/", "/usr/bin/", "/sbin/", "/bin/"}) {
-    if (access((std::string(dir) + name).c_str(), X_OK) == 0) return true;
-  }
-  return false;
-}
 
 Status setLoopbackUp() {
   const int fd = socket(AF_INET, SOCK_DGRAM, 0);
@@ -809,30 +766,23 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
   const std::string offns = "dnf" + std::to_string(getpid());
   std::vector<std::pair<std::string, std::vector<std::string>>> robot_procs, off_procs;
   std::string driver_xml = loopback_xml;
-  struct NetnsGuard {
-    std::string name;
-    ~NetnsGuard() {
-      if (!name.empty()) runTool({"ip", "netns", "del", name});
-    }
-  } netns_guard;
+  std::unique_ptr<NetnsLink> netns_link;
   if (sc.kind == Kind::kPartition) {
     for (const auto& p : *procs) {
       (p.first == processOf(*procs, "integrate") ? robot_procs : off_procs).push_back(p);
     }
-    for (const auto& cmd : std::vector<std::vector<std::string>>{
-             {"ip", "netns", "add", offns},
-             {"ip", "link", "add", "dnr0", "type", "veth", "peer", "name", "dno0", "netns", offns},
-             {"ip", "addr", "add", "10.213.0.1/24", "dev", "dnr0"},
-             {"ip", "link", "set", "dnr0", "up"},
-             {"ip", "-n", offns, "addr", "add", "10.213.0.2/24", "dev", "dno0"},
-             {"ip", "-n", offns, "link", "set", "dno0", "up"},
-             {"ip", "-n", offns, "link", "set", "lo", "up"}}) {
-      if (Status s = tool(cmd); !s) {
-        r.skipped = s.toString();
-        return r;
-      }
-      if (cmd[2] == "add" && cmd[1] == "netns") netns_guard.name = offns;
+    NetnsLinkSpec spec;
+    spec.ns_b = offns;
+    spec.if_a = "dnr0";
+    spec.if_b = "dno0";
+    spec.addr_a = "10.213.0.1";
+    spec.addr_b = "10.213.0.2";
+    auto link = NetnsLink::create(spec);
+    if (!link) {
+      r.skipped = link.status().toString();
+      return r;
     }
+    netns_link = std::move(*link);
     driver_xml = vethCyclone(loopback_xml, "dnr0");
     std::ofstream(dir / "robot.xml") << driver_xml;
     std::ofstream(dir / "offboard.xml") << vethCyclone(loopback_xml, "dno0");
@@ -884,9 +834,8 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
       r.skipped = s.toString();
       return r;
     }
-    if (Status s =
-            launch_off.start({"ip", "netns", "exec", offns}, (dir / "offboard.yaml").string(),
-                             (dir / "launch-offboard.log").string());
+    if (Status s = launch_off.start(netns_link->execPrefix(true), (dir / "offboard.yaml").string(),
+                                    (dir / "launch-offboard.log").string());
         !s) {
       r.skipped = s.toString();
       return r;
@@ -1014,7 +963,7 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         break;
       }
       case Kind::kPartition:
-        if (Status s = tool({"ip", "link", "set", "dnr0", "down"}); !s) {
+        if (Status s = netns_link->setLinkUp(false); !s) {
           r.failed.push_back(s.toString());
         }
         break;
@@ -1099,7 +1048,7 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
         (void)tool({"nft", "delete", "table", "inet", "divnav_faults"});
         break;
       case Kind::kPartition:
-        (void)tool({"ip", "link", "set", "dnr0", "up"});
+        (void)netns_link->setLinkUp(true);
         break;
       case Kind::kCpu:
         cgroup.reset();

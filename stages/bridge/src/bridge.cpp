@@ -16,6 +16,7 @@
 #include "divnav/dds/topic.hpp"
 #include "divnav/dds/waitset.hpp"
 #include "divnav/dds/writer.hpp"
+#include "divnav/runtime/host_clock.hpp"
 
 namespace divnav::bridge {
 
@@ -115,7 +116,9 @@ class WriterBridge final : public TopicBridge {
 
   WriterBridge(std::string topic, Codec codec, runtime::StageHealth* health)
       : TopicBridge(std::move(topic), true), codec_(std::move(codec)), health_(health) {
-    write_ = [this](const Idl& s) { return writer_.write(s); };
+    // Every sample of a message carries the wall-clock time of its local publish as its DDS
+    // source timestamp, so a reader on any host takes the hop from the shared clock.
+    write_ = [this](const Idl& s) { return writer_.writeTimestamped(s, source_wall_ns_); };
   }
 
   Status init(dataflow::LocalTopic<Msg>& local, const dds::Participant& p,
@@ -186,6 +189,7 @@ class WriterBridge final : public TopicBridge {
  private:
   void send(const Msg& m) {
     const std::int64_t t0 = dataflow::monotonicNowNs();
+    source_wall_ns_ = runtime::wallNowNs() - (t0 - m.header.publish_ns);
     const Status s = codec_.encode(m, write_);
     const std::int64_t took = dataflow::monotonicNowNs() - t0;
     // relaxed: a statistic; only the send thread writes it.
@@ -259,6 +263,7 @@ class WriterBridge final : public TopicBridge {
   Codec codec_;
   runtime::StageHealth* health_;
   SampleWriter<Idl> write_;
+  std::int64_t source_wall_ns_ = 0;     ///< The message being sent: its publish, CLOCK_REALTIME.
   dataflow::Subscription<Msg> queued_;  ///< Send thread only.
   std::uint64_t dropped_seen_ = 0;
   dds::Topic<Idl> dds_topic_;
@@ -358,7 +363,9 @@ class ReaderBridge final : public TopicBridge {
       }
       if (*done) {
         if (hop_ns_.size() < kMaxHops) {
-          hop_ns_.push_back(dataflow::monotonicNowNs() - in_->header.publish_ns);
+          // From the writer's local publish (its DDS source timestamp, CLOCK_REALTIME) to this
+          // local publish: comparable across hosts whose clocks are synchronised.
+          hop_ns_.push_back(runtime::wallNowNs() - info.source_timestamp);
           bytes_.push_back(pending_bytes_);
         }
         pending_bytes_ = 0;

@@ -11,7 +11,7 @@ target_include_directories(divnav_bound_test_msgs PUBLIC ${CMAKE_CURRENT_BINARY_
 
 # No DDS domain needed: status mapping, sequence views, QoS objects, handle moves.
 divnav_test(test_dds_common
-  SOURCES dds_status_test.cpp sequence_test.cpp
+  SOURCES dds_status_test.cpp sequence_test.cpp log_sink_test.cpp
   DEPS divnav_dds)
 
 divnav_test(test_dds_integration

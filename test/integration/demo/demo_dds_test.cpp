@@ -117,14 +117,12 @@ TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {
 /// episode does not depend on the house generator), the multi-process demo over DDS and the
 /// in-process lockstep run end every target the same way, after the same number of steps and
 /// the same path, the agent moves and reaches a target.
-TEST(DemoOverDds, DoesWhatTheLockstepRunDoes) {
+/// The small hand-made room and its three-target episode (so a run does not depend on the house
+/// generator), in `dir`; returns the `divnav demo` arguments that run it.
+std::vector<std::string> smallRoomDemo(const fs::path& dir) {
   using namespace divnav;
-  std::random_device rd;
-  const fs::path dir = fs::temp_directory_path() /
-                       ("divnav-demo-eq-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
-  fs::create_directories(dir);
   const sim::Scene scene = sim::testing::makeTwoRemotesRoom();
-  ASSERT_TRUE(sim::saveScene(scene, (dir / "room.json").string()).isOk());
+  EXPECT_TRUE(sim::saveScene(scene, (dir / "room.json").string()).isOk());
   sim::Episode e;
   e.start = sim::AgentPose{3.0, 3.2, -1.5707963};
   auto target = [](const char* instruction, sim::InstructionKind kind, std::uint32_t id,
@@ -144,46 +142,75 @@ TEST(DemoOverDds, DoesWhatTheLockstepRunDoes) {
   remote.reference = "sofa";
   remote.ambiguous_category = true;
   e.targets.push_back(remote);
-  ASSERT_TRUE(sim::saveEpisodes({e}, (dir / "episode.json").string()).isOk());
-  const std::vector<std::string> common = {"demo",
-                                           "--scene",
-                                           (dir / "room.json").string(),
-                                           "--episode",
-                                           (dir / "episode.json").string(),
-                                           "--step-budget",
-                                           "60",
-                                           "--feature-dim",
-                                           "64",
-                                           "--image-px",
-                                           "128"};
-  auto run = [&](const std::string& name, std::vector<std::string> extra) {
-    std::vector<std::string> args = common;
-    args.push_back("--out");
-    args.push_back((dir / name).string());
-    args.insert(args.end(), extra.begin(), extra.end());
-    const fs::path log = dir / (name + ".log");
-    const int code = runDivnav(args, log, 300.0);
+  EXPECT_TRUE(sim::saveEpisodes({e}, (dir / "episode.json").string()).isOk());
+  return {"demo",
+          "--scene",
+          (dir / "room.json").string(),
+          "--episode",
+          (dir / "episode.json").string(),
+          "--step-budget",
+          "60",
+          "--feature-dim",
+          "64",
+          "--image-px",
+          "128"};
+}
+
+/// `divnav demo ARGS --out DIR/NAME`; its summary.json (null if there is none).
+nlohmann::json runDemo(const fs::path& dir, const std::vector<std::string>& common,
+                       const std::string& name, const std::vector<std::string>& extra,
+                       int* code_out = nullptr) {
+  std::vector<std::string> args = common;
+  args.push_back("--out");
+  args.push_back((dir / name).string());
+  args.insert(args.end(), extra.begin(), extra.end());
+  const fs::path log = dir / (name + ".log");
+  const int code = runDivnav(args, log, 300.0);
+  if (code_out != nullptr) {
+    *code_out = code;
+  } else {
     EXPECT_EQ(code, 0) << readFile(log) << readFile(dir / name / "launch.log");
-    return nlohmann::json::parse(readFile(dir / name / "summary.json"));
-  };
-  const auto lockstep = run("lockstep", {"--in-process"});
-  const auto dds = run("dds", {"--period-ms", "100", "--dds-config",
-                               std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml"});
-  const auto& a = lockstep.at("episode").at("targets");
-  const auto& b = dds.at("episode").at("targets");
-  ASSERT_EQ(a.size(), 3u);
-  ASSERT_EQ(b.size(), 3u);
-  double moved_m = 0.0;
-  int reached = 0;
-  for (std::size_t i = 0; i < 3; ++i) {
+  }
+  if (!fs::exists(dir / name / "summary.json")) return nullptr;
+  return nlohmann::json::parse(readFile(dir / name / "summary.json"));
+}
+
+/// Both runs ended every target the same way, after the same steps and the same path.
+void expectSameEpisode(const nlohmann::json& a_run, const nlohmann::json& b_run) {
+  const auto& a = a_run.at("episode").at("targets");
+  const auto& b = b_run.at("episode").at("targets");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].at("outcome"), b[i].at("outcome")) << "target " << i;
     EXPECT_EQ(a[i].at("steps"), b[i].at("steps")) << "target " << i;
     EXPECT_DOUBLE_EQ(a[i].at("path_length_m").get<double>(), b[i].at("path_length_m").get<double>())
         << "target " << i;
-    moved_m += b[i].at("path_length_m").get<double>();
-    reached += b[i].at("outcome") == "success" ? 1 : 0;
   }
-  EXPECT_EQ(lockstep.at("episode").at("total_steps"), dds.at("episode").at("total_steps"));
+  EXPECT_EQ(a_run.at("episode").at("total_steps"), b_run.at("episode").at("total_steps"));
+}
+
+TEST(DemoOverDds, DoesWhatTheLockstepRunDoes) {
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("divnav-demo-eq-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
+  fs::create_directories(dir);
+  const std::vector<std::string> common = smallRoomDemo(dir);
+  auto run = [&](const std::string& name, const std::vector<std::string>& extra) {
+    return runDemo(dir, common, name, extra);
+  };
+  const auto lockstep = run("lockstep", {"--in-process"});
+  const auto dds = run("dds", {"--period-ms", "100", "--dds-config",
+                               std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml"});
+  expectSameEpisode(lockstep, dds);
+  const auto& a = lockstep.at("episode").at("targets");
+  const auto& b = dds.at("episode").at("targets");
+  ASSERT_EQ(b.size(), 3u);
+  double moved_m = 0.0;
+  int reached = 0;
+  for (const auto& t : b) {
+    moved_m += t.at("path_length_m").get<double>();
+    reached += t.at("outcome") == "success" ? 1 : 0;
+  }
   EXPECT_GT(moved_m, 0.5);
   EXPECT_GE(reached, 1) << dds.dump(1);
   // The health table of every stage process is in the summary.
@@ -197,6 +224,80 @@ TEST(DemoOverDds, DoesWhatTheLockstepRunDoes) {
   if (!HasFailure()) fs::remove_all(dir, ec);
 }
 
+/// Two hosts (issue 15): the graph split by a layout between a "robot" and an "offboard" network
+/// namespace joined by a veth pair (SIMULATED on this machine), each half started by `divnav
+/// launch LAYOUT --host NAME` in its namespace with the Cyclone config the layout's network map
+/// generates. The episode ends as the lockstep run ends it although the link is cut for 5 s in
+/// the middle: nothing sent on a reliable topic during the cut is lost (the lease outlasts it, so
+/// it is packet loss that the reliable protocol repairs). Each launcher reports the other host's
+/// processes up; the namespaces are gone afterwards.
+TEST(DemoOverDds, SplitAcrossTwoHostsDoesWhatTheLockstepRunDoesThroughAPartition) {
+  if (geteuid() != 0) GTEST_SKIP() << "network namespaces need root";
+  if (access("/usr/sbin/ip", X_OK) != 0 && access("/sbin/ip", X_OK) != 0 &&
+      access("/usr/bin/ip", X_OK) != 0 && access("/bin/ip", X_OK) != 0) {
+    GTEST_SKIP() << "iproute2's ip is not installed";
+  }
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("divnav-demo-2h-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
+  fs::create_directories(dir);
+  const std::vector<std::string> common = smallRoomDemo(dir);
+  int code = 0;
+  const auto two = runDemo(
+      dir, common, "two-hosts",
+      {"--two-hosts", "--period-ms", "100", "--partition-s", "5", "--partition-at-frame", "15"},
+      &code);
+  const std::string log = readFile(dir / "two-hosts.log");
+  if (code != 0 && log.find("cannot make the two network namespaces") != std::string::npos) {
+    GTEST_SKIP() << "namespaces cannot be made here: " << log;
+  }
+  const std::string robot_log = readFile(dir / "two-hosts" / "launch-robot.log");
+  const std::string off_log = readFile(dir / "two-hosts" / "launch-offboard.log");
+  ASSERT_EQ(code, 0) << log << "\n--- robot\n" << robot_log << "\n--- offboard\n" << off_log;
+  ASSERT_FALSE(two.is_null());
+  const auto lockstep = runDemo(dir, common, "lockstep", {"--in-process"});
+  ASSERT_FALSE(lockstep.is_null());
+  expectSameEpisode(lockstep, two);
+  EXPECT_EQ(two.at("dds").at("end"), "mission finished");
+
+  // The partition happened, as long as asked, and the graph came back.
+  const auto& th = two.at("two_hosts");
+  EXPECT_TRUE(th.at("partitioned").get<bool>()) << th.dump(1);
+  EXPECT_GE(th.at("down_ms").get<double>(), 5000.0);
+  EXPECT_GE(th.at("cut_at_frame").get<int>(), 15);
+  EXPECT_GE(th.at("link_recovered_ms").get<double>(), 0.0) << th.dump(1);
+  EXPECT_GE(th.at("graph_recovered_ms").get<double>(), 0.0) << th.dump(1);
+  EXPECT_EQ(th.at("mission_status_gaps").get<int>(), 0);
+  // No stage lost an input; every stage process reported.
+  int stages = 0;
+  for (const auto& h : two.at("health")) {
+    EXPECT_EQ(h.at("lost").get<int>(), 0) << h.dump();
+    stages += h.at("stage").get<std::string>().find(".bridge") == std::string::npos ? 1 : 0;
+  }
+  EXPECT_EQ(stages, 10);
+  // The halves ran where the layout put them, and each launcher saw the other host's processes.
+  for (const char* robot : {"sim", "encode", "detect", "integrate", "update"}) {
+    EXPECT_NE(robot_log.find(std::string("started ") + robot + " (pid "), std::string::npos)
+        << robot;
+    EXPECT_NE(off_log.find(std::string("] ") + robot + "@robot is up"), std::string::npos)
+        << robot << "\n"
+        << off_log;
+  }
+  for (const char* off : {"decompose", "validate", "query", "select", "mission"}) {
+    EXPECT_NE(off_log.find(std::string("started ") + off + " (pid "), std::string::npos) << off;
+    EXPECT_NE(robot_log.find(std::string("] ") + off + "@offboard is up"), std::string::npos)
+        << off;
+  }
+  // A hop that crossed the link during the cut waited for it: the offboard query stage's map
+  // tiles from the robot (its hop summary, logged as it stopped).
+  EXPECT_NE(off_log.find("hop divnav/map_tiles"), std::string::npos);
+  // Cleaned up: no namespace of this run is left.
+  EXPECT_FALSE(fs::exists("/run/netns/" + th.at("robot_ns").get<std::string>()));
+  EXPECT_FALSE(fs::exists("/run/netns/" + th.at("offboard_ns").get<std::string>()));
+  std::printf("two hosts %s\n", th.dump().c_str());
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(dir, ec);
+}
 }  // namespace
 
 namespace {

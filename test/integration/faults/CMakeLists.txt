@@ -8,6 +8,12 @@ divnav_test(test_faults_lvlm
   DEPS divnav_faults
   LABELS faults)
 
+# Two namespaces joined by a veth pair (the partition scenarios and `demo --two-hosts`); root.
+divnav_test(test_netns_link
+  SOURCES netns_link_test.cpp
+  DEPS divnav_faults
+  LABELS integration)
+
 # The other families, through the CLI as its users run it: each family its own test (its own
 # baseline), short runs (250 ms period, 16 frames, 2 s stalls) and the time bounds x3 for a loaded
 # machine; release build only (label nosan: the sanitizer suite skips them). Exit 77 (not root:

@@ -78,8 +78,10 @@ struct TopicBridgeStats {
   std::atomic<std::int64_t> max_write_ns{0};      ///< Longest write (send thread): flow control.
 };
 
-/// Per-hop latency of a received topic: sender's local publish (header.publish_ns, CLOCK_MONOTONIC,
-/// same host only) -> this process's local publish, so encode + DDS + decode. Whole messages
+/// Per-hop latency of a received topic: sender's local publish -> this process's local publish,
+/// so encode + DDS + decode. The writer sends the wall-clock time of the local publish as the
+/// samples' DDS source timestamp, so the hop is measured on CLOCK_REALTIME and means the same
+/// across hosts whose clocks are synchronised (chrony/PTP; docs/conventions.md). Whole messages
 /// (a chunked frame counts once, at its last chunk).
 struct HopSummary {
   std::size_t count = 0;
