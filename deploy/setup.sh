@@ -10,23 +10,43 @@ packages=(
   cyclonedds-dev cyclonedds-tools libeigen3-dev libopencv-dev libsuitesparse-dev
   libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libcurl4-openssl-dev libcpp-httplib-dev
+  # MCAP record/replay: chunk compression and CRC-32
+  libzstd-dev liblz4-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  # test tools (network isolation for DDS tests)
-  iproute2 util-linux nftables
+  # test tools (network isolation for DDS tests; Node.js for the interop tests against
+  # Foxglove's ROS 2 CDR and MCAP implementations, test/node)
+  iproute2 util-linux nftables nodejs
 )
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if ((${#missing[@]} == 0)); then
-  echo "setup: all ${#packages[@]} packages present"
-  exit 0
+# npm: Debian's package, unless the installed Node.js brings its own (NodeSource builds do).
+if ! command -v npm > /dev/null; then
+  dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed" || missing+=(npm)
 fi
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO=sudo; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update
-$SUDO apt-get install -y --no-install-recommends "${missing[@]}"
-echo "setup: installed ${missing[*]}"
+if ((${#missing[@]} == 0)); then
+  echo "setup: all ${#packages[@]} packages present"
+else
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update
+  $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+  echo "setup: installed ${missing[*]}"
+fi
+
+# The interop tests' npm packages, exactly as pinned by test/node/package-lock.json.
+node_dir="$(cd "$(dirname "$0")/.." && pwd)/test/node"
+if [[ -f "$node_dir/package-lock.json" ]]; then
+  stamp="$node_dir/node_modules/.divnav-installed-lock"
+  if ! cmp -s "$node_dir/package-lock.json" "$stamp" 2> /dev/null; then
+    if (cd "$node_dir" && npm ci --no-audit --no-fund --loglevel=error); then
+      cp "$node_dir/package-lock.json" "$stamp"
+    else
+      echo "setup: WARNING: npm ci in test/node failed: the interop tests will be skipped"
+    fi
+  fi
+fi
