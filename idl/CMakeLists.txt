@@ -9,3 +9,4 @@ target_link_libraries(divnav_msgs PRIVATE divnav_idl PUBLIC CycloneDDS::ddsc)
 target_include_directories(divnav_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 # Generated C: not held to the project's warning flags (it is idlc's code, not ours).
 set_target_properties(divnav_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_subdirectory(ros2)

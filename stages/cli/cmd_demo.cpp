@@ -48,6 +48,10 @@ int runDemo(const DemoOptions& o) {
     spdlog::error("demo: --two-hosts runs processes over DDS; it does not go with --in-process");
     return 2;
   }
+  if (run_config && dds_check && o.in_process && !o.dds.record_path.empty()) {
+    spdlog::error("demo: --record records DDS topics; it does not go with --in-process");
+    return 2;
+  }
   if (run_config && dds_check && o.dds.partition_s > 0 && !o.dds.two_hosts) {
     spdlog::error("demo: --partition-s needs --two-hosts (the link it cuts)");
     return 2;
@@ -160,6 +164,11 @@ int runDemo(const DemoOptions& o) {
                       {"mean_bytes", h.mean_bytes}});
     }
     summary["dds"]["hops_to_monitor"] = hops;
+    if (!o.dds.record_path.empty()) {
+      summary["dds"]["recorded"] = {{"file", o.dds.record_path},
+                                    {"messages", dds_info.recorded_messages},
+                                    {"bytes", dds_info.recorded_bytes}};
+    }
     if (dds_info.two_hosts) {
       const cli::TwoHostInfo& t = dds_info.two_host;
       summary["two_hosts"] = {
@@ -229,6 +238,11 @@ void setupDemo(CLI::App& app) {
                   "With --partition-s: cut it once this frame is seen")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
+  cmd->add_option("--record", opt->dds.record_path,
+                  "Multi-process: record the run's DDS topics into this MCAP file");
+  cmd->add_option("--record-topics", opt->dds.record_topics,
+                  "With --record: only these topics (e.g. observation,mission_status)")
+      ->delimiter(',');
   cmd->add_option("--lease-ms", opt->dds.lease_ms,
                   "With --two-hosts: the Cyclone lease (0: 5 s longer than the partition)")
       ->check(CLI::Range(0, 60000));

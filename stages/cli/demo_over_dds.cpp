@@ -39,6 +39,7 @@
 #include "divnav/graph/mission_stage.hpp"
 #include "divnav/host/cyclone_config.hpp"
 #include "divnav/host/launcher.hpp"
+#include "divnav/record/recorder.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/shutdown.hpp"
 #include "divnav/sim/sim_random.hpp"
@@ -406,6 +407,15 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   if (!bridges) return bridges.status();
   auto health = dds::HealthMonitor::create(*participant);
   if (!health) return health.status();
+  std::unique_ptr<record::Recorder> recorder;
+  if (!o.record_path.empty()) {
+    record::RecordOptions ro;
+    ro.out_path = o.record_path;
+    ro.topics = o.record_topics;
+    auto rec = record::Recorder::start(*participant, ro);
+    if (!rec) return rec.status();
+    recorder = std::move(*rec);
+  }
   bus.freeze();
   if (Status s = (*bridges)->start(); !s) return s;
 
@@ -581,6 +591,12 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
   }
   // The processes publish their final counters as they stop.
   health->poll();
+  if (recorder) {
+    auto rec = recorder->stop();
+    if (!rec) return rec.status();
+    for (const auto& [t, n] : rec->messages) inf.recorded_messages += n;
+    inf.recorded_bytes = rec->bytes;
+  }
   tr.health = health->rows();
   (*bridges)->stop(200);
   // Hop latency of what this monitor received, by the host that wrote it.

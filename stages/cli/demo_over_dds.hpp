@@ -31,6 +31,9 @@ struct DemoDdsOptions {
   /// With two_hosts: the veth cut for this long (0: not) once this many frames were seen.
   double partition_s = 0.0;
   int partition_at_frame = 20;
+  /// Record the run's DDS topics into this MCAP file (divnav record; empty: no recording).
+  std::string record_path;
+  std::vector<std::string> record_topics;  ///< Empty: every topic.
   /// With two_hosts: the Cyclone lease of the generated configs (0: 5 s longer than the
   /// partition, at least 2 s). Shorter than the partition, the hosts lose each other.
   int lease_ms = 0;
@@ -68,7 +71,9 @@ struct DemoDdsInfo {
   std::string offboard_log_path;
   std::string end_reason;  ///< mission finished | time limit | interrupted | launcher exited
   int processes = 0;
-  std::vector<DemoHop> hops;  ///< What the monitor received, per topic.
+  std::vector<DemoHop> hops;            ///< What the monitor received, per topic.
+  std::uint64_t recorded_messages = 0;  ///< With record_path.
+  std::uint64_t recorded_bytes = 0;
   bool two_hosts = false;
   TwoHostInfo two_host;
 };

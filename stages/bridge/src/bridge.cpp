@@ -393,6 +393,8 @@ using Factory = std::function<Expected<std::unique_ptr<TopicBridge>>(
 struct Entry {
   std::type_index type;
   Factory make;
+  const dds_topic_descriptor_t* descriptor = nullptr;
+  dataflow::TopicKind kind = dataflow::TopicKind::kStream;
 };
 
 template <typename Codec>
@@ -411,7 +413,8 @@ Entry entry() {
     if (Status s = b->init(local, p, o, send_wake); !s) return s;
     return std::unique_ptr<TopicBridge>(std::move(b));
   };
-  return Entry{std::type_index(typeid(Msg)), std::move(f)};
+  return Entry{std::type_index(typeid(Msg)), std::move(f),
+               dds::TopicTraits<typename Codec::Idl>::descriptor()};
 }
 
 /// The bridge registry: topic name -> message type + codec.
@@ -419,24 +422,28 @@ const std::map<std::string, Entry>& registry() {
   namespace t = dataflow::topics;
   static const std::map<std::string, Entry> r = [] {
     std::map<std::string, Entry> m;
-    m.emplace(t::kObservation.name, entry<ObservationCodec>());
-    m.emplace(t::kPose.name, entry<PoseCodec>());
-    m.emplace(t::kPatchEmbeddings.name, entry<PatchEmbeddingsCodec>());
-    m.emplace(t::kCellMeasurements.name, entry<CellMeasurementsCodec>());
-    m.emplace(t::kMapTiles.name, entry<MapTileCodec>());
-    m.emplace(t::kLayers.name, entry<LayersCodec>());
-    m.emplace(t::kQuerySet.name, entry<QuerySetCodec>());
-    m.emplace(t::kSimilarity.name, entry<SimilarityCodec>());
-    m.emplace(t::kCombined.name, entry<CombinedCodec>());
-    m.emplace(t::kCandidates.name, entry<CandidatesCodec>());
-    m.emplace(t::kPath.name, entry<PathCodec>());
-    m.emplace(t::kAction.name, entry<ActionCodec>());
-    m.emplace(t::kDetections.name, entry<DetectionsCodec>());
-    m.emplace(t::kInstruction.name, entry<InstructionCodec>());
-    m.emplace(t::kValidationRequest.name, entry<ValidationRequestCodec>());
-    m.emplace(t::kValidationResult.name, entry<ValidationResultCodec>());
-    m.emplace(t::kMissionStatus.name, entry<MissionStatusCodec>());
-    m.emplace(t::kGroundTruth.name, entry<GroundTruthCodec>());
+    auto add = [&m](const t::TopicName& n, Entry e) {
+      e.kind = n.kind;
+      m.emplace(n.name, std::move(e));
+    };
+    add(t::kObservation, entry<ObservationCodec>());
+    add(t::kPose, entry<PoseCodec>());
+    add(t::kPatchEmbeddings, entry<PatchEmbeddingsCodec>());
+    add(t::kCellMeasurements, entry<CellMeasurementsCodec>());
+    add(t::kMapTiles, entry<MapTileCodec>());
+    add(t::kLayers, entry<LayersCodec>());
+    add(t::kQuerySet, entry<QuerySetCodec>());
+    add(t::kSimilarity, entry<SimilarityCodec>());
+    add(t::kCombined, entry<CombinedCodec>());
+    add(t::kCandidates, entry<CandidatesCodec>());
+    add(t::kPath, entry<PathCodec>());
+    add(t::kAction, entry<ActionCodec>());
+    add(t::kDetections, entry<DetectionsCodec>());
+    add(t::kInstruction, entry<InstructionCodec>());
+    add(t::kValidationRequest, entry<ValidationRequestCodec>());
+    add(t::kValidationResult, entry<ValidationResultCodec>());
+    add(t::kMissionStatus, entry<MissionStatusCodec>());
+    add(t::kGroundTruth, entry<GroundTruthCodec>());
     return m;
   }();
   return r;
@@ -480,6 +487,14 @@ void BridgeSet::logHopSummaries(const std::string& process) const {
         st.rejected.load(), st.pool_exhausted.load(), st.deadline_missed.load(),
         st.writers_lost.load());
   }
+}
+
+std::vector<WireTopic> wireTopics() {
+  std::vector<WireTopic> out;
+  for (const auto& [name, e] : registry()) {
+    out.push_back({name, ddsName(name), e.descriptor->m_typename, e.descriptor, e.kind});
+  }
+  return out;
 }
 
 std::vector<std::string> bridgeableTopics() {

@@ -179,4 +179,15 @@ class BridgeSet {
 /// Topic names the registry can bridge (every dataflow message type; "divnav/" + name on DDS).
 std::vector<std::string> bridgeableTopics();
 
+/// A bridged topic as it is on the wire, for tools that move raw samples without decoding them
+/// (divnav record / replay).
+struct WireTopic {
+  std::string topic;      ///< observation
+  std::string dds_name;   ///< divnav/observation
+  std::string type_name;  ///< divnav::msg::Observation (the IDL's scoped name)
+  const dds_topic_descriptor_t* descriptor = nullptr;
+  dataflow::TopicKind kind = dataflow::TopicKind::kStream;
+};
+std::vector<WireTopic> wireTopics();
+
 }  // namespace divnav::bridge

@@ -1,0 +1,239 @@
+// The recorder and the replayer (stages/record): what the pipeline's writers publish is recorded
+// as raw CDR with its IDL type as schema and comes back, sample for sample, when replayed; a
+// channel of another type is skipped and a malformed sample is refused, not sent.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include "dds_test_support.hpp"
+#include "divnav/bridge/bridge.hpp"
+#include "divnav/dds/topic.hpp"
+#include "divnav/dds/writer.hpp"
+#include "divnav/mcap/mcap_reader.hpp"
+#include "divnav/mcap/mcap_writer.hpp"
+#include "divnav/record/recorder.hpp"
+#include "divnav/record/replayer.hpp"
+
+namespace divnav::record {
+namespace {
+
+namespace fs = std::filesystem;
+using dds::testing::joinTestDomain;
+using dds::testing::waitFor;
+
+fs::path temp(const std::string& name) {
+  return fs::temp_directory_path() / ("divnav_record_" + std::to_string(getpid()) + "_" + name);
+}
+
+divnav_msg_Action action(std::uint64_t i) {
+  divnav_msg_Action a{};
+  a.header.source_seq = 100 + i;
+  a.header.seq = i + 1;
+  a.action_id = 7000 + i;
+  a.kind = static_cast<divnav_msg_ActionKind>(i % 3);
+  a.linear_mps = 0.25 * static_cast<double>(i);
+  a.angular_radps = -0.5 + 0.01 * static_cast<double>(i);
+  a.duration_s = 1.0 / (1.0 + static_cast<double>(i));
+  return a;
+}
+
+void expectSameAction(const divnav_msg_Action& a, const divnav_msg_Action& b) {
+  EXPECT_EQ(a.header.source_seq, b.header.source_seq);
+  EXPECT_EQ(a.action_id, b.action_id);
+  EXPECT_EQ(a.kind, b.kind);
+  EXPECT_EQ(a.linear_mps, b.linear_mps);
+  EXPECT_EQ(a.angular_radps, b.angular_radps);
+  EXPECT_EQ(a.duration_s, b.duration_s);
+}
+
+struct Endpoints {
+  dds::Topic<divnav_msg_Action> action_topic;
+  dds::Topic<divnav_msg_Instruction> instruction_topic;
+};
+
+TEST(RecordReplay, RecordsWhatIsPublishedAndReplaysItSampleForSample) {
+  auto dom = joinTestDomain();
+  ASSERT_TRUE(dom) << dom.status().toString();
+  const dds::Participant& p = dom->participant;
+  const fs::path file = temp("actions.mcap");
+  RecordOptions ro;
+  ro.out_path = file.string();
+  ro.topics = {"action", "instruction"};
+  auto rec = Recorder::start(p, ro);
+  ASSERT_TRUE(rec) << rec.status().toString();
+
+  auto at = dds::Topic<divnav_msg_Action>::create(p, "divnav/action");
+  auto it = dds::Topic<divnav_msg_Instruction>::create(p, "divnav/instruction");
+  ASSERT_TRUE(at && it);
+  bridge::BridgeOptions bo;
+  {
+    // (Gone before the replay's reader joins, and with them their history for late joiners.)
+    auto aw = dds::Writer<divnav_msg_Action>::create(
+        p, *at, bridge::qosFor(dataflow::TopicKind::kEvent, bo).get());
+    auto iw = dds::Writer<divnav_msg_Instruction>::create(
+        p, *it, bridge::qosFor(dataflow::TopicKind::kState, bo).get());
+    ASSERT_TRUE(aw && iw);
+    for (std::uint64_t i = 0; i < 20; ++i) ASSERT_TRUE(aw->write(action(i)));
+    divnav_msg_Instruction ins{};
+    ins.query_id = 42;
+    std::strncpy(ins.text, "find the remote on the table", sizeof ins.text - 1);
+    ASSERT_TRUE(iw->write(ins));
+    ASSERT_TRUE(waitFor([&] { return (*rec)->count() >= 21; }, 10'000)) << (*rec)->count();
+  }
+  auto result = (*rec)->stop();
+  ASSERT_TRUE(result) << result.status().toString();
+  EXPECT_EQ(result->messages.at("action"), 20u);
+  EXPECT_EQ(result->messages.at("instruction"), 1u);
+
+  // The file: one channel per topic, the IDL type as schema, CDR samples.
+  {
+    auto r = mcap::Reader::open(file.string());
+    ASSERT_TRUE(r) << r.status().toString();
+    mcap::MessageView m;
+    int n = 0;
+    while (true) {
+      auto got = (*r)->next(m);
+      ASSERT_TRUE(got) << got.status().toString();
+      if (!*got) break;
+      ++n;
+      ASSERT_GE(m.size, 4u);
+      EXPECT_EQ(m.data[0], 0);
+      EXPECT_EQ(m.data[1], 1);  // XCDR1 little-endian, as on the wire
+    }
+    EXPECT_EQ(n, 21);
+    bool action_channel = false;
+    for (const auto& [id, c] : (*r)->channels()) {
+      if (c.topic != "divnav/action") continue;
+      action_channel = true;
+      EXPECT_EQ(c.message_encoding, "cdr");
+      const mcap::Schema& s = (*r)->schemas().at(c.schema_id);
+      EXPECT_EQ(s.name, "divnav::msg::Action");
+      EXPECT_EQ(s.encoding, "omgidl");
+      const std::string idl(s.data.begin(), s.data.end());
+      EXPECT_NE(idl.find("struct Action {"), std::string::npos);
+    }
+    EXPECT_TRUE(action_channel);
+  }
+
+  // Replay into a reader of the same topic: the same samples in the same order.
+  dds_qos_t* q = dds_create_qos();
+  dds_copy_qos(q, bridge::qosFor(dataflow::TopicKind::kEvent, bo).get());
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  auto ar = dds::Reader<divnav_msg_Action>::create(p, *at, q);
+  dds_delete_qos(q);
+  ASSERT_TRUE(ar);
+  ReplayOptions rp;
+  rp.in_path = file.string();
+  rp.max_speed = true;
+  rp.topics = {"action"};
+  auto replayed = replay(p, rp);
+  ASSERT_TRUE(replayed) << replayed.status().toString();
+  EXPECT_EQ(replayed->published.at("action"), 20u);
+  EXPECT_EQ(replayed->skipped.count("divnav/instruction"), 1u);  // not asked for
+  std::vector<divnav_msg_Action> got;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        dds::Sample<divnav_msg_Action> s;
+        dds_sample_info_t info{};
+        while (true) {
+          auto one = ar->takeNext(s, info);
+          if (!one || !*one) break;
+          if (info.valid_data) got.push_back(s.get());
+        }
+        return got.size() >= 20;
+      },
+      10'000))
+      << got.size();
+  ASSERT_EQ(got.size(), 20u);
+  for (std::uint64_t i = 0; i < 20; ++i) expectSameAction(got[i], action(i));
+  fs::remove(file);
+}
+
+TEST(RecordReplay, SkipsAChannelOfAnotherTypeAndRefusesMalformedSamples) {
+  auto dom = joinTestDomain();
+  ASSERT_TRUE(dom) << dom.status().toString();
+  const dds::Participant& p = dom->participant;
+  // A file made by hand: a good Action sample (recorded first), garbage on the same channel, and
+  // a channel that names the topic with another type.
+  const fs::path good_file = temp("good.mcap");
+  {
+    RecordOptions ro;
+    ro.out_path = good_file.string();
+    ro.topics = {"action"};
+    auto rec = Recorder::start(p, ro);
+    ASSERT_TRUE(rec);
+    auto at = dds::Topic<divnav_msg_Action>::create(p, "divnav/action");
+    bridge::BridgeOptions bo;
+    auto aw = dds::Writer<divnav_msg_Action>::create(
+        p, *at, bridge::qosFor(dataflow::TopicKind::kEvent, bo).get());
+    ASSERT_TRUE(aw->write(action(3)));
+    ASSERT_TRUE(waitFor([&] { return (*rec)->count() >= 1; }, 10'000));
+    ASSERT_TRUE((*rec)->stop());
+  }  // the writer (and its history) gone
+  std::vector<std::uint8_t> good;
+  {
+    auto r = mcap::Reader::open(good_file.string());
+    mcap::MessageView m;
+    ASSERT_TRUE(r);
+    auto first = (*r)->next(m);
+    ASSERT_TRUE(first && *first);
+    good.assign(m.data, m.data + m.size);
+  }
+  const fs::path file = temp("mixed.mcap");
+  {
+    auto w = mcap::Writer::open(file.string(), {});
+    ASSERT_TRUE(w);
+    const std::string idl = divnavIdlText();
+    auto s = (*w)->addSchema("divnav::msg::Action", "omgidl", {idl.begin(), idl.end()});
+    auto other = (*w)->addSchema("someone::Else", "omgidl", {'x'});
+    auto c = (*w)->addChannel(*s, "divnav/action", "cdr");
+    auto c2 = (*w)->addChannel(*other, "divnav/path", "cdr");
+    auto c3 = (*w)->addChannel(*s, "rt/not_ours", "cdr");
+    const std::uint8_t garbage[] = {0x00, 0x01, 0x00, 0x00, 0x05};
+    ASSERT_TRUE((*w)->write(*c, 1, 1000, 1000, garbage, sizeof garbage));
+    ASSERT_TRUE((*w)->write(*c, 2, 2000, 2000, good.data(), good.size()));
+    ASSERT_TRUE((*w)->write(*c2, 1, 3000, 3000, good.data(), good.size()));
+    ASSERT_TRUE((*w)->write(*c3, 1, 3000, 3000, good.data(), good.size()));
+    ASSERT_TRUE((*w)->close());
+  }
+  auto at = dds::Topic<divnav_msg_Action>::create(p, "divnav/action");
+  bridge::BridgeOptions bo;
+  auto ar = dds::Reader<divnav_msg_Action>::create(
+      p, *at, bridge::qosFor(dataflow::TopicKind::kEvent, bo).get());
+  ASSERT_TRUE(ar);
+  ReplayOptions rp;
+  rp.in_path = file.string();
+  rp.max_speed = true;
+  auto r = replay(p, rp);
+  ASSERT_TRUE(r) << r.status().toString();
+  EXPECT_EQ(r->rejected, 1u);
+  EXPECT_EQ(r->published.at("action"), 1u);
+  ASSERT_EQ(r->skipped.count("divnav/path"), 1u);
+  EXPECT_NE(r->skipped.at("divnav/path").find("someone::Else"), std::string::npos);
+  EXPECT_EQ(r->skipped.count("rt/not_ours"), 1u);
+  divnav_msg_Action got{};
+  ASSERT_TRUE(waitFor(
+      [&] {
+        dds::Sample<divnav_msg_Action> s;
+        dds_sample_info_t info{};
+        auto one = ar->takeNext(s, info);
+        if (one && *one && info.valid_data) {
+          got = s.get();
+          return true;
+        }
+        return false;
+      },
+      10'000));
+  expectSameAction(got, action(3));
+  // A file that is not MCAP: an error, nothing sent.
+  ReplayOptions bad = rp;
+  bad.in_path = (fs::path(DIVNAV_SOURCE_DIR) / "README.md").string();
+  EXPECT_FALSE(replay(p, bad));
+  fs::remove(file);
+  fs::remove(good_file);
+}
+
+}  // namespace
+}  // namespace divnav::record

@@ -1,0 +1,22 @@
+# The ROS 2 wire types (idl/ros2, docs/ros2.md) checked against Foxglove's independent ROS 2 CDR
+# implementation (test/node/ros2_cdr_check.js with @foxglove/rosmsg2-serialization and the Jazzy
+# definitions of @foxglove/rosmsg-msgs-common, installed by deploy/setup.sh), in both directions.
+# The Foxglove test is skipped, saying why, without Node.js or the npm packages.
+if(NOT TARGET divnav_dds OR NOT TARGET divnav_ros2_msgs)
+  return()
+endif()
+find_program(DIVNAV_NODE_EXECUTABLE node PATHS /usr/bin)
+if(NOT DIVNAV_NODE_EXECUTABLE)
+  set(DIVNAV_NODE_EXECUTABLE /usr/bin/node)
+endif()
+divnav_test(test_ros2_wire
+  SOURCES ros2_wire_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../dds/dds_test_support.cpp
+  DEPS divnav_dds divnav_ros2_msgs nlohmann_json::nlohmann_json
+  LABELS integration)
+if(TARGET test_ros2_wire)
+  target_include_directories(test_ros2_wire PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
+  target_compile_definitions(test_ros2_wire PRIVATE
+    DIVNAV_NODE_EXECUTABLE="${DIVNAV_NODE_EXECUTABLE}"
+    DIVNAV_ROS2_CDR_CHECK_JS="${PROJECT_SOURCE_DIR}/test/node/ros2_cdr_check.js"
+    DIVNAV_NODE_MODULES="${PROJECT_SOURCE_DIR}/test/node/node_modules")
+endif()
