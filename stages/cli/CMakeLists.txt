@@ -19,7 +19,7 @@ target_include_directories(divnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Link every library that exists in this build (modules are added as they are written).
 foreach(lib divnav_core divnav_map divnav_perception divnav_mapping divnav_io divnav_language divnav_sim divnav_runtime
             divnav_nav divnav_mission divnav_dds divnav_stages divnav_dataflow divnav_graph divnav_sim_stages
-            divnav_eval divnav_bridge divnav_record divnav_host)
+            divnav_eval divnav_bridge divnav_record divnav_ros2 divnav_host)
   if(TARGET ${lib})
     target_link_libraries(divnav PRIVATE ${lib})
   endif()

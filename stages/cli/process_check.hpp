@@ -11,17 +11,21 @@
 #include "divnav/graph/stage_registry.hpp"
 #include "divnav/host/launcher.hpp"
 #include "divnav/host/process_host.hpp"
+#include "divnav/ros2/ingest_stage.hpp"
 #include "divnav/sim_stages/simulated_stages.hpp"
 
 namespace divnav::cli {
 
-/// registerBuiltinStages() into a registry made on first use; nullptr (logged) if it fails.
+/// registerBuiltinStages() and the ROS 2 stages into a registry made on first use; nullptr (logged)
+/// if it fails.
 inline const graph::StageRegistry* builtinRegistry() {
   static const std::unique_ptr<graph::StageRegistry> registry = [] {
     auto r = std::make_unique<graph::StageRegistry>();
-    if (Status s = graph::registerBuiltinStages(*r); !s) {
-      spdlog::error("stage registry: {}", s.toString());
-      return std::unique_ptr<graph::StageRegistry>();
+    for (Status s : {graph::registerBuiltinStages(*r), ros2::registerRos2Stages(*r)}) {
+      if (!s) {
+        spdlog::error("stage registry: {}", s.toString());
+        return std::unique_ptr<graph::StageRegistry>();
+      }
     }
     return r;
   }();

@@ -1,5 +1,7 @@
 #include "divnav/host/process_host.hpp"
 
+#include "divnav/dds/participant_user.hpp"
+
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -217,6 +219,14 @@ Status ProcessHost::start() {
     auto b = bridge::BridgeSet::attach(bus_, participant, bridge_options_, &bridge_health_);
     if (!b) return b.status();
     bridges_ = std::move(*b);
+    // Stages that read or write DDS themselves (the ROS 2 ingest) get the participant.
+    for (auto& s : stages_) {
+      if (auto* user = dynamic_cast<dds::ParticipantUser*>(s.get()); user != nullptr) {
+        if (Status st = user->useParticipant(participant); !st) {
+          return Status(st.code(), "stage '" + s->name() + "': " + st.message());
+        }
+      }
+    }
     const dds::HealthIdentity identity{name_, host_, divnavVersion(), config_digest_,
                                        test_clock_offset_ns_};
     for (auto& s : stages_) {

@@ -20,3 +20,13 @@ if(TARGET test_ros2_wire)
     DIVNAV_ROS2_CDR_CHECK_JS="${PROJECT_SOURCE_DIR}/test/node/ros2_cdr_check.js"
     DIVNAV_NODE_MODULES="${PROJECT_SOURCE_DIR}/test/node/node_modules")
 endif()
+
+# The ros2_ingest stage (stages/ros2) on ROS 2 samples published over DDS in the test's own
+# loopback domain, and in a process host (the participant handed to it; refused without DDS).
+if(TARGET divnav_ros2 AND TARGET divnav_host)
+  divnav_test(test_ros2_ingest
+    SOURCES ros2_ingest_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../dds/dds_test_support.cpp
+    DEPS divnav_ros2 divnav_host divnav_dds
+    LABELS integration)
+  target_include_directories(test_ros2_ingest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
+endif()
