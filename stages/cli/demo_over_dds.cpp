@@ -543,28 +543,29 @@ Expected<eval::EpisodeResult> runEpisodeOverDds(const eval::GeneratedEpisode& ge
     }
     // The partition: the veth cut once the frame is reached, restored after partition_s.
     if (link && o.partition_s > 0) {
-      if (link_down_ns == 0 && newest_frame >= static_cast<std::uint64_t>(o.partition_at_frame)) {
-        if (Status s = link->setLinkUp(false); !s) {
+      const bool cut =
+          link_down_ns == 0 && newest_frame >= static_cast<std::uint64_t>(o.partition_at_frame);
+      const bool restore = link_down_ns > 0 && link_up_ns == 0 &&
+                           now - link_down_ns >= static_cast<std::int64_t>(o.partition_s * 1e9);
+      if (cut || restore) {
+        if (Status s = link->setLinkUp(restore); !s) {
           partition_error = s;
           inf.end_reason = "partition failed";
           break;
         }
-        link_down_ns = runtime::monotonicNowNs();
-        th.cut_at_frame = newest_frame;
-        if (!o.quiet)
-          std::printf("demo: link robot <-> offboard CUT at frame %llu for %.1f s\n",
-                      static_cast<unsigned long long>(newest_frame), o.partition_s);
-      } else if (link_down_ns > 0 && link_up_ns == 0 &&
-                 now - link_down_ns >= static_cast<std::int64_t>(o.partition_s * 1e9)) {
-        if (Status s = link->setLinkUp(true); !s) {
-          partition_error = s;
-          inf.end_reason = "partition failed";
-          break;
+        const std::int64_t t = runtime::monotonicNowNs();
+        if (cut) {
+          link_down_ns = t;
+          th.cut_at_frame = newest_frame;
+        } else {
+          link_up_ns = t;
+          th.partitioned = true;
+          th.down_ms = static_cast<double>(link_up_ns - link_down_ns) / 1e6;
         }
-        link_up_ns = runtime::monotonicNowNs();
-        th.partitioned = true;
-        th.down_ms = static_cast<double>(link_up_ns - link_down_ns) / 1e6;
-        if (!o.quiet) std::printf("demo: link robot <-> offboard UP again\n");
+        if (!o.quiet) {
+          std::printf("demo: link robot <-> offboard %s at frame %llu\n", cut ? "CUT" : "UP again",
+                      static_cast<unsigned long long>(newest_frame));
+        }
       }
     }
     if (finished) {
