@@ -51,7 +51,8 @@ int runRecord(RecordCli& o) {
     return 2;
   }
   std::printf("record: recording %s into %s%s (Ctrl-C stops)\n",
-              o.record.topics.empty() ? "every pipeline topic" : "the given topics",
+              o.record.topics.empty() && o.record.ros2_topics.empty() ? "every pipeline topic"
+                                                                      : "the given topics",
               o.record.out_path.c_str(),
               o.duration_s > 0 ? (" for " + std::to_string(o.duration_s) + " s").c_str() : "");
   const auto t0 = std::chrono::steady_clock::now();
@@ -80,7 +81,13 @@ void setupRecord(CLI::App& app) {
   auto o = std::make_shared<RecordCli>();
   auto* cmd = app.add_subcommand("record", "Record the pipeline's DDS topics into an MCAP file");
   cmd->add_option("--out", o->record.out_path, "MCAP file to write")->required();
-  cmd->add_option("--topics", o->record.topics, "Topics (default: all), e.g. observation,action")
+  cmd->add_option("--topics", o->record.topics,
+                  "The pipeline's topics (default: all, or none with --ros2-topics), e.g. "
+                  "observation,action")
+      ->delimiter(',');
+  cmd->add_option("--ros2-topics", o->record.ros2_topics,
+                  "A ROS 2 robot's topics as NAME=TYPE, e.g. /odom=nav_msgs/msg/Odometry "
+                  "(ros2 profile, ros2msg schemas, as rosbag2 records them)")
       ->delimiter(',');
   cmd->add_option("--duration", o->duration_s, "Seconds to record (0: until Ctrl-C)")
       ->check(CLI::NonNegativeNumber);

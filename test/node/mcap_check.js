@@ -2,6 +2,8 @@
 // files with it for divnav to read. Used by test/integration/mcap (ctest).
 //   node mcap_check.js read  FILE EXPECT.json   # indexed and streamed reads must both match
 //   node mcap_check.js write FILE EXPECT.json   # writes FILE (chunked, zstd) and what it holds
+//   node mcap_check.js ros2 FILE OUT.json       # decodes every ros2msg channel's messages with
+//                                               # Foxglove's ROS 2 CDR reader, from the schema
 "use strict";
 const fs = require("fs");
 const { McapIndexedReader, McapStreamReader, McapWriter } = require("@mcap/core");
@@ -141,8 +143,58 @@ async function write(file, expectFile) {
   console.log(`mcap_check: wrote ${file}: ${messages.length} messages`);
 }
 
+// Typed arrays and BigInts as plain JSON.
+const plain = (x) =>
+  ArrayBuffer.isView(x)
+    ? Array.from(x, (v) => (typeof v === "bigint" ? v.toString() : v))
+    : Array.isArray(x)
+      ? x.map(plain)
+      : typeof x === "bigint"
+        ? x.toString()
+        : x && typeof x === "object"
+          ? Object.fromEntries(Object.entries(x).map(([k, v]) => [k, plain(v)]))
+          : x;
+
+async function ros2(file, outFile) {
+  const { parse } = require("@foxglove/rosmsg");
+  const { MessageReader } = require("@foxglove/rosmsg2-serialization");
+  const decompressHandlers = await loadDecompressHandlers();
+  const handle = await fs.promises.open(file, "r");
+  const reader = await McapIndexedReader.Initialize({
+    readable: new FileHandleReadable(handle),
+    decompressHandlers,
+  });
+  const readers = new Map();
+  for (const c of reader.channelsById.values()) {
+    const s = reader.schemasById.get(c.schemaId);
+    if (!s || s.encoding !== "ros2msg") continue;
+    // The schema text as the file carries it: nothing from our side is used to decode.
+    const defs = parse(new TextDecoder().decode(s.data), { ros2: true });
+    readers.set(c.id, { topic: c.topic, type: s.name, reader: new MessageReader(defs) });
+  }
+  const out = { profile: reader.header.profile, channels: [], messages: [] };
+  for (const [id, r] of readers) {
+    const c = reader.channelsById.get(id);
+    out.channels.push({ topic: r.topic, type: r.type, metadata: Object.fromEntries(c.metadata) });
+  }
+  for await (const m of reader.readMessages()) {
+    const r = readers.get(m.channelId);
+    if (!r) continue;
+    out.messages.push({ topic: r.topic, value: plain(r.reader.readMessage(m.data)) });
+  }
+  await handle.close();
+  fs.writeFileSync(outFile, JSON.stringify(out));
+  console.log(`mcap_check: ${file}: ${out.messages.length} ROS 2 messages decoded`);
+}
+
 const [mode, file, expectFile] = process.argv.slice(2);
-(mode === "read" ? read : mode === "write" ? write : () => fail("usage: read|write FILE EXPECT.json"))(
+(mode === "read"
+  ? read
+  : mode === "write"
+    ? write
+    : mode === "ros2"
+      ? ros2
+      : () => fail("usage: read|write|ros2 FILE JSON"))(
   file,
   expectFile,
 ).catch((e) => fail(e.stack || String(e)));

@@ -9,6 +9,7 @@
 
 #include "divnav/bridge/bridge.hpp"
 #include "divnav/dds/dds_status.hpp"
+#include "divnav/record/ros2_catalog.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/host_clock.hpp"
 
@@ -61,10 +62,28 @@ Expected<std::unique_ptr<Recorder>> Recorder::start(const dds::Participant& part
     }
     chosen.push_back(&*it);
   }
-  if (o.topics.empty()) {
+  if (o.topics.empty() && o.ros2_topics.empty()) {
     for (const auto& w : all) chosen.push_back(&w);
   }
+  struct Ros2Pick {
+    std::string name;
+    const Ros2Type* type;
+  };
+  std::vector<Ros2Pick> ros2;
+  for (const std::string& spec : o.ros2_topics) {
+    const auto eq = spec.find('=');
+    const Ros2Type* type = eq == std::string::npos ? nullptr : findRos2Type(spec.substr(eq + 1));
+    if (type == nullptr || eq == 0) {
+      std::string names;
+      for (const Ros2Type& t : ros2Types()) names += (names.empty() ? "" : ", ") + t.name;
+      return Status(
+          ErrorCode::kInvalidArgument,
+          "record: '" + spec + "' is not NAME=TYPE with a known ROS 2 type (" + names + ")");
+    }
+    ros2.push_back({spec.substr(0, eq), type});
+  }
   mcap::WriterOptions wo;
+  wo.profile = chosen.empty() && !ros2.empty() ? "ros2" : "";
   wo.compression = o.compression;
   wo.chunk_size = o.chunk_size;
   wo.library = "divnav record";
@@ -104,6 +123,33 @@ Expected<std::unique_ptr<Recorder>> Recorder::start(const dds::Participant& part
     c->reader = dds_create_reader(participant.handle(), c->dds_topic, q, nullptr);
     dds_delete_qos(q);
     if (c->reader < 0) return dds::statusFromDds(c->reader, "dds_create_reader " + w->dds_name);
+    c->condition = dds_create_readcondition(c->reader, DDS_ANY_STATE);
+    if (c->condition < 0) return dds::statusFromDds(c->condition, "dds_create_readcondition");
+    if (dds_return_t rc = dds_waitset_attach(r->waitset_, c->condition, 0); rc < 0) {
+      return dds::statusFromDds(rc, "dds_waitset_attach");
+    }
+    r->channels_.push_back(std::move(c));
+  }
+  for (const Ros2Pick& pick : ros2) {
+    auto c = std::make_unique<Channel>();
+    c->topic = pick.name;
+    const std::vector<std::uint8_t> text(pick.type->ros2msg.begin(), pick.type->ros2msg.end());
+    auto schema = r->writer_->addSchema(pick.type->name, "ros2msg", text);
+    if (!schema) return schema.status();
+    auto id = r->writer_->addChannel(*schema, pick.name, "cdr", {{"offered_qos_profiles", ""}});
+    if (!id) return id.status();
+    c->id = *id;
+    const std::string dds_name = ros2DdsTopic(pick.name);
+    c->dds_topic = dds_create_topic(participant.handle(), pick.type->descriptor, dds_name.c_str(),
+                                    nullptr, nullptr);
+    if (c->dds_topic < 0) return dds::statusFromDds(c->dds_topic, "dds_create_topic " + dds_name);
+    // Best effort keep-all: matches sensor-data and reliable publishers alike.
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    c->reader = dds_create_reader(participant.handle(), c->dds_topic, q, nullptr);
+    dds_delete_qos(q);
+    if (c->reader < 0) return dds::statusFromDds(c->reader, "dds_create_reader " + dds_name);
     c->condition = dds_create_readcondition(c->reader, DDS_ANY_STATE);
     if (c->condition < 0) return dds::statusFromDds(c->condition, "dds_create_readcondition");
     if (dds_return_t rc = dds_waitset_attach(r->waitset_, c->condition, 0); rc < 0) {

@@ -1,7 +1,5 @@
 #include "divnav/record/replayer.hpp"
 
-#include <dds/ddsi/ddsi_serdata.h>
-#include <dds/ddsi/ddsi_sertype.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -11,7 +9,9 @@
 
 #include "divnav/bridge/bridge.hpp"
 #include "divnav/dds/dds_status.hpp"
+#include "divnav/dds/serialized.hpp"
 #include "divnav/mcap/mcap_reader.hpp"
+#include "divnav/record/ros2_catalog.hpp"
 #include "divnav/runtime/clock.hpp"
 
 namespace divnav::record {
@@ -20,57 +20,21 @@ namespace {
 
 struct Out {
   std::string topic;
+  const dds_topic_descriptor_t* descriptor = nullptr;
   dds_entity_t dds_topic = 0;
   dds_entity_t writer = 0;
-  const ddsi_sertype* sertype = nullptr;
+  void* sample = nullptr;  ///< decoded into, reused (its strings and sequences grow as needed)
   std::uint64_t count = 0;
+  ~Out() {
+    if (sample != nullptr) dds_sample_free(sample, descriptor, DDS_FREE_ALL);
+    if (writer > 0) dds_delete(writer);
+    if (dds_topic > 0) dds_delete(dds_topic);
+  }
 };
 
 struct Writers {
   std::map<std::uint16_t, std::unique_ptr<Out>> by_channel;
-  ~Writers() {
-    for (auto& [id, o] : by_channel) {
-      if (o && o->writer > 0) dds_delete(o->writer);
-      if (o && o->dds_topic > 0) dds_delete(o->dds_topic);
-    }
-  }
 };
-
-/// The sertype Cyclone uses for `desc` in this participant's domain. Cyclone 0.10.2's C API has no
-/// call that returns a topic's sertype, but every serdata carries its type, and topics of one
-/// type share one sertype in a domain: so one zeroed sample is written on a scratch topic of the
-/// same type to a local reader (delivered synchronously, never seen by another process: the
-/// scratch topic has no other readers), and the sertype is taken from the serdata it yields.
-Expected<const ddsi_sertype*> sertypeOf(const dds::Participant& participant,
-                                        const dds_topic_descriptor_t* desc) {
-  const std::string name = std::string("divnav/__sertype_probe_") +
-                           std::to_string(reinterpret_cast<std::uintptr_t>(desc));
-  const dds_entity_t topic =
-      dds_create_topic(participant.handle(), desc, name.c_str(), nullptr, nullptr);
-  if (topic < 0) return dds::statusFromDds(topic, "dds_create_topic (probe)");
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  const dds_entity_t rd = dds_create_reader(participant.handle(), topic, q, nullptr);
-  const dds_entity_t wr = dds_create_writer(participant.handle(), topic, q, nullptr);
-  dds_delete_qos(q);
-  Expected<const ddsi_sertype*> out = Status(ErrorCode::kInternal, "no sample came back");
-  std::vector<unsigned char> zero(desc->m_size, 0);
-  if (rd < 0 || wr < 0) {
-    out = dds::statusFromDds(rd < 0 ? rd : wr, "probe reader/writer");
-  } else if (dds_return_t rc = dds_write(wr, zero.data()); rc < 0) {
-    out = dds::statusFromDds(rc, "dds_write (probe)");
-  } else {
-    ddsi_serdata* sd = nullptr;
-    dds_sample_info_t info{};
-    if (dds_takecdr(rd, &sd, 1, &info, DDS_ANY_STATE) == 1 && sd != nullptr) {
-      out = sd->type;
-      ddsi_serdata_unref(sd);
-    }
-  }
-  dds_delete(topic);  // with its reader and writer
-  return out;
-}
 
 }  // namespace
 
@@ -94,37 +58,52 @@ Expected<ReplayResult> replay(const dds::Participant& participant, const ReplayO
     }
     const mcap::Channel& ch = (*reader)->channels().at(channel);
     decided[channel] = false;
+    const auto& schemas = (*reader)->schemas();
+    auto s = schemas.find(ch.schema_id);
+    const std::string schema_name = s == schemas.end() ? "(no schema)" : s->second.name;
+    const std::string schema_encoding = s == schemas.end() ? "" : s->second.encoding;
+    // The pipeline's own topic of the same type, or a known ROS 2 type.
+    const dds_topic_descriptor_t* desc = nullptr;
+    std::string dds_name, short_name;
+    dds::QosBuilder qos;
     auto w = std::find_if(wire.begin(), wire.end(),
                           [&](const bridge::WireTopic& t) { return t.dds_name == ch.topic; });
-    if (w == wire.end()) {
-      result.skipped[ch.topic] = "not a topic of the pipeline";
+    if (w != wire.end()) {
+      if (ch.message_encoding != "cdr" || schema_name != w->type_name) {
+        result.skipped[ch.topic] = "recorded as " + schema_name + " / " + ch.message_encoding +
+                                   ", this build's type is " + w->type_name + " / cdr";
+        return nullptr;
+      }
+      desc = w->descriptor;
+      dds_name = w->dds_name;
+      short_name = w->topic;
+      qos = bridge::qosFor(w->kind, bo);
+    } else if (const Ros2Type* t = findRos2Type(schema_name);
+               t != nullptr && schema_encoding == "ros2msg" && ch.message_encoding == "cdr") {
+      desc = t->descriptor;
+      dds_name = ros2DdsTopic(ch.topic);
+      short_name = ch.topic;
+      qos = dds::QosBuilder().reliable().keepLast(16).volatileDurability();
+    } else {
+      result.skipped[ch.topic] =
+          "neither a topic of the pipeline nor a known ROS 2 type (" + schema_name + ")";
       return nullptr;
     }
     if (!o.topics.empty() &&
-        std::find(o.topics.begin(), o.topics.end(), w->topic) == o.topics.end() &&
-        std::find(o.topics.begin(), o.topics.end(), w->dds_name) == o.topics.end()) {
+        std::find(o.topics.begin(), o.topics.end(), short_name) == o.topics.end() &&
+        std::find(o.topics.begin(), o.topics.end(), dds_name) == o.topics.end()) {
       result.skipped[ch.topic] = "not asked for (--topics)";
       return nullptr;
     }
-    const auto& schemas = (*reader)->schemas();
-    auto s = schemas.find(ch.schema_id);
-    if (ch.message_encoding != "cdr" || s == schemas.end() || s->second.name != w->type_name) {
-      result.skipped[ch.topic] =
-          "recorded as " + (s == schemas.end() ? std::string("(no schema)") : s->second.name) +
-          " / " + ch.message_encoding + ", this build's type is " + w->type_name + " / cdr";
-      return nullptr;
-    }
     auto out = std::make_unique<Out>();
-    out->topic = w->topic;
-    out->dds_topic = dds_create_topic(participant.handle(), w->descriptor, w->dds_name.c_str(),
-                                      nullptr, nullptr);
+    out->topic = short_name;
+    out->descriptor = desc;
+    out->dds_topic =
+        dds_create_topic(participant.handle(), desc, dds_name.c_str(), nullptr, nullptr);
     if (out->dds_topic < 0) return dds::statusFromDds(out->dds_topic, "dds_create_topic");
-    const dds::QosBuilder qos = bridge::qosFor(w->kind, bo);
     out->writer = dds_create_writer(participant.handle(), out->dds_topic, qos.get(), nullptr);
     if (out->writer < 0) return dds::statusFromDds(out->writer, "dds_create_writer");
-    auto type = sertypeOf(participant, w->descriptor);
-    if (!type) return type.status();
-    out->sertype = *type;
+    out->sample = dds_alloc(desc->m_size);
     // Discovery: a writer that sends before its readers matched sends to nobody.
     const auto until = std::chrono::steady_clock::now() +
                        std::chrono::duration<double>(std::max(0.0, o.discovery_wait_s));
@@ -167,20 +146,18 @@ Expected<ReplayResult> replay(const dds::Participant& participant, const ReplayO
             std::chrono::nanoseconds(std::min<std::int64_t>(due - now, 50'000'000)));
       }
     }
-    ddsrt_iovec_t iov;
-    iov.iov_base = const_cast<std::uint8_t*>(m.data);
-    iov.iov_len = static_cast<ddsrt_iov_len_t>(m.size);
-    ddsi_serdata* sd =
-        m.size >= 4 ? ddsi_serdata_from_ser_iov((*w)->sertype, SDK_DATA, 1, &iov, m.size) : nullptr;
-    if (sd == nullptr) {
+    // Decoded here (and so checked against the type, as a reader would), then written.
+    if (Status st = dds::deserializeSample((*w)->dds_topic, *(*w)->descriptor, m.data, m.size,
+                                           (*w)->sample);
+        !st) {
       if (++result.rejected <= 5) {
-        spdlog::warn("replay: a {}-byte sample on {} is not a valid {} sample; not sent", m.size,
-                     (*w)->topic, (*w)->topic);
+        spdlog::warn("replay: a {}-byte sample on {} is not sent: {}", m.size, (*w)->topic,
+                     st.message());
       }
       continue;
     }
-    if (dds_return_t rc = dds_writecdr((*w)->writer, sd); rc < 0) {
-      return dds::statusFromDds(rc, "dds_writecdr " + (*w)->topic);
+    if (dds_return_t rc = dds_write((*w)->writer, (*w)->sample); rc < 0) {
+      return dds::statusFromDds(rc, "dds_write " + (*w)->topic);
     }
     ++(*w)->count;
   }

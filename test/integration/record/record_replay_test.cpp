@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "dds_test_support.hpp"
 #include "divnav/bridge/bridge.hpp"
@@ -15,6 +18,8 @@
 #include "divnav/mcap/mcap_writer.hpp"
 #include "divnav/record/recorder.hpp"
 #include "divnav/record/replayer.hpp"
+#include "divnav/record/ros2_catalog.hpp"
+#include "nav_msgs.h"
 
 namespace divnav::record {
 namespace {
@@ -233,6 +238,150 @@ TEST(RecordReplay, SkipsAChannelOfAnotherTypeAndRefusesMalformedSamples) {
   EXPECT_FALSE(replay(p, bad));
   fs::remove(file);
   fs::remove(good_file);
+}
+
+nav_msgs_msg_dds__Odometry_ odometry(int i, char* frame, char* child) {
+  nav_msgs_msg_dds__Odometry_ o{};
+  o.header.stamp.sec = 1700000000 + i;
+  o.header.stamp.nanosec = 250000000u * static_cast<std::uint32_t>(i % 4);
+  o.header.frame_id = frame;
+  o.child_frame_id = child;
+  o.pose.pose.position.x = 0.5 * i;
+  o.pose.pose.position.y = -1.25;
+  o.pose.pose.orientation.w = 1.0;
+  o.pose.covariance[35] = 0.01 * i;
+  o.twist.twist.linear.x = 0.2;
+  return o;
+}
+
+/// A ROS 2 robot's topic (nav_msgs/Odometry on rt/odom, best effort as a driver sends it) is
+/// recorded as rosbag2 records it (ros2 profile, channel /odom, ros2msg schema, cdr), Foxglove's
+/// reader decodes every message from the file's own schema, and replay puts the samples back on
+/// rt/odom unchanged.
+TEST(RecordReplay, Ros2TopicsAreRecordedAsRosbag2DoesAndFoxgloveDecodesThem) {
+  auto dom = joinTestDomain();
+  ASSERT_TRUE(dom) << dom.status().toString();
+  const dds::Participant& p = dom->participant;
+  const fs::path file = temp("odom.mcap");
+  RecordOptions ro;
+  ro.out_path = file.string();
+  ro.ros2_topics = {"/odom=nav_msgs/Odometry"};  // the short type name works too
+  auto rec = Recorder::start(p, ro);
+  ASSERT_TRUE(rec) << rec.status().toString();
+  char frame[] = "odom", child[] = "base_link";
+  {
+    const dds_entity_t t = dds_create_topic(p.handle(), &nav_msgs_msg_dds__Odometry__desc,
+                                            "rt/odom", nullptr, nullptr);
+    ASSERT_GT(t, 0);
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    const dds_entity_t w = dds_create_writer(p.handle(), t, q, nullptr);
+    dds_delete_qos(q);
+    ASSERT_GT(w, 0);
+    ASSERT_TRUE(waitFor(
+        [&] {
+          dds_publication_matched_status_t st{};
+          return dds_get_publication_matched_status(w, &st) >= 0 && st.current_count > 0;
+        },
+        10'000));
+    for (int i = 0; i < 10; ++i) {
+      const auto o = odometry(i, frame, child);
+      ASSERT_EQ(dds_write(w, &o), 0);
+    }
+    ASSERT_TRUE(waitFor([&] { return (*rec)->count() >= 10; }, 10'000)) << (*rec)->count();
+    dds_delete(t);
+  }
+  ASSERT_TRUE((*rec)->stop());
+  {
+    auto r = mcap::Reader::open(file.string());
+    ASSERT_TRUE(r);
+    EXPECT_EQ((*r)->profile(), "ros2");
+    mcap::MessageView m;
+    ASSERT_TRUE((*r)->next(m).value());
+    const mcap::Channel& c = (*r)->channels().at(m.channel_id);
+    EXPECT_EQ(c.topic, "/odom");
+    EXPECT_EQ(c.message_encoding, "cdr");
+    EXPECT_EQ(c.metadata.count("offered_qos_profiles"), 1u);
+    const mcap::Schema& s = (*r)->schemas().at(c.schema_id);
+    EXPECT_EQ(s.name, "nav_msgs/msg/Odometry");
+    EXPECT_EQ(s.encoding, "ros2msg");
+    EXPECT_EQ(std::string(s.data.begin(), s.data.end()),
+              findRos2Type("nav_msgs/msg/Odometry")->ros2msg);
+  }
+  // Foxglove decodes the file with the schema it carries.
+  const fs::path node_dir = fs::path(DIVNAV_SOURCE_DIR) / "test" / "node";
+  if (access("/usr/bin/node", X_OK) == 0 && fs::exists(node_dir / "node_modules" / "@mcap")) {
+    const fs::path out = temp("odom.json");
+    const std::string cmd = "cd '" + node_dir.string() + "' && /usr/bin/node mcap_check.js ros2 '" +
+                            file.string() + "' '" + out.string() + "' 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream in(out);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j.at("profile"), "ros2");
+    ASSERT_EQ(j.at("messages").size(), 10u);
+    for (int i = 0; i < 10; ++i) {
+      const auto& v = j.at("messages")[static_cast<std::size_t>(i)].at("value");
+      EXPECT_EQ(v.at("header").at("stamp").at("sec").get<int>(), 1700000000 + i);
+      EXPECT_EQ(v.at("header").at("frame_id"), "odom");
+      EXPECT_EQ(v.at("child_frame_id"), "base_link");
+      EXPECT_EQ(v.at("pose").at("pose").at("position").at("x").get<double>(), 0.5 * i);
+      EXPECT_EQ(v.at("pose").at("covariance")[35].get<double>(), 0.01 * i);
+      EXPECT_EQ(v.at("twist").at("twist").at("linear").at("x").get<double>(), 0.2);
+    }
+    fs::remove(out);
+  } else {
+    std::printf("(Foxglove decode skipped: run deploy/setup.sh for Node.js and test/node)\n");
+  }
+  // Replay onto rt/odom: the same samples.
+  const dds_entity_t t =
+      dds_create_topic(p.handle(), &nav_msgs_msg_dds__Odometry__desc, "rt/odom", nullptr, nullptr);
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  const dds_entity_t rd = dds_create_reader(p.handle(), t, q, nullptr);
+  dds_delete_qos(q);
+  ASSERT_GT(rd, 0);
+  ReplayOptions rp;
+  rp.in_path = file.string();
+  rp.max_speed = true;
+  auto replayed = replay(p, rp);
+  ASSERT_TRUE(replayed) << replayed.status().toString();
+  EXPECT_EQ(replayed->published.at("/odom"), 10u);
+  std::vector<double> xs;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        void* buf[1] = {nullptr};
+        dds_sample_info_t info{};
+        while (dds_take(rd, buf, &info, 1, 1) == 1) {
+          const auto* o = static_cast<nav_msgs_msg_dds__Odometry_*>(buf[0]);
+          if (info.valid_data) {
+            xs.push_back(o->pose.pose.position.x);
+            EXPECT_STREQ(o->child_frame_id, "base_link");
+          }
+          dds_return_loan(rd, buf, 1);
+          buf[0] = nullptr;
+        }
+        return xs.size() >= 10;
+      },
+      10'000));
+  ASSERT_EQ(xs.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(xs[static_cast<std::size_t>(i)], 0.5 * i);
+  dds_delete(t);
+  fs::remove(file);
+}
+
+TEST(RecordReplay, AnUnknownRos2TypeIsRefusedNamingTheKnownOnes) {
+  auto dom = joinTestDomain();
+  ASSERT_TRUE(dom);
+  RecordOptions ro;
+  ro.out_path = temp("bad.mcap").string();
+  ro.ros2_topics = {"/scan=sensor_msgs/msg/LaserScan"};
+  auto rec = Recorder::start(dom->participant, ro);
+  ASSERT_FALSE(rec);
+  EXPECT_NE(rec.status().message().find("nav_msgs/msg/Odometry"), std::string::npos);
+  ro.ros2_topics = {"no_type_given"};
+  EXPECT_FALSE(Recorder::start(dom->participant, ro));
+  fs::remove(ro.out_path);
 }
 
 }  // namespace

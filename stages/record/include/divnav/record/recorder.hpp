@@ -4,8 +4,10 @@
 /// CDR bytes (with their encapsulation header) under a channel named by the DDS topic
 /// (divnav/observation), message encoding `cdr`, schema = the topic type's scoped name
 /// (divnav::msg::Observation) with idl/DivNav.idl as `omgidl` text. log_time is this process's
-/// CLOCK_REALTIME at receipt, publish_time the writer's source timestamp. Samples are not
-/// decoded, so recording costs one copy per sample. A reader thread of its own; stop() ends it.
+/// CLOCK_REALTIME at receipt, publish_time the writer's source timestamp. ROS 2 topics
+/// (RecordOptions::ros2_topics) likewise, under their ROS 2 name with a `ros2msg` schema. Samples
+/// are not decoded, so recording costs one copy per sample. A reader thread of its own; stop() ends
+/// it.
 
 #include <atomic>
 #include <cstdint>
@@ -26,7 +28,13 @@ const char* divnavIdlText() noexcept;
 
 struct RecordOptions {
   std::string out_path;
-  std::vector<std::string> topics;  ///< e.g. {"observation", "mission_status"}; empty: all.
+  /// The pipeline's topics, e.g. {"observation", "mission_status"}; empty: all of them, unless
+  /// ROS 2 topics are given (then none).
+  std::vector<std::string> topics;
+  /// A ROS 2 robot's topics as "NAME=TYPE", e.g. "/odom=nav_msgs/msg/Odometry" (types of
+  /// ros2_catalog.hpp): recorded under their ROS 2 name with the `ros2msg` schema, as rosbag2's
+  /// MCAP storage does; a file of ROS 2 topics only has the `ros2` profile.
+  std::vector<std::string> ros2_topics;
   mcap::Compression compression = mcap::Compression::kZstd;
   std::size_t chunk_size = 4 << 20;
 };

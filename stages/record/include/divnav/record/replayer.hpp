@@ -5,7 +5,8 @@
 /// validate every sample as they validate live ones), at the recorded pace scaled by `rate`, or
 /// as fast as possible. A channel is replayed only if its topic is one of the pipeline's and its
 /// schema names the same type; other channels are skipped and reported. A sample Cyclone cannot
-/// read as that type is not sent and is counted rejected.
+/// read as that type is not sent and is counted rejected. Channels of a known ROS 2 type
+/// (ros2msg schema, ros2_catalog.hpp) go back on their rt/ topic.
 
 #include <atomic>
 #include <cstdint>
