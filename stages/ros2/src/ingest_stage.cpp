@@ -9,6 +9,7 @@
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/reader.hpp"
 #include "divnav/dds/sample.hpp"
+#include "divnav/ros2/output_stage.hpp"
 #include "divnav/ros2/ros2_types.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/host_clock.hpp"
@@ -286,6 +287,7 @@ void IngestStage::tick(const TickContext& ctx) {
 }
 
 Status registerRos2Stages(graph::StageRegistry& registry) {
+  if (Status s = registerRos2OutputStages(registry); !s) return s;
   return registry.add(
       "ros2_ingest", [](const YAML::Node& n) -> Expected<std::unique_ptr<dataflow::Stage>> {
         graph::ConfigFields f(n, "stage 'ros2_ingest'");

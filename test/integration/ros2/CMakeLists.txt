@@ -30,3 +30,14 @@ if(TARGET divnav_ros2 AND TARGET divnav_host)
     LABELS integration)
   target_include_directories(test_ros2_ingest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
 endif()
+
+# The ros2_out and ros2_instructions stages (stages/ros2): local messages on a bus out as ROS 2
+# samples (grids, path, markers, status JSON, cmd_vel) read back over DDS in the test's own
+# loopback domain, and std_msgs/String in as instructions; malformed input refused and counted.
+if(TARGET divnav_ros2 AND TARGET divnav_host)
+  divnav_test(test_ros2_output
+    SOURCES ros2_output_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../dds/dds_test_support.cpp
+    DEPS divnav_ros2 divnav_host divnav_dds nlohmann_json::nlohmann_json
+    LABELS integration)
+  target_include_directories(test_ros2_output PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
+endif()

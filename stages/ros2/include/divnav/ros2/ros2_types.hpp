@@ -17,6 +17,11 @@ DIVNAV_DDS_TOPIC_TYPE(sensor_msgs_msg_dds__Image_);
 DIVNAV_DDS_TOPIC_TYPE(sensor_msgs_msg_dds__CameraInfo_);
 DIVNAV_DDS_TOPIC_TYPE(nav_msgs_msg_dds__Odometry_);
 DIVNAV_DDS_TOPIC_TYPE(tf2_msgs_msg_dds__TFMessage_);
+DIVNAV_DDS_TOPIC_TYPE(nav_msgs_msg_dds__OccupancyGrid_);
+DIVNAV_DDS_TOPIC_TYPE(nav_msgs_msg_dds__Path_);
+DIVNAV_DDS_TOPIC_TYPE(geometry_msgs_msg_dds__Twist_);
+DIVNAV_DDS_TOPIC_TYPE(visualization_msgs_msg_dds__MarkerArray_);
+DIVNAV_DDS_TOPIC_TYPE(std_msgs_msg_dds__String_);
 
 namespace divnav::ros2 {
 
