@@ -441,16 +441,24 @@ void OutputStage::takeStatus() {
   b.status_new = true;
 }
 
-void OutputStage::publishNavigable() {
+void OutputStage::publishGrid(int size_x, int size_y, std::vector<std::int8_t>& data,
+                              const dds::Writer<nav_msgs_msg_dds__OccupancyGrid_>& writer,
+                              const char* what) {
   Buffers& b = *buf_;
   nav_msgs_msg_dds__OccupancyGrid_& g = b.grid;
-  g.info.width = static_cast<std::uint32_t>(b.size_x);
-  g.info.height = static_cast<std::uint32_t>(b.size_y);
+  g.info.width = static_cast<std::uint32_t>(size_x);
+  g.info.height = static_cast<std::uint32_t>(size_y);
   g.info.resolution = static_cast<float>(b.cell_m);
-  g.info.origin.position.x = -(b.size_x / 2) * b.cell_m;
-  g.info.origin.position.y = -(b.size_y / 2) * b.cell_m;
-  dds::lend(g.data, b.navigable_data);
-  write(writers_->navigable, g, "navigable grid");
+  // The map's origin: the world origin at the grid's centre (docs/conventions.md).
+  g.info.origin.position.x = -(size_x / 2) * b.cell_m;
+  g.info.origin.position.y = -(size_y / 2) * b.cell_m;
+  dds::lend(g.data, data);
+  write(writer, g, what);
+}
+
+void OutputStage::publishNavigable() {
+  Buffers& b = *buf_;
+  publishGrid(b.size_x, b.size_y, b.navigable_data, writers_->navigable, "navigable grid");
 }
 
 void OutputStage::publishSComb() {
@@ -462,14 +470,7 @@ void OutputStage::publishSComb() {
                            ? std::int8_t{-1}
                            : sCombOccupancy(b.s_comb[i], config_.s_comb_min, config_.s_comb_max);
   }
-  nav_msgs_msg_dds__OccupancyGrid_& g = b.grid;
-  g.info.width = static_cast<std::uint32_t>(b.s_size_x);
-  g.info.height = static_cast<std::uint32_t>(b.s_size_y);
-  g.info.resolution = static_cast<float>(b.cell_m);
-  g.info.origin.position.x = -(b.s_size_x / 2) * b.cell_m;
-  g.info.origin.position.y = -(b.s_size_y / 2) * b.cell_m;
-  dds::lend(g.data, b.s_comb_data);
-  write(writers_->s_comb, g, "S_comb grid");
+  publishGrid(b.s_size_x, b.s_size_y, b.s_comb_data, writers_->s_comb, "S_comb grid");
 }
 
 void OutputStage::publishPath() {

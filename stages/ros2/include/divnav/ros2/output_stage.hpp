@@ -56,6 +56,7 @@
 #include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/dds/participant_user.hpp"
+#include "divnav/dds/writer.hpp"
 #include "divnav/graph/stage_registry.hpp"
 #include "divnav/robot_io/path_follower.hpp"
 #include "divnav/ros2/ros2_types.hpp"
@@ -109,6 +110,9 @@ class OutputStage final : public dataflow::Stage, public dds::ParticipantUser {
   void takeStatus();
   void publishNavigable();
   void publishSComb();
+  /// One OccupancyGrid (size, the map's cell and origin) with `data` lent to the sample.
+  void publishGrid(int size_x, int size_y, std::vector<std::int8_t>& data,
+                   const dds::Writer<nav_msgs_msg_dds__OccupancyGrid_>& writer, const char* what);
   void publishPath();
   void publishCommand(std::int64_t now_ns);
   void publishCandidates();
