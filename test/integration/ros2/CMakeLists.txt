@@ -25,7 +25,8 @@ endif()
 # loopback domain, and in a process host (the participant handed to it; refused without DDS).
 if(TARGET divnav_ros2 AND TARGET divnav_host)
   divnav_test(test_ros2_ingest
-    SOURCES ros2_ingest_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../dds/dds_test_support.cpp
+    SOURCES ros2_ingest_test.cpp topic_survey_test.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/../dds/dds_test_support.cpp
     DEPS divnav_ros2 divnav_host divnav_dds
     LABELS integration)
   target_include_directories(test_ros2_ingest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
