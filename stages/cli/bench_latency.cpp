@@ -162,7 +162,18 @@ struct Endpoint {
     Loan<PatchEmbeddingsMsg> p = patches.loan();
     Loan<PoseMsg> q = pose.loan();
     if (!o || !p || !q) return;
-    fillSyntheticFrame(c.shape(), k, *o, *p, *q);
+    if (c.recorded) {
+      // A recorded frame, renumbered as frame k + 1 (the harness follows frames by number).
+      const RecordedFrame& f = (*c.recorded)[static_cast<std::size_t>(k) % c.recorded->size()];
+      *o = f.observation;
+      *p = f.patches;
+      *q = f.pose;
+      MsgHeader h;
+      h.source_seq = static_cast<std::uint64_t>(k) + 1;
+      o->header = p->header = q->header = h;
+    } else {
+      fillSyntheticFrame(c.shape(), k, *o, *p, *q);
+    }
     const std::uint64_t seq = o->header.source_seq;
     // The frame's stamp when it enters the graph (making the synthetic frame is not the graph's).
     o->header.source_stamp_ns = monotonicNowNs();
@@ -707,6 +718,9 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                  {"release", c.release}};
   if (c.delay_ms > 0.0) j["config"]["test_delay"] = {{"stage", c.delay_stage}, {"ms", c.delay_ms}};
   if (!c.drop_frames.empty()) j["config"]["test_drop_frames"] = c.drop_frames;
+  if (c.recorded) {
+    j["config"]["replay"] = {{"file", c.replay_path}, {"recorded_frames", c.recorded->size()}};
+  }
   j["layouts"] = nlohmann::json::array();
   for (const auto& r : reports) {
     nlohmann::json l;

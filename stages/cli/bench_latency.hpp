@@ -16,12 +16,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "divnav/core/status.hpp"
 #include "divnav/runtime/health_table.hpp"
+#include "recorded_stream.hpp"
 #include "synthetic_stream.hpp"
 
 namespace divnav::cli {
@@ -59,6 +61,10 @@ struct LatencyBenchConfig {
   /// The Cyclone config of the DDS layouts (loopback.xml of the source tree by default).
   std::string cyclone_config;
   bool progress = true;  ///< A progress line on stderr while frames are sent.
+  /// --replay FILE: these recorded frames (frame k is recorded frame k mod their number) instead
+  /// of the synthetic stream; the image, patch grid and feature dimension are the recording's.
+  std::string replay_path;
+  std::shared_ptr<const std::vector<RecordedFrame>> recorded;
 
   double periodMs() const noexcept { return 1000.0 / rate_hz; }
   SyntheticStreamShape shape() const noexcept {

@@ -60,6 +60,27 @@ int runBench(BenchOptions& o) {
   }
   c.drop_frames = o.drop_frames;
   if (c.cyclone_config.empty()) c.cyclone_config = DIVNAV_DEFAULT_DDS_CONFIG;
+  if (!c.replay_path.empty()) {
+    std::ifstream xml_in(c.cyclone_config);
+    std::stringstream xml;
+    xml << xml_in.rdbuf();
+    auto frames = divnav::cli::loadRecordedFrames(c.replay_path, xml.str(), std::max(1, c.frames));
+    if (!frames) {
+      spdlog::error("bench latency: --replay: {}", frames.status().toString());
+      return 2;
+    }
+    const auto& f0 = frames->front();
+    c.width_px = f0.observation.width_px;
+    c.height_px = f0.observation.height_px;
+    c.patch_rows = f0.patches.rows;
+    c.patch_cols = f0.patches.cols;
+    c.feature_dim = f0.patches.dim;
+    std::printf("# replay: %zu recorded frames from %s (image %dx%d, patches %dx%d, dim %d)\n",
+                frames->size(), c.replay_path.c_str(), c.width_px, c.height_px, c.patch_rows,
+                c.patch_cols, c.feature_dim);
+    c.recorded =
+        std::make_shared<const std::vector<divnav::cli::RecordedFrame>>(std::move(*frames));
+  }
   c.progress = c.progress && isatty(STDERR_FILENO) != 0;  // a progress line on a terminal only
   if (divnav::Status s = c.validate(); !s) {
     spdlog::error("bench latency: {}", s.message());
@@ -130,6 +151,9 @@ void setupBench(CLI::App& app) {
   cmd->add_option("--release", c.release, "input (stages released by their inputs) | timer")
       ->capture_default_str();
   cmd->add_option("--dds-config", c.cyclone_config, "Cyclone XML (default: loopback.xml)");
+  cmd->add_option("--replay", c.replay_path,
+                  "frames from an MCAP recording (divnav record, demo --record) instead of the "
+                  "synthetic stream; image, patch grid and feature dimension are the recording's");
   cmd->add_flag("--ddsperf", c.ddsperf, "also run ddsperf at each hop's payload size");
   cmd->add_flag("!--no-progress", c.progress, "no progress line on stderr");
   cmd->add_option("--json", opt->json_path, "write the report as JSON");

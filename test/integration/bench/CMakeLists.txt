@@ -7,4 +7,5 @@ divnav_test(test_bench_latency
   DEPS nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(test_bench_latency PRIVATE DIVNAV_CLI="$<TARGET_FILE:divnav>")
+# (DIVNAV_SOURCE_DIR comes from the project options.)
 add_dependencies(test_bench_latency divnav)

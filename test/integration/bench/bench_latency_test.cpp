@@ -3,6 +3,7 @@
 // the one before it; a frame that is not sent whole shows up as lost; the DDS layouts report every
 // stage, process and hop. Generous bounds: the machine may be loaded (this is not a speed test).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -48,6 +49,42 @@ const json& stage(const json& layout, const std::string& name) {
   static const json none = json::object();
   ADD_FAILURE() << "no stage " << name << " in " << layout.dump(1);
   return none;
+}
+
+/// --replay FILE: the frames of a recording (here of a short demo, as a user makes one) go
+/// through the graph instead of the synthetic ones, their sizes taken from the recording; frame
+/// k is recorded frame k mod their number. A file that is not a recording is refused before
+/// anything runs.
+TEST(BenchLatency, ReplaysTheFramesOfARecording) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("divnav_bench_replay_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path rec = dir / "demo.mcap";
+  const std::string demo =
+      std::string(DIVNAV_CLI) + " demo --seed 2 --out " + (dir / "demo").string() +
+      " --step-budget 4 --period-ms 100 --feature-dim 16 --image-px 64"
+      " --record " +
+      rec.string() + " --record-topics observation,patch_embeddings,pose --dds-config " +
+      DIVNAV_SOURCE_DIR + "/deploy/cyclone/loopback.xml > " + (dir / "demo.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(demo.c_str()), 0) << demo;
+  const json j = runBench("--layout in-process --frames 20 --replay " + rec.string());
+  ASSERT_EQ(j.at("layouts").size(), 1u);
+  const json& l = j.at("layouts")[0];
+  EXPECT_EQ(l.at("obs_to_combined").at("sent"), 20);
+  EXPECT_EQ(l.at("obs_to_combined").at("lost"), 0) << l.dump(1);
+  EXPECT_EQ(l.at("obs_to_candidates").at("lost"), 0);
+  const json& c = j.at("config");
+  EXPECT_EQ(c.at("replay").at("file"), rec.string());
+  const int recorded = c.at("replay").at("recorded_frames").get<int>();
+  EXPECT_GE(recorded, 5);  // the demo's 13 steps, as many as were recorded whole
+  EXPECT_LE(recorded, 20);
+  EXPECT_EQ(c.at("image"), "64x64") << c.dump(1);  // the recording's, not the default 64x48
+  EXPECT_EQ(c.at("feature_dim"), 16);
+  const std::string bad = std::string(DIVNAV_CLI) + " bench latency --replay " + DIVNAV_SOURCE_DIR +
+                          "/README.md > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(dir, ec);
 }
 
 TEST(BenchLatency, AnInjectedDelayShowsUpWhereItIsAndADroppedFrameAsLost) {
