@@ -8,6 +8,7 @@
 
 #include "bench_latency.hpp"
 #include "command_registry.hpp"
+#include "divnav/io/timeline_chart.hpp"
 
 namespace {
 
@@ -22,6 +23,7 @@ struct BenchOptions {
   std::string json_path;
   std::string delay;  // STAGE:MS
   std::vector<int> drop_frames;
+  std::string gantt_path;  ///< the in-process layout's frame timeline as a PNG Gantt chart
 };
 
 bool parseSize(const std::string& text, int& a, int& b) {
@@ -111,6 +113,24 @@ int runBench(BenchOptions& o) {
       return 1;
     }
     if (c.ddsperf) divnav::cli::measureDdsperf(c, r->hops);
+    if (!o.gantt_path.empty() && r->timeline.frame > 0) {
+      std::vector<divnav::io::TimelineSpan> spans;
+      for (const auto& sp : r->timeline.stages) spans.push_back({sp.stage, sp.start_ms, sp.end_ms});
+      const std::vector<divnav::io::TimelineMark> marks = {
+          {"S_comb back", r->timeline.combined_ms}, {"candidates back", r->timeline.candidates_ms}};
+      char title[160];
+      std::snprintf(title, sizeof title,
+                    "%s: frame %llu (median obs -> candidates), map %d, dim %d, image %dx%d",
+                    name.c_str(), static_cast<unsigned long long>(r->timeline.frame), c.map_size,
+                    c.feature_dim, c.width_px, c.height_px);
+      if (divnav::Status s = divnav::io::writeTimelineChart(o.gantt_path, title, spans, marks);
+          !s) {
+        spdlog::error("bench latency: --gantt: {}", s.toString());
+        return 1;
+      }
+      std::printf("# wrote the Gantt chart of frame %llu to %s\n",
+                  static_cast<unsigned long long>(r->timeline.frame), o.gantt_path.c_str());
+    }
     std::printf("%s", divnav::cli::formatLayoutReport(c, *r).c_str());
     std::fflush(stdout);
     reports.push_back(std::move(*r));
@@ -157,6 +177,9 @@ void setupBench(CLI::App& app) {
   cmd->add_flag("--ddsperf", c.ddsperf, "also run ddsperf at each hop's payload size");
   cmd->add_flag("!--no-progress", c.progress, "no progress line on stderr");
   cmd->add_option("--json", opt->json_path, "write the report as JSON");
+  cmd->add_option("--gantt", opt->gantt_path,
+                  "write where the median frame's time went as a PNG Gantt chart (the "
+                  "in-process layout's stage ticks)");
   cmd->add_option("--test-delay", opt->delay,
                   "TEST ONLY: STAGE:MS, the stage sleeps MS before every tick");
   cmd->add_option("--test-drop-frame", opt->drop_frames,
