@@ -60,6 +60,29 @@ const isTypedArray = (v) => ArrayBuffer.isView(v) && !(v instanceof DataView);
 const describe = (v) => (isTypedArray(v) ? `${v.constructor.name}(${v.length})` : JSON.stringify(v));
 
 // The first difference between a decoded value and the expected JSON, as "path: what", or null.
+// builtin_interfaces/Time and Duration: 3.x names the second field `nanosec` (as ROS 2 does),
+// 2.x (the version pinned for Debian 12's Node 18) `nsec`. Decoded values are read as `nanosec`;
+// values to encode carry both names, so either version writes them.
+function timeAsRos2(x) {
+  if (Array.isArray(x)) return x.map(timeAsRos2);
+  if (x === null || typeof x !== "object" || ArrayBuffer.isView(x)) return x;
+  const out = {};
+  for (const [k, v] of Object.entries(x)) out[k] = timeAsRos2(v);
+  if ("sec" in out && "nsec" in out && !("nanosec" in out) && Object.keys(out).length === 2) {
+    out.nanosec = out.nsec;
+    delete out.nsec;
+  }
+  return out;
+}
+function timeForEither(x) {
+  if (Array.isArray(x)) return x.map(timeForEither);
+  if (x === null || typeof x !== "object" || ArrayBuffer.isView(x)) return x;
+  const out = {};
+  for (const [k, v] of Object.entries(x)) out[k] = timeForEither(v);
+  if ("sec" in out && "nanosec" in out && Object.keys(out).length === 2) out.nsec = out.nanosec;
+  return out;
+}
+
 function firstMismatch(actual, expected, where) {
   if (Array.isArray(expected)) {
     if (!Array.isArray(actual) && !isTypedArray(actual)) {
@@ -117,9 +140,12 @@ for (const c of manifest.cases) {
     }
     if (!problem) {
       const reader = new MessageReader(defs);
-      const decoded = reader.readMessage(bytes);
+      const decoded = timeAsRos2(reader.readMessage(bytes));
       const padding = bytes[3] & 3;
-      const consumed = reader.lastReadByteLength();
+      // lastReadByteLength() exists from 3.x on (Node >= 20); 2.x (pinned for Debian 12's
+      // Node 18) decodes the same but cannot say how much it read: then only the values count.
+      const consumed =
+        typeof reader.lastReadByteLength === "function" ? reader.lastReadByteLength() : bytes.length;
       if (consumed > bytes.length || bytes.length - consumed > padding) {
         problem = `decoder consumed ${consumed} of ${bytes.length} bytes (padding ${padding})`;
       } else {
@@ -128,7 +154,7 @@ for (const c of manifest.cases) {
     }
     // (b) Foxglove's encoder -> bytes for divnav's decoder.
     const writer = new MessageWriter(defs);
-    fs.writeFileSync(resolveFile(c.out), writer.writeMessage(c.expected));
+    fs.writeFileSync(resolveFile(c.out), writer.writeMessage(timeForEither(c.expected)));
     if (problem) {
       failures++;
       process.stdout.write(`MISMATCH ${label}: ${problem}\n`);
