@@ -116,13 +116,17 @@ TEST(BenchLatency, AnInjectedDelayShowsUpWhereItIsAndADroppedFrameAsLost) {
   const double comb_extra = s.at("obs_to_combined").at("p50_ms").get<double>() -
                             b.at("obs_to_combined").at("p50_ms").get<double>();
   EXPECT_LT(comb_extra, 0.6 * 40) << s.dump(1);
-  // The timeline of one frame: every stage's tick that carried it (a tick may start before the
-  // frame reaches the stage: released by another input, here select by the pose), select's
-  // holding the delay, and the candidates back after select's tick ended.
+  // The timeline of one frame: every stage's tick that carried it, select's holding the delay,
+  // and the candidates back after select's tick ended. Each tick ends after the frame's stamp.
+  // The stages before select start after it too (each is released by the frame's own data);
+  // select's tick may have started up to the delay earlier: the delay is slept at the start of
+  // the tick (inside its measured time), and the frame may arrive during that sleep.
   const json& t = s.at("timeline");
   ASSERT_EQ(t.at("stages").size(), 4u) << t.dump(1);
   for (const auto& span : t.at("stages")) {
-    EXPECT_GE(span.at("start_ms").get<double>(), 0.0) << t.dump(1);  // after the frame's stamp
+    const bool delayed = span.at("stage") == "select";
+    EXPECT_GE(span.at("start_ms").get<double>(), delayed ? -40.0 - 5.0 : 0.0) << t.dump(1);
+    EXPECT_GE(span.at("end_ms").get<double>(), 0.0) << t.dump(1);
     EXPECT_GE(span.at("end_ms").get<double>(), span.at("start_ms").get<double>());
   }
   const json& select = t.at("stages")[3];
