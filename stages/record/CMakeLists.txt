@@ -1,6 +1,6 @@
 # divnav_record: DDS topics to and from MCAP files, as raw CDR samples (no decoding): the
 # recorder and the replayer behind `divnav record`, `divnav replay` and `divnav demo --record`.
-if(NOT TARGET divnav_bridge OR NOT TARGET divnav_mcap OR NOT TARGET divnav_ros2_msgs)
+if(NOT TARGET divnav_bridge OR NOT TARGET divnav_mcap OR NOT TARGET divnav_ros2)
   return()
 endif()
 # The IDL is every recorded channel's schema (omgidl): compiled into the library as text.
@@ -14,6 +14,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 divnav_library(divnav_record
   SOURCES src/recorder.cpp src/replayer.cpp src/ros2_catalog.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp ${CMAKE_CURRENT_BINARY_DIR}/ros2msg_text.cpp
-  PUBLIC_DEPS divnav_bridge divnav_dds divnav_mcap divnav_ros2_msgs
+  PUBLIC_DEPS divnav_bridge divnav_dds divnav_mcap divnav_ros2_msgs divnav_ros2
   PRIVATE_DEPS spdlog::spdlog nlohmann_json::nlohmann_json)
 target_include_directories(divnav_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "divnav/core/rigid_pose.hpp"
+
 namespace divnav::robot_io {
 
 namespace {
@@ -41,14 +43,6 @@ bool fits(const ImageView& im, int bpp, std::string* why) {
     return false;
   }
   return true;
-}
-
-bool isRigid(const Eigen::Matrix4d& T) {
-  if (!T.allFinite()) return false;
-  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-  if (!(R * R.transpose()).isApprox(Eigen::Matrix3d::Identity(), 1e-3)) return false;
-  if (std::abs(R.determinant() - 1.0) > 1e-3) return false;
-  return T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-9);
 }
 
 }  // namespace
@@ -170,9 +164,9 @@ bool FrameSync::addCameraInfo(const CameraInfoView& info, std::string* why) {
 }
 
 bool FrameSync::addPose(std::int64_t stamp_ns, const Eigen::Matrix4d& T, std::string* why) {
-  if (!isRigid(T)) {
+  if (Status s = validateRigidTransform(T); !s) {
     ++counters_.bad_pose;
-    say(why, "the pose is not a finite rigid transform");
+    say(why, "the pose is not a finite rigid transform: " + s.message());
     return false;
   }
   if (!poses_.empty() && stamp_ns <= poses_.back().stamp_ns) {

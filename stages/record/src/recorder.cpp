@@ -10,6 +10,7 @@
 #include "divnav/bridge/bridge.hpp"
 #include "divnav/dds/dds_status.hpp"
 #include "divnav/record/ros2_catalog.hpp"
+#include "divnav/ros2/ros2_types.hpp"
 #include "divnav/runtime/clock.hpp"
 #include "divnav/runtime/host_clock.hpp"
 
@@ -24,28 +25,6 @@ struct Recorder::Channel {
   std::uint32_t sequence = 0;
   std::uint64_t count = 0;
 };
-
-namespace {
-
-const char* kindName(dataflow::TopicKind k) {
-  switch (k) {
-    case dataflow::TopicKind::kSensor:
-      return "sensor";
-    case dataflow::TopicKind::kStream:
-      return "stream";
-    case dataflow::TopicKind::kDurableStream:
-      return "durable_stream";
-    case dataflow::TopicKind::kState:
-      return "state";
-    case dataflow::TopicKind::kKeyedState:
-      return "keyed_state";
-    case dataflow::TopicKind::kEvent:
-      return "event";
-  }
-  return "?";
-}
-
-}  // namespace
 
 Expected<std::unique_ptr<Recorder>> Recorder::start(const dds::Participant& participant,
                                                     const RecordOptions& o) {
@@ -102,64 +81,62 @@ Expected<std::unique_ptr<Recorder>> Recorder::start(const dds::Participant& part
   }
   bridge::BridgeOptions bo;
   for (const bridge::WireTopic* w : chosen) {
-    auto c = std::make_unique<Channel>();
-    c->topic = w->topic;
     auto schema = r->writer_->addSchema(w->type_name, "omgidl", idl_bytes);
     if (!schema) return schema.status();
-    auto id = r->writer_->addChannel(*schema, w->dds_name, "cdr", {{"qos", kindName(w->kind)}});
+    auto id = r->writer_->addChannel(*schema, w->dds_name, "cdr",
+                                     {{"qos", std::string(dataflow::toString(w->kind))}});
     if (!id) return id.status();
-    c->id = *id;
-    c->dds_topic = dds_create_topic(participant.handle(), w->descriptor, w->dds_name.c_str(),
-                                    nullptr, nullptr);
-    if (c->dds_topic < 0)
-      return dds::statusFromDds(c->dds_topic, "dds_create_topic " + w->dds_name);
     // The bridges' own QoS, so that every writer of the pipeline matches (durable state: the
-    // history too).
-    // Keep-all here: a recorder keeps every sample it was sent, newest-only topics included.
+    // history too), but keep-all: a recorder keeps every sample it was sent, newest-only topics
+    // included.
     const dds::QosBuilder qos = bridge::qosFor(w->kind, bo);
     dds_qos_t* q = dds_create_qos();
     dds_copy_qos(q, qos.get());
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-    c->reader = dds_create_reader(participant.handle(), c->dds_topic, q, nullptr);
+    const Status s = r->addReader(participant, w->topic, *id, w->descriptor, w->dds_name, q);
     dds_delete_qos(q);
-    if (c->reader < 0) return dds::statusFromDds(c->reader, "dds_create_reader " + w->dds_name);
-    c->condition = dds_create_readcondition(c->reader, DDS_ANY_STATE);
-    if (c->condition < 0) return dds::statusFromDds(c->condition, "dds_create_readcondition");
-    if (dds_return_t rc = dds_waitset_attach(r->waitset_, c->condition, 0); rc < 0) {
-      return dds::statusFromDds(rc, "dds_waitset_attach");
-    }
-    r->channels_.push_back(std::move(c));
+    if (!s) return s;
   }
   for (const Ros2Pick& pick : ros2) {
-    auto c = std::make_unique<Channel>();
-    c->topic = pick.name;
     const std::vector<std::uint8_t> text(pick.type->ros2msg.begin(), pick.type->ros2msg.end());
     auto schema = r->writer_->addSchema(pick.type->name, "ros2msg", text);
     if (!schema) return schema.status();
     auto id = r->writer_->addChannel(*schema, pick.name, "cdr", {{"offered_qos_profiles", ""}});
     if (!id) return id.status();
-    c->id = *id;
-    const std::string dds_name = ros2DdsTopic(pick.name);
-    c->dds_topic = dds_create_topic(participant.handle(), pick.type->descriptor, dds_name.c_str(),
-                                    nullptr, nullptr);
-    if (c->dds_topic < 0) return dds::statusFromDds(c->dds_topic, "dds_create_topic " + dds_name);
     // Best effort keep-all: matches sensor-data and reliable publishers alike.
     dds_qos_t* q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-    c->reader = dds_create_reader(participant.handle(), c->dds_topic, q, nullptr);
+    const Status s = r->addReader(participant, pick.name, *id, pick.type->descriptor,
+                                  ros2::ddsTopicOf(pick.name), q);
     dds_delete_qos(q);
-    if (c->reader < 0) return dds::statusFromDds(c->reader, "dds_create_reader " + dds_name);
-    c->condition = dds_create_readcondition(c->reader, DDS_ANY_STATE);
-    if (c->condition < 0) return dds::statusFromDds(c->condition, "dds_create_readcondition");
-    if (dds_return_t rc = dds_waitset_attach(r->waitset_, c->condition, 0); rc < 0) {
-      return dds::statusFromDds(rc, "dds_waitset_attach");
-    }
-    r->channels_.push_back(std::move(c));
+    if (!s) return s;
   }
   r->start_ns_ = runtime::monotonicNowNs();
   r->thread_ = std::thread([p = r.get()] { p->run(); });
   return r;
+}
+
+Status Recorder::addReader(const dds::Participant& participant, const std::string& topic,
+                           std::uint16_t channel_id, const dds_topic_descriptor_t* descriptor,
+                           const std::string& dds_name, const dds_qos_t* qos) {
+  auto c = std::make_unique<Channel>();
+  c->topic = topic;
+  c->id = channel_id;
+  // Owned by the channel from here on: the destructor deletes what was made.
+  Channel& ch = *c;
+  channels_.push_back(std::move(c));
+  ch.dds_topic =
+      dds_create_topic(participant.handle(), descriptor, dds_name.c_str(), nullptr, nullptr);
+  if (ch.dds_topic < 0) return dds::statusFromDds(ch.dds_topic, "dds_create_topic " + dds_name);
+  ch.reader = dds_create_reader(participant.handle(), ch.dds_topic, qos, nullptr);
+  if (ch.reader < 0) return dds::statusFromDds(ch.reader, "dds_create_reader " + dds_name);
+  ch.condition = dds_create_readcondition(ch.reader, DDS_ANY_STATE);
+  if (ch.condition < 0) return dds::statusFromDds(ch.condition, "dds_create_readcondition");
+  if (dds_return_t rc = dds_waitset_attach(waitset_, ch.condition, 0); rc < 0) {
+    return dds::statusFromDds(rc, "dds_waitset_attach");
+  }
+  return Status::ok();
 }
 
 Status Recorder::drainAll() {

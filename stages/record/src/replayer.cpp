@@ -12,6 +12,7 @@
 #include "divnav/dds/serialized.hpp"
 #include "divnav/mcap/mcap_reader.hpp"
 #include "divnav/record/ros2_catalog.hpp"
+#include "divnav/ros2/ros2_types.hpp"
 #include "divnav/runtime/clock.hpp"
 
 namespace divnav::record {
@@ -81,7 +82,7 @@ Expected<ReplayResult> replay(const dds::Participant& participant, const ReplayO
     } else if (const Ros2Type* t = findRos2Type(schema_name);
                t != nullptr && schema_encoding == "ros2msg" && ch.message_encoding == "cdr") {
       desc = t->descriptor;
-      dds_name = ros2DdsTopic(ch.topic);
+      dds_name = ros2::ddsTopicOf(ch.topic);
       short_name = ch.topic;
       qos = dds::QosBuilder().reliable().keepLast(16).volatileDurability();
     } else {

@@ -9,6 +9,7 @@
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/reader.hpp"
 #include "divnav/dds/sample.hpp"
+#include "divnav/ros2/camera_extrinsic.hpp"
 #include "divnav/ros2/output_stage.hpp"
 #include "divnav/ros2/ros2_types.hpp"
 #include "divnav/runtime/clock.hpp"
@@ -57,14 +58,11 @@ Expected<IngestConfig> parseIngestConfig(graph::ConfigFields& f) {
   IngestConfig c;
   double pair_ms = 20.0, pose_ms = 100.0;
   std::uint64_t pose_buffer = 256;
-  double x = 0, y = 0, z = 0, qx = 0, qy = 0, qz = 0, qw = 1;
   for (Status s :
        {f.get("color_topic", c.color_topic), f.get("depth_topic", c.depth_topic),
         f.get("camera_info_topic", c.camera_info_topic), f.get("pose_source", c.pose_source),
         f.get("odometry_topic", c.odometry_topic), f.get("tf_topic", c.tf_topic),
-        f.get("tf_parent", c.tf_parent), f.get("tf_child", c.tf_child), f.get("camera_x_m", x),
-        f.get("camera_y_m", y), f.get("camera_z_m", z), f.get("camera_qx", qx),
-        f.get("camera_qy", qy), f.get("camera_qz", qz), f.get("camera_qw", qw),
+        f.get("tf_parent", c.tf_parent), f.get("tf_child", c.tf_child),
         f.get("max_pair_dt_ms", pair_ms), f.get("max_pose_dt_ms", pose_ms),
         f.get("pose_buffer", pose_buffer), f.get("publish_period_ms", c.publish_period_ms)}) {
     if (!s) return s;
@@ -72,13 +70,8 @@ Expected<IngestConfig> parseIngestConfig(graph::ConfigFields& f) {
   if (c.pose_source != "odometry" && c.pose_source != "tf") {
     return bad(f.where(), "pose_source must be odometry or tf");
   }
-  const double qn = std::sqrt(qx * qx + qy * qy + qz * qz + qw * qw);
-  if (!std::isfinite(qn) || std::abs(qn - 1.0) > 1e-3) {
-    return bad(f.where(), "camera_qx..qw must be a unit quaternion");
-  }
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
-    return bad(f.where(), "camera_x_m..z_m must be finite");
-  }
+  auto T_B_C = parseCameraExtrinsic(f);
+  if (!T_B_C) return T_B_C.status();
   if (!(pair_ms >= 0) || !(pose_ms >= 0) || !(c.publish_period_ms >= 0) || pose_buffer < 2 ||
       pose_buffer > 100000) {
     return bad(f.where(),
@@ -91,12 +84,7 @@ Expected<IngestConfig> parseIngestConfig(graph::ConfigFields& f) {
   c.sync.max_pair_dt_ns = static_cast<std::int64_t>(pair_ms * 1e6);
   c.sync.max_pose_dt_ns = static_cast<std::int64_t>(pose_ms * 1e6);
   c.sync.pose_buffer = static_cast<std::size_t>(pose_buffer);
-  c.sync.T_B_C.setIdentity();
-  c.sync.T_B_C.topLeftCorner<3, 3>() =
-      Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-  c.sync.T_B_C(0, 3) = x;
-  c.sync.T_B_C(1, 3) = y;
-  c.sync.T_B_C(2, 3) = z;
+  c.sync.T_B_C = *T_B_C;
   return c;
 }
 

@@ -13,6 +13,7 @@
 #include "divnav/dds/qos.hpp"
 #include "divnav/dds/sequence.hpp"
 #include "divnav/dds/writer.hpp"
+#include "divnav/ros2/camera_extrinsic.hpp"
 #include "divnav/ros2/instruction_stage.hpp"
 #include "divnav/runtime/host_clock.hpp"
 
@@ -95,33 +96,17 @@ Expected<OutputConfig> parseOutputConfig(graph::ConfigFields& f) {
   OutputConfig c;
   robot_io::PathFollowerConfig& p = c.follower;
   std::string base = robot_io::baseKindName(p.base);
-  double x = 0, y = 0, z = 0, qx = 0, qy = 0, qz = 0, qw = 1;
-  for (Status s : {f.get("frame_id", c.frame_id),
-                   f.get("navigable", c.navigable_topic),
-                   f.get("s_comb", c.s_comb_topic),
-                   f.get("path", c.path_topic),
-                   f.get("cmd_vel", c.cmd_vel_topic),
-                   f.get("candidates", c.candidates_topic),
-                   f.get("status", c.status_topic),
-                   f.get("s_comb_min", c.s_comb_min),
-                   f.get("s_comb_max", c.s_comb_max),
-                   f.get("marker_scale_m", c.marker_scale_m),
-                   f.get("pose_timeout_ms", c.pose_timeout_ms),
-                   f.get("base", base),
-                   f.get("max_linear_mps", p.max_linear_mps),
-                   f.get("max_angular_radps", p.max_angular_radps),
-                   f.get("max_lateral_mps", p.max_lateral_mps),
-                   f.get("lookahead_m", p.lookahead_m),
-                   f.get("goal_tolerance_m", p.goal_tolerance_m),
-                   f.get("heading_gain", p.heading_gain),
-                   f.get("rotate_in_place_rad", p.rotate_in_place_rad),
-                   f.get("camera_x_m", x),
-                   f.get("camera_y_m", y),
-                   f.get("camera_z_m", z),
-                   f.get("camera_qx", qx),
-                   f.get("camera_qy", qy),
-                   f.get("camera_qz", qz),
-                   f.get("camera_qw", qw)}) {
+  for (Status s :
+       {f.get("frame_id", c.frame_id), f.get("navigable", c.navigable_topic),
+        f.get("s_comb", c.s_comb_topic), f.get("path", c.path_topic),
+        f.get("cmd_vel", c.cmd_vel_topic), f.get("candidates", c.candidates_topic),
+        f.get("status", c.status_topic), f.get("s_comb_min", c.s_comb_min),
+        f.get("s_comb_max", c.s_comb_max), f.get("marker_scale_m", c.marker_scale_m),
+        f.get("pose_timeout_ms", c.pose_timeout_ms), f.get("base", base),
+        f.get("max_linear_mps", p.max_linear_mps), f.get("max_angular_radps", p.max_angular_radps),
+        f.get("max_lateral_mps", p.max_lateral_mps), f.get("lookahead_m", p.lookahead_m),
+        f.get("goal_tolerance_m", p.goal_tolerance_m), f.get("heading_gain", p.heading_gain),
+        f.get("rotate_in_place_rad", p.rotate_in_place_rad)}) {
     if (!s) return s;
   }
   if (base == "differential") {
@@ -136,16 +121,9 @@ Expected<OutputConfig> parseOutputConfig(graph::ConfigFields& f) {
   if (!(c.s_comb_max > c.s_comb_min)) return bad(f.where(), "s_comb_max must be > s_comb_min");
   if (!(c.marker_scale_m > 0.0)) return bad(f.where(), "marker_scale_m must be > 0");
   if (!(c.pose_timeout_ms > 0.0)) return bad(f.where(), "pose_timeout_ms must be > 0");
-  const double qn = std::sqrt(qx * qx + qy * qy + qz * qz + qw * qw);
-  if (!std::isfinite(qn) || std::abs(qn - 1.0) > 1e-3) {
-    return bad(f.where(), "camera_qx..qw must be a unit quaternion");
-  }
-  c.T_B_C.setIdentity();
-  c.T_B_C.topLeftCorner<3, 3>() =
-      Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-  c.T_B_C(0, 3) = x;
-  c.T_B_C(1, 3) = y;
-  c.T_B_C(2, 3) = z;
+  auto T_B_C = parseCameraExtrinsic(f);
+  if (!T_B_C) return T_B_C.status();
+  c.T_B_C = *T_B_C;
   return c;
 }
 
@@ -206,7 +184,12 @@ struct OutputStage::Buffers {
 };
 
 OutputStage::OutputStage(std::string name, OutputConfig config)
-    : Stage(std::move(name)), config_(std::move(config)), buf_(std::make_unique<Buffers>()) {}
+    : Stage(std::move(name)), config_(std::move(config)), buf_(std::make_unique<Buffers>()) {
+  // Camera -> base, the inverse of the configured extrinsic: once, not per pose.
+  const Eigen::Matrix4d& T_B_C = config_.T_B_C;
+  T_C_B_.topLeftCorner<3, 3>() = T_B_C.topLeftCorner<3, 3>().transpose();
+  T_C_B_.topRightCorner<3, 1>() = -T_C_B_.topLeftCorner<3, 3>() * T_B_C.topRightCorner<3, 1>();
+}
 
 OutputStage::~OutputStage() = default;
 
@@ -382,11 +365,7 @@ void OutputStage::takePose(std::int64_t now_ns) {
     return;
   }
   // T_W_B = T_W_C T_C_B; the base's x axis gives its yaw.
-  const Eigen::Matrix4d& T_B_C = config_.T_B_C;
-  Eigen::Matrix4d T_C_B = Eigen::Matrix4d::Identity();
-  T_C_B.topLeftCorner<3, 3>() = T_B_C.topLeftCorner<3, 3>().transpose();
-  T_C_B.topRightCorner<3, 1>() = -T_C_B.topLeftCorner<3, 3>() * T_B_C.topRightCorner<3, 1>();
-  const Eigen::Matrix4d T_W_B = m->T_W_C * T_C_B;
+  const Eigen::Matrix4d T_W_B = m->T_W_C * T_C_B_;
   Buffers& b = *buf_;
   b.base = {T_W_B(0, 3), T_W_B(1, 3), std::atan2(T_W_B(1, 0), T_W_B(0, 0))};
   b.have_pose = true;

@@ -64,6 +64,10 @@ class Recorder {
   Recorder() = default;
   void run();
   Status drainAll();
+  /// A reader of `dds_name` (with `qos`) recording into channel `channel_id`, on the waitset.
+  Status addReader(const dds::Participant& participant, const std::string& topic,
+                   std::uint16_t channel_id, const dds_topic_descriptor_t* descriptor,
+                   const std::string& dds_name, const dds_qos_t* qos);
 
   std::vector<std::unique_ptr<Channel>> channels_;
   std::unique_ptr<mcap::Writer> writer_;

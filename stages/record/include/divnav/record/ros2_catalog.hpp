@@ -21,9 +21,6 @@ struct Ros2Type {
 const std::vector<Ros2Type>& ros2Types();
 const Ros2Type* findRos2Type(const std::string& name);
 
-/// The DDS topic of a ROS 2 topic: "rt" + the name ("/odom" -> "rt/odom").
-std::string ros2DdsTopic(const std::string& ros_topic);
-
 /// "sensor_msgs/Image" and "sensor_msgs/msg/Image" name the same type: the /msg/ form.
 std::string canonicalRos2TypeName(const std::string& name);
 

@@ -121,6 +121,7 @@ class OutputStage final : public dataflow::Stage, public dds::ParticipantUser {
   void write(const W& writer, const T& sample, const char* what);
 
   OutputConfig config_;
+  Eigen::Matrix4d T_C_B_ = Eigen::Matrix4d::Identity();  ///< inverse of config_.T_B_C
   const dds::Participant* participant_ = nullptr;
   std::unique_ptr<Writers> writers_;
   std::unique_ptr<Buffers> buf_;
