@@ -56,6 +56,7 @@ Expected<std::unique_ptr<NetnsLink>> NetnsLink::create(const NetnsLinkSpec& spec
            link->ip(b, {"link", "set", "lo", "up"})}) {
     if (Status s = tool(cmd); !s) return Status(ErrorCode::kUnavailable, s.message());
   }
+  if (Status s = link->waitCarrier(); !s) return s;
   return link;
 }
 
@@ -68,7 +69,24 @@ NetnsLink::~NetnsLink() {
 }
 
 Status NetnsLink::setLinkUp(bool up) {
-  return tool(ip(spec_.ns_a, {"link", "set", spec_.if_a, up ? "up" : "down"}));
+  if (Status s = tool(ip(spec_.ns_a, {"link", "set", spec_.if_a, up ? "up" : "down"})); !s) return s;
+  return up ? waitCarrier() : Status{};
+}
+
+Status NetnsLink::waitCarrier() const {
+  // `ip link set up` returns before the kernel has the carrier on both veth ends; a datagram
+  // sent meanwhile is dropped. Wait (bounded) until both ends report LOWER_UP.
+  const auto lowerUp = [this](const std::string& ns, const std::string& ifname) {
+    std::string out;
+    return runTool(ip(ns, {"-o", "link", "show", "dev", ifname}), &out) == 0 &&
+           out.find("LOWER_UP") != std::string::npos;
+  };
+  for (int i = 0; i < 200; ++i) {
+    if (lowerUp(spec_.ns_a, spec_.if_a) && lowerUp(spec_.ns_b, spec_.if_b)) return Status{};
+    ::usleep(10'000);
+  }
+  return Status(ErrorCode::kIo, "netns link: " + spec_.if_a + "/" + spec_.if_b +
+                                    " has no carrier 2 s after `ip link set up`");
 }
 
 std::vector<std::string> NetnsLink::execPrefix(bool side_b) const {

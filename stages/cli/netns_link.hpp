@@ -30,7 +30,8 @@ class NetnsLink {
   NetnsLink& operator=(const NetnsLink&) = delete;
 
   const NetnsLinkSpec& spec() const noexcept { return spec_; }
-  /// End A set down (a partition: nothing passes either way) or up again.
+  /// End A set down (a partition: nothing passes either way) or up again; up returns once both
+  /// ends have their carrier (bounded, 2 s).
   Status setLinkUp(bool up);
   /// {"ip", "netns", "exec", NS} for end A or B ({} for A in this process's namespace).
   std::vector<std::string> execPrefix(bool side_b) const;
@@ -41,6 +42,7 @@ class NetnsLink {
  private:
   explicit NetnsLink(NetnsLinkSpec spec) : spec_(std::move(spec)) {}
   std::vector<std::string> ip(const std::string& ns, std::vector<std::string> args) const;
+  Status waitCarrier() const;
   NetnsLinkSpec spec_;
   std::vector<std::string> made_;
 };

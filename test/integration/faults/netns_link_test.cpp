@@ -33,6 +33,8 @@ int udpSocketIn(const std::string& ns, const std::string& addr, int port) {
 }
 
 /// Sends one datagram from `from` to `to_addr`:`port`; true if `to` received it within 500 ms.
+/// One try: a link that is up carries the first datagram (NetnsLink waits for the carrier on
+/// both ends before it returns), a link that is down carries none.
 bool passes(int from, int to, const std::string& to_addr, int port) {
   sockaddr_in a{};
   a.sin_family = AF_INET;
