@@ -146,6 +146,8 @@ void setupReplay(CLI::App& app) {
                    ->capture_default_str();
   cmd->add_flag("--max", o->replay.max_speed, "As fast as possible")->excludes(rate);
   cmd->add_option("--topics", o->replay.topics, "Only these topics")->delimiter(',');
+  cmd->add_flag("--restamp", o->replay.restamp,
+                "Move ROS 2 header stamps to now (as a live robot's stream)");
   cmd->add_option("--discovery-wait-s", o->replay.discovery_wait_s,
                   "Wait for each writer's readers before sending")
       ->capture_default_str();

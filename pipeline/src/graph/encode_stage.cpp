@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "divnav/dataflow/topics.hpp"
+#include "divnav/perception/colour_patch_encoder.hpp"
 
 namespace divnav::graph {
 
@@ -54,6 +55,32 @@ void EncodeStage::tick(const TickContext& ctx) {
   health().setLastSourceSeq(o->header.source_seq);
   ++frames_;
   out_.publish(std::move(msg));
+}
+
+Expected<std::unique_ptr<EncodeStage>> makeImageEncodeStage(ConfigFields& f, std::string name,
+                                                            const std::string& backend) {
+  if (backend != "colour") {
+    return Status(ErrorCode::kInvalidArgument,
+                  f.where() + ": backend '" + backend + "' is not sim or colour");
+  }
+  int rows = 24, cols = 24, dim = 768;
+  std::uint64_t seed = 7;
+  for (Status s : {f.get("grid_rows", rows), f.get("grid_cols", cols), f.get("dim", dim),
+                   f.get("seed", seed), f.finish()}) {
+    if (!s) return s;
+  }
+  if (rows < 1 || cols < 1 || rows > 256 || cols > 256) {
+    return Status(ErrorCode::kInvalidArgument,
+                  f.where() + ": 'grid_rows' and 'grid_cols' must be in 1..256");
+  }
+  if (dim < ColourPatchEncoder::kStatistics || dim > 4096) {
+    return Status(ErrorCode::kInvalidArgument, f.where() + ": 'dim' must be in " +
+                                                   std::to_string(ColourPatchEncoder::kStatistics) +
+                                                   "..4096");
+  }
+  spdlog::info("[{}] STAND-IN colour encoder (not a vision-language model)", name);
+  return std::make_unique<EncodeStage>(std::move(name),
+                                       std::make_unique<ColourPatchEncoder>(rows, cols, dim, seed));
 }
 
 }  // namespace divnav::graph

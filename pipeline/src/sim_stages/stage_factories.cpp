@@ -137,11 +137,17 @@ StagePtr makeSim(const YAML::Node& n) {
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }
 
-// encode: scene_seed, scene_path, dim, grid_rows, grid_cols, patch_noise, space_seed, noise_seed
+// encode: backend (sim | colour; encode_stage.hpp); sim: scene_seed, scene_path, dim, grid_rows,
+// grid_cols, patch_noise, space_seed, noise_seed
 StagePtr makeEncode(const YAML::Node& n) {
   ConfigFields f(n, "stage 'encode'");
-  std::string name;
-  if (Status s = readName(f, "encode", name); !s) return s;
+  std::string name, backend = "sim";
+  if (Status s = all({readName(f, "encode", name), f.get("backend", backend)}); !s) return s;
+  if (backend != "sim") {
+    auto stage = makeImageEncodeStage(f, name, backend);
+    if (!stage) return stage.status();
+    return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
+  }
   auto scene = sharedScene(f);
   if (!scene) return scene.status();
   sim::SimEncoderConfig enc;

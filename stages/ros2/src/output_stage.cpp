@@ -40,16 +40,6 @@ Status bad(const std::string& where, const std::string& what) {
   return Status(ErrorCode::kInvalidArgument, where + ": " + what);
 }
 
-builtin_interfaces_msg_dds__Time_ rosTime(std::int64_t wall_ns) {
-  std::int64_t sec = wall_ns / 1'000'000'000;
-  std::int64_t nsec = wall_ns % 1'000'000'000;
-  if (nsec < 0) {
-    nsec += 1'000'000'000;
-    --sec;
-  }
-  return {static_cast<std::int32_t>(sec), static_cast<std::uint32_t>(nsec)};
-}
-
 geometry_msgs_msg_dds__Quaternion_ yawQuaternion(double yaw) {
   return {0.0, 0.0, std::sin(0.5 * yaw), std::cos(0.5 * yaw)};
 }

@@ -42,3 +42,16 @@ if(TARGET divnav_ros2 AND TARGET divnav_host)
     LABELS integration)
   target_include_directories(test_ros2_output PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
 endif()
+
+# End to end (issue 16): `divnav sim-ros2` -> `divnav replay --restamp` -> the mapping part of
+# deploy/layouts/ros2-robot.yaml under `divnav launch` -> nav_msgs/OccupancyGrid, compared with
+# the map built in the test from the same recording. Real binaries (~40 s).
+if(TARGET divnav_ros2 AND TARGET divnav_host AND TARGET divnav)
+  divnav_test(test_ros2_robot_layout
+    SOURCES ros2_robot_layout_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../dds/dds_test_support.cpp
+    DEPS divnav_ros2 divnav_dds divnav_mapping divnav_graph divnav_sim divnav_mcap yaml-cpp
+    LABELS integration)
+  target_include_directories(test_ros2_robot_layout PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
+  target_compile_definitions(test_ros2_robot_layout PRIVATE DIVNAV_CLI="$<TARGET_FILE:divnav>")
+  add_dependencies(test_ros2_robot_layout divnav)
+endif()

@@ -11,6 +11,7 @@
 #include "divnav/dataflow/observation_msg.hpp"
 #include "divnav/dataflow/patch_embeddings_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
+#include "divnav/graph/stage_registry.hpp"
 #include "divnav/perception/patch_encoder.hpp"
 
 namespace divnav::graph {
@@ -34,5 +35,14 @@ class EncodeStage final : public dataflow::Stage {
   PatchGrid grid_;
   std::uint64_t frames_ = 0;
 };
+
+/// The encode stage of a backend that reads the camera's colour image (not the simulator's
+/// scene), from the rest of its config (`f` has read name and backend):
+///   backend: colour   the STAND-IN ColourPatchEncoder (colour statistics, not a vision-language
+///                     model; text queries mean nothing to it); keys grid_rows, grid_cols, dim,
+///                     seed (defaults 24, 24, 768, 7)
+/// kInvalidArgument naming the key for a bad value or an unknown backend.
+Expected<std::unique_ptr<EncodeStage>> makeImageEncodeStage(ConfigFields& f, std::string name,
+                                                            const std::string& backend);
 
 }  // namespace divnav::graph

@@ -24,6 +24,12 @@ struct ReplayOptions {
   double rate = 1.0;                ///< 2: twice as fast as recorded.
   bool max_speed = false;           ///< No pacing at all.
   std::vector<std::string> topics;  ///< Empty: every replayable channel.
+  /// ROS 2 samples with a std_msgs/Header (and each transform of a tf2_msgs/TFMessage) get their
+  /// header stamp moved as if recorded now (the first message's log time = the replay's start,
+  /// on CLOCK_REALTIME, scaled by `rate`), as a robot's live stream would be: a recording's own
+  /// stamps are hours or days old by the time it is replayed, and ros2_ingest refuses stale
+  /// frames. The pipeline's own topics are sent as recorded.
+  bool restamp = false;
   /// Before the first sample: wait this long for each writer to match a reader (0: not).
   double discovery_wait_s = 2.0;
 };

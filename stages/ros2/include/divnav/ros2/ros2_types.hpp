@@ -30,6 +30,16 @@ inline std::int64_t stampNs(const builtin_interfaces_msg_dds__Time_& t) noexcept
   return static_cast<std::int64_t>(t.sec) * 1'000'000'000 + static_cast<std::int64_t>(t.nanosec);
 }
 
+/// Nanoseconds as builtin_interfaces/Time (nanosec in [0, 1e9), sec rounded down).
+inline builtin_interfaces_msg_dds__Time_ rosTime(std::int64_t ns) noexcept {
+  std::int64_t sec = ns / 1'000'000'000, rem = ns % 1'000'000'000;
+  if (rem < 0) {
+    rem += 1'000'000'000;
+    --sec;
+  }
+  return {static_cast<std::int32_t>(sec), static_cast<std::uint32_t>(rem)};
+}
+
 /// The DDS topic of a ROS 2 topic name: "rt" + the name with a leading '/' ("/odom" -> "rt/odom").
 inline std::string ddsTopicOf(const std::string& ros_topic) {
   return "rt" + (ros_topic.empty() || ros_topic[0] != '/' ? "/" + ros_topic : ros_topic);
