@@ -31,7 +31,17 @@ std::optional<MissionMethod> missionMethodFromName(std::string_view name) noexce
 }
 
 Status MissionStageConfig::validate() const {
-  if (instructions.empty() || instructions.size() > 16) {
+  if (instructions_from_topic) {
+    if (!instructions.empty()) {
+      return {ErrorCode::kInvalidArgument,
+              "mission: instructions come from the topic: no 'instructions' list as well"};
+    }
+    if (method != MissionMethod::kDivNav || query_scope != QueryScope::kAll) {
+      return {ErrorCode::kInvalidArgument,
+              "mission: instructions from the topic are DIV-Nav's with the full query scope "
+              "(their producer sets the scope)"};
+    }
+  } else if (instructions.empty() || instructions.size() > 16) {
     return {ErrorCode::kInvalidArgument, "mission: 1..16 instructions required"};
   }
   for (const auto& i : instructions) {
@@ -150,10 +160,17 @@ Status MissionStage::connect(Bus& bus) {
                                               topics::kValidationResult.kind, Delivery::kQueue);
   if (!v) return v.status();
   verdict_in_ = *v;
-  auto i = bus.advertise<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind,
-                                         name(), 8);
-  if (!i) return i.status();
-  instruction_out_ = *i;
+  if (config_.instructions_from_topic) {
+    auto i = bus.subscribe<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind,
+                                           Delivery::kQueue);
+    if (!i) return i.status();
+    instruction_in_ = *i;
+  } else {
+    auto i = bus.advertise<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind,
+                                           name(), 8);
+    if (!i) return i.status();
+    instruction_out_ = *i;
+  }
   auto a = bus.advertise<ActionMsg>(topics::kAction.name, topics::kAction.kind, name());
   if (!a) return a.status();
   action_out_ = *a;
@@ -173,10 +190,46 @@ Status MissionStage::connect(Bus& bus) {
 
 Status MissionStage::start() {
   if (Status s = config_.validate(); !s) return s;
+  if (config_.instructions_from_topic) {
+    // The controller begins with the first instruction (takeInstruction()).
+    started_ = true;
+    spdlog::info("{}: waiting for instructions on '{}'", name(), topics::kInstruction.name);
+    return Status::ok();
+  }
   if (Status s = controller_.begin(static_cast<int>(config_.instructions.size())); !s) return s;
   started_ = true;
   startTarget(0);
   return Status::ok();
+}
+
+void MissionStage::takeInstruction() {
+  MessageRef<InstructionMsg> newest;
+  while (auto m = instruction_in_.take()) {
+    if (m->text.empty()) {
+      reject("instruction", Status(ErrorCode::kInvalidArgument, "empty text"));
+    } else if (m->query_id <= query_id_) {
+      reject("instruction",
+             Status(ErrorCode::kInvalidArgument, "query id " + std::to_string(m->query_id) +
+                                                     " is not newer than the current " +
+                                                     std::to_string(query_id_)));
+    } else {
+      newest = std::move(m);
+    }
+  }
+  if (!newest) return;
+  if (controller_.targetIndex() >= 0 && !controller_.finished()) {
+    spdlog::info("{}: \"{}\" (query {}) superseded by query {}", name(), instruction_, query_id_,
+                 newest->query_id);
+  }
+  if (Status s = controller_.begin(1); !s) {
+    reject("instruction", s);
+    return;
+  }
+  query_id_ = newest->query_id;
+  instruction_ = newest->text;
+  resetQueryInputs();
+  spdlog::info("{}: instruction \"{}\" (query {}, from the topic)", name(), instruction_,
+               query_id_);
 }
 
 void MissionStage::sendInstruction(const std::string& text) {
@@ -194,6 +247,14 @@ void MissionStage::sendInstruction(const std::string& text) {
 
 void MissionStage::startTarget(int index) {
   instruction_ = config_.instructions[static_cast<std::size_t>(index)];
+  resetQueryInputs();
+  sendInstruction(instruction_);
+  spdlog::info("{}: target {}/{} \"{}\" (query {}, method {})", name(), index + 1,
+               config_.instructions.size(), instruction_, query_id_,
+               missionMethodName(config_.method));
+}
+
+void MissionStage::resetQueryInputs() {
   query_ready_ = false;
   s_comb_complete_ = false;
   candidates_ = {};
@@ -201,10 +262,6 @@ void MissionStage::startTarget(int index) {
   awaiting_verdict_ = false;
   held_.frame.reset();
   s_comb_seq_ = 0;
-  sendInstruction(instruction_);
-  spdlog::info("{}: target {}/{} \"{}\" (query {}, method {})", name(), index + 1,
-               config_.instructions.size(), instruction_, query_id_,
-               missionMethodName(config_.method));
 }
 
 void MissionStage::drainInputs() {
@@ -296,7 +353,8 @@ void MissionStage::publishStatus(const MsgHeader& h, nav::MissionState state, do
   m->header = h;
   m->query_id = query_id_;
   m->target_index = controller_.targetIndex();
-  m->target_count = static_cast<int>(config_.instructions.size());
+  m->target_count =
+      config_.instructions_from_topic ? 1 : static_cast<int>(config_.instructions.size());
   m->instruction = instruction_;
   m->state = state;
   m->step = static_cast<std::uint64_t>(std::max(0, machine.stepsInQuery()));
@@ -408,6 +466,12 @@ void MissionStage::logEvents(const nav::MissionStepOutput& out) {
 void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
   const ObservationMsg& obs = *ref;
   const MsgHeader& h = obs.header;
+  if (config_.instructions_from_topic && controller_.targetIndex() < 0) {
+    // No instruction yet: stand still.
+    publishAction(controller_.standStill().action, h);
+    publishStatus(h, nav::MissionState::kWaiting, -1.0);
+    return;
+  }
   nav::MissionStepInput in;
   in.pose = poseOf(obs);
   in.query_ready = query_ready_;
@@ -469,6 +533,7 @@ bool MissionStage::inputsReadyFor(const MsgHeader& frame) const noexcept {
 
 void MissionStage::tick(const TickContext& ctx) {
   if (!started_) return;
+  if (config_.instructions_from_topic) takeInstruction();
   drainInputs();
   if (auto o = observation_in_.take()) {
     if (Status s = validateRigidTransform(o->T_W_C); !s) {
@@ -522,8 +587,15 @@ Status registerMissionStage(StageRegistry& registry) {
     auto map = parseMapConfig(*map_node, f.where());
     if (!map) return map.status();
     cfg.map = *map;
-    std::string instructions, method = "divnav", scope = "all";
+    std::string instructions, method = "divnav", scope = "all", from = "config";
     if (Status s = f.get("instructions", instructions); !s) return s;
+    if (Status s = f.get("instructions_from", from); !s) return s;
+    if (from == "topic") {
+      cfg.instructions_from_topic = true;
+    } else if (from != "config") {
+      return Status(ErrorCode::kInvalidArgument,
+                    f.where() + ": instructions_from must be config or topic, not '" + from + "'");
+    }
     if (Status s = f.get("method", method); !s) return s;
     if (Status s = f.get("query_scope", scope); !s) return s;
     if (Status s = f.get("validation", cfg.validation); !s) return s;

@@ -65,6 +65,11 @@ Status MissionController::begin(int target_count) {
   if (Status s = follower_.setConfig(config_.follower); !s) return s;
   if (Status s = machine_.begin(target_count); !s) return s;
   started_ = true;
+  // Again after an earlier episode (a robot's next instruction): nothing of it carries over but
+  // the artificial obstacles (the robot is still in the same place).
+  finished_ = false;
+  next_pending_ = false;
+  found_ = 0;
   startTarget(0);
   return Status::ok();
 }

@@ -25,7 +25,8 @@ BeliefMapConfig tinyMap() {
 
 class MissionFixture {
  public:
-  explicit MissionFixture(MissionStageConfig cfg) : stage("mission", withMap(std::move(cfg))) {
+  explicit MissionFixture(MissionStageConfig cfg)
+      : cfg_from_topic(cfg.instructions_from_topic), stage("mission", withMap(std::move(cfg))) {
     q_pub = *bus.advertise<QuerySetMsg>(topics::kQuerySet.name, topics::kQuerySet.kind, "test");
     c_pub =
         *bus.advertise<CandidatesMsg>(topics::kCandidates.name, topics::kCandidates.kind, "test");
@@ -37,6 +38,10 @@ class MissionFixture {
                                            "test");
     v_pub = *bus.advertise<ValidationResultMsg>(topics::kValidationResult.name,
                                                 topics::kValidationResult.kind, "test");
+    if (cfg_from_topic) {
+      i_pub = *bus.advertise<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind,
+                                             "operator");
+    }
     EXPECT_TRUE(stage.connect(bus).isOk());
     instr = *bus.subscribe<InstructionMsg>(topics::kInstruction.name, topics::kInstruction.kind,
                                            Delivery::kQueue);
@@ -205,8 +210,19 @@ class MissionFixture {
     return out;
   }
 
+  /// An operator's instruction on the topic (instructions_from_topic).
+  void publishInstruction(std::uint64_t id, const std::string& text) {
+    auto m = i_pub.loan();
+    ASSERT_TRUE(m);
+    m->query_id = id;
+    m->text = text;
+    i_pub.publish(std::move(m));
+  }
+
+  bool cfg_from_topic = false;
   Bus bus;
   MissionStage stage;
+  Publisher<InstructionMsg> i_pub;
   Publisher<QuerySetMsg> q_pub;
   Publisher<CandidatesMsg> c_pub;
   Publisher<LayersMsg> l_pub;
@@ -524,6 +540,73 @@ TEST(MissionStage, BadInputIsRejectedAndCounted) {
   f.stage.tick(TickContext{});
   EXPECT_TRUE(f.actions().empty());
   EXPECT_GE(f.stage.health().snapshot().rejected, 3u);
+}
+
+// A robot's operator: instructions come in on the topic (ros2_instructions), each one target
+// under its own query id; the robot stands still before the first and after one ends; a newer
+// instruction supersedes the current one at once.
+TEST(MissionStage, InstructionsFromTheTopicDriveTheTargets) {
+  MissionStageConfig c;
+  c.instructions_from_topic = true;
+  c.mission.step_budget = 2;
+  c.mission.continue_after_not_found = true;
+  MissionFixture f(c);
+  f.observe(0, 0, 0);  // nothing to do yet
+  EXPECT_EQ(f.lastState(), "waiting");
+  EXPECT_EQ(f.actions(), std::vector<ActionKind>{ActionKind::kStop});
+
+  f.publishInstruction(5, "find the cup on the table");
+  (void)f.instructions();  // the operator's own message on the bus, not the mission's
+  f.publishQuery(5, {"cup", "table"});
+  f.publishMap(5, 1.0, 0.0);
+  f.publishCandidates(5, {candidate(-2.0, 0.0, 1.2)}, 0);
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "searching");
+  EXPECT_EQ(f.stage.queryId(), 5u);
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "terminated_not_found");  // the step budget of 2
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "complete");  // one target per instruction: then stand still
+  EXPECT_EQ(f.actions().back(), ActionKind::kStop);
+
+  // An instruction whose id is not newer is refused; a newer one starts a target.
+  f.publishInstruction(5, "find the towel");
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.stage.queryId(), 5u);
+  EXPECT_GE(f.stage.health().snapshot().rejected, 1u);
+  f.publishInstruction(6, "find the towel");
+  f.publishQuery(6, {"towel"});
+  f.publishMap(6, 1.0, 0.0);
+  f.publishCandidates(6, {candidate(-2.0, 0.0, 1.2)}, 0);
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.stage.queryId(), 6u);
+  EXPECT_EQ(f.lastState(), "searching");
+  // Superseded while searching: the newer instruction is the target at once.
+  f.publishInstruction(9, "find the lamp");
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.stage.queryId(), 9u);
+  EXPECT_EQ(f.lastState(), "waiting");  // for query 9's decomposition
+  // On the topic only the operator's instructions: the mission sends none of its own.
+  std::vector<std::uint64_t> ids;
+  for (const auto& [id, text] : f.instructions()) ids.push_back(id);
+  EXPECT_EQ(ids, (std::vector<std::uint64_t>{5, 6, 9}));
+}
+
+TEST(MissionStage, InstructionsFromTheTopicAreDivNavsAndComeWithoutAList) {
+  MissionStageConfig c;
+  c.instructions_from_topic = true;
+  EXPECT_TRUE(c.validate());
+  c.instructions = {"find the cup"};
+  EXPECT_FALSE(c.validate());
+  c.instructions.clear();
+  c.method = MissionMethod::kOneMap;
+  EXPECT_FALSE(c.validate());
+  StageRegistry registry;
+  ASSERT_TRUE(registerMissionStage(registry));
+  EXPECT_TRUE(registry.create("mission", YAML::Load("{instructions_from: topic}")));
+  auto bad = registry.create("mission", YAML::Load("{instructions_from: radio}"));
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.status().message().find("instructions_from"), std::string::npos);
 }
 
 TEST(MissionStage, InvalidConfigFailsToConnect) {

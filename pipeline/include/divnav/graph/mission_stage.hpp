@@ -62,6 +62,12 @@ std::optional<MissionMethod> missionMethodFromName(std::string_view name) noexce
 struct MissionStageConfig {
   BeliefMapConfig map = BeliefMapConfig::simulation();
   std::vector<std::string> instructions;  ///< The episode's targets, in order (1..16).
+  /// A robot's operator instead: the instructions come in on the `instruction` topic (another
+  /// stage produces it, e.g. ros2_instructions) and `instructions` is empty. Each is one target
+  /// under its own query id; a newer instruction ends the current target (it is superseded) and
+  /// starts at once, since the decompose and query stages answer the newest query. Between
+  /// instructions the robot stands still. DIV-Nav's full query scope only (the producer sets it).
+  bool instructions_from_topic = false;
   MissionMethod method = MissionMethod::kDivNav;
   /// kDivNav ablations (kOneMap always queries kPrimary and never validates): the query scope of
   /// the instructions (kStated: without the inferred/implied targets), and validation before
@@ -117,6 +123,10 @@ class MissionStage final : public dataflow::Stage {
   void onObservation(const dataflow::MessageRef<dataflow::ObservationMsg>& ref);
   /// The controller started target `index`: send its instruction, forget the old query's inputs.
   void startTarget(int index);
+  /// instructions_from_topic: the newest instruction that came, if any, becomes the target.
+  void takeInstruction();
+  /// Forgets the inputs of the previous query (a new target under query_id_ / instruction_).
+  void resetQueryInputs();
   void sendInstruction(const std::string& text);
   void publishAction(nav::MissionAction action, const dataflow::MsgHeader& h);
   /// `termination`: why the target was given up (state kTerminatedNotFound), else kNone.
@@ -136,6 +146,7 @@ class MissionStage final : public dataflow::Stage {
   dataflow::Subscription<dataflow::DetectionsMsg> detections_in_;
   dataflow::Subscription<dataflow::ObservationMsg> observation_in_;
   dataflow::Subscription<dataflow::ValidationResultMsg> verdict_in_;
+  dataflow::Subscription<dataflow::InstructionMsg> instruction_in_;  ///< instructions_from_topic
   dataflow::Publisher<dataflow::InstructionMsg> instruction_out_;
   dataflow::Publisher<dataflow::ActionMsg> action_out_;
   dataflow::Publisher<dataflow::ValidationRequestMsg> validation_out_;
@@ -177,7 +188,8 @@ class MissionStage final : public dataflow::Stage {
 };
 
 /// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
-/// instructions ("first|second|third", required), method (divnav | onemap), query_scope
+/// instructions ("first|second|third", required unless instructions_from: topic),
+/// instructions_from (config | topic), method (divnav | onemap), query_scope
 /// (all | stated | primary; divnav only), validation (divnav only), step_budget,
 /// continue_after_not_found, consensus_top_percent, look_around_turns.
 ///
