@@ -11,6 +11,7 @@
 #include "divnav/sim/episode.hpp"
 #include "divnav/sim/renderer.hpp"
 #include "divnav/sim/scene_generator.hpp"
+#include "divnav/sim/sim_random.hpp"
 
 namespace divnav::cli {
 
@@ -108,8 +109,9 @@ Expected<SimRos2StreamResult> writeSimRos2Stream(const dds::Participant& partici
        base_frame[] = "base_link", optical[] = "camera_color_optical_frame";
   sim::SimFrame frame;
   std::vector<std::uint8_t> depth_bytes;
-  // Route: 12 turns of 30 degrees on the spot, then straight on; blocked: a quarter turn left.
-  int turn_steps = 0;
+  // Route: 12 turns of 30 degrees on the spot, then straight on (below).
+  int turn_steps = 0, straight = 0;
+  sim::SimRandom rng(sim::deriveSeed(o.seed, "sim-ros2-route"));
   for (int k = 0; k < o.frames; ++k) {
     const std::int64_t t_ns = result.first_stamp_ns + k * period_ns;
     if (Status s = renderer->render(agent.T_W_C(), frame); !s) return s;
@@ -167,8 +169,12 @@ Expected<SimRos2StreamResult> writeSimRos2Stream(const dds::Participant& partici
     if (turn_steps < 12) {
       ++turn_steps;
       for (int i = 0; i < 2; ++i) agent.act(sim::DiscreteAction::kTurnLeft);  // 2 x 15 deg
-    } else if (agent.act(sim::DiscreteAction::kMoveForward).collided) {
-      for (int i = 0; i < 6; ++i) agent.act(sim::DiscreteAction::kTurnLeft);
+    } else if (agent.act(sim::DiscreteAction::kMoveForward).collided || ++straight >= 16) {
+      // Blocked, or long enough straight on: 1 to 3 quarter turns (seeded), so the route
+      // leaves the first room.
+      straight = 0;
+      const int quarters = rng.uniformInt(1, 3);
+      for (int i = 0; i < 6 * quarters; ++i) agent.act(sim::DiscreteAction::kTurnLeft);
     }
   }
   if (Status s = w.close(); !s) return s;

@@ -4,7 +4,7 @@
 // (sensor_msgs/Image rgb8), registered depth (32FC1 metres), CameraInfo and the base's odometry
 // (nav_msgs/Odometry), so the ROS 2 side of the pipeline (ros2_ingest) can be run on a known
 // scene with `divnav replay --restamp`. The robot walks a fixed route: a turn on the spot, then
-// straight ahead until blocked, then a quarter turn, and so on.
+// straight ahead until blocked (or for 16 steps), then one to three quarter turns (seeded).
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>

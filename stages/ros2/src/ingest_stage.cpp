@@ -175,27 +175,38 @@ void IngestStage::offer(bool ready, const std::string& what, const std::string& 
                         const TickContext& ctx) {
   noteRejections(what, why);
   if (!ready) return;
+  if (held_) {
+    health().addDropped(1);  // replaced by a newer frame before it was due
+  } else {
+    held_ = observations_.loan();
+    if (!held_) {
+      (void)sync_.take(scratch_);
+      lost("observation buffers (pool exhausted)", 1);
+      return;
+    }
+  }
+  const std::optional<std::int64_t> stamp = sync_.take(*held_);
+  if (!stamp) {
+    held_ = {};
+    return;
+  }
+  held_stamp_ns_ = *stamp;
+  publishHeldIfDue(ctx);
+}
+
+void IngestStage::publishHeldIfDue(const TickContext& ctx) {
+  if (!held_) return;
   const std::int64_t period_ns = static_cast<std::int64_t>(config_.publish_period_ms * 1e6);
-  const bool due = last_publish_ns_ == 0 || ctx.now_ns - last_publish_ns_ >= period_ns;
-  if (!due) {
-    (void)sync_.take(scratch_);  // thinned to the pipeline's rate
-    return;
-  }
-  Loan<ObservationMsg> obs = observations_.loan();
-  if (!obs) {
-    (void)sync_.take(scratch_);
-    lost("observation buffers (pool exhausted)", 1);
-    return;
-  }
-  const std::optional<std::int64_t> stamp = sync_.take(*obs);
-  if (!stamp) return;
+  if (last_publish_ns_ != 0 && ctx.now_ns - last_publish_ns_ < period_ns) return;
+  Loan<ObservationMsg> obs = std::move(held_);
+  const std::int64_t stamp_ns = held_stamp_ns_;
   if (Status s = obs->validate(); !s) {
     reject("observation", s);
     return;
   }
   // The frame's time on this host's monotonic clock (the robot stamps on its ROS clock, which
   // is CLOCK_REALTIME): its age downstream is then the camera's, not the ingest's.
-  const std::int64_t age_ns = runtime::wallNowNs() - *stamp;
+  const std::int64_t age_ns = runtime::wallNowNs() - stamp_ns;
   MsgHeader h;
   h.source_seq = ++seq_;
   h.source_stamp_ns = runtime::monotonicNowNs() - std::max<std::int64_t>(0, age_ns);
@@ -272,6 +283,7 @@ void IngestStage::tick(const TickContext& ctx) {
             why, ctx);
     }
   }
+  publishHeldIfDue(ctx);
 }
 
 Status registerRos2Stages(graph::StageRegistry& registry) {

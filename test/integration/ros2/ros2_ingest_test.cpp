@@ -158,6 +158,122 @@ TEST(Ros2Ingest, CameraAndOdometrySamplesBecomeOneObservation) {
   EXPECT_GE(stage->counters().unsupported_encoding, 1u);
 }
 
+// A camera at the pipeline's rate loses no frame to the thinning, and a faster one is thinned to
+// the newest frame per period: a frame that comes early is held until the period is up; a newer
+// one replaces it (counted dropped).
+TEST(Ros2Ingest, FramesAreThinnedToThePeriodByHoldingTheNewest) {
+  auto dom = joinTestDomain();
+  ASSERT_TRUE(dom) << dom.status().toString();
+  const dds::Participant& p = dom->participant;
+  graph::StageRegistry registry;
+  ASSERT_TRUE(registerRos2Stages(registry));
+  auto made = registry.create(
+      "ros2_ingest",
+      YAML::Load(
+          "{period_ms: 10, publish_period_ms: 200, color_topic: /th/color,"
+          " depth_topic: /th/depth, camera_info_topic: /th/info, odometry_topic: /th/odom}"));
+  ASSERT_TRUE(made) << made.status().toString();
+  auto* stage = dynamic_cast<IngestStage*>(made->get());
+  ASSERT_NE(stage, nullptr);
+  dataflow::Bus bus;
+  ASSERT_TRUE(dataflow::connectStage(*stage, bus));
+  dataflow::Subscription<dataflow::ObservationMsg> obs_in;
+  ASSERT_TRUE(bus.subscribe(obs_in, dataflow::topics::kObservation, dataflow::Delivery::kQueue));
+  bus.freeze();
+  ASSERT_TRUE(stage->useParticipant(p));
+  ASSERT_TRUE(stage->start());
+  dds::Topic<sensor_msgs_msg_dds__Image_> ct, dt;
+  dds::Topic<sensor_msgs_msg_dds__CameraInfo_> it;
+  dds::Topic<nav_msgs_msg_dds__Odometry_> ot;
+  auto color_w = writerOn(p, ct, "rt/th/color");
+  auto depth_w = writerOn(p, dt, "rt/th/depth");
+  auto info_w = writerOn(p, it, "rt/th/info");
+  auto odom_w = writerOn(p, ot, "rt/th/odom");
+  auto matched = [](dds_entity_t w) {
+    dds_publication_matched_status_t st{};
+    return dds_get_publication_matched_status(w, &st) >= 0 && st.current_count > 0;
+  };
+  ASSERT_TRUE(dds::testing::waitFor(
+      [&] {
+        return matched(color_w.handle()) && matched(depth_w.handle()) && matched(info_w.handle()) &&
+               matched(odom_w.handle());
+      },
+      10'000));
+  char empty[] = "", rgb8[] = "rgb8", u16[] = "16UC1";
+  sensor_msgs_msg_dds__CameraInfo_ info{};
+  info.width = 1;
+  info.height = 1;
+  const double k[9] = {300, 0, 0, 0, 300, 0, 0, 0, 1};
+  std::memcpy(info.k, k, sizeof k);
+  info.header.frame_id = empty;
+  info.distortion_model = empty;
+  ASSERT_TRUE(info_w.write(info));
+  // Frame i at kT0 + 10 i ms with a pose at the same stamp (x = i): 1x1 images.
+  auto frame = [&](int i) {
+    nav_msgs_msg_dds__Odometry_ odom{};
+    odom.header.frame_id = empty;
+    odom.child_frame_id = empty;
+    odom.header.stamp = stamp(kT0 + i * 10 * kMs);
+    odom.pose.pose.orientation.w = 1.0;
+    odom.pose.pose.position.x = i;
+    ASSERT_TRUE(odom_w.write(odom));
+    std::uint8_t px[3] = {static_cast<std::uint8_t>(i), 0, 0};
+    std::uint8_t mm[2] = {0xE8, 0x03};
+    sensor_msgs_msg_dds__Image_ c{};
+    c.header.frame_id = empty;
+    c.header.stamp = stamp(kT0 + i * 10 * kMs);
+    c.width = c.height = 1;
+    c.encoding = rgb8;
+    c.step = 3;
+    c.data._buffer = px;
+    c.data._length = c.data._maximum = 3;
+    sensor_msgs_msg_dds__Image_ d = c;
+    d.encoding = u16;
+    d.step = 2;
+    d.data._buffer = mm;
+    d.data._length = d.data._maximum = 2;
+    ASSERT_TRUE(color_w.write(c));
+    ASSERT_TRUE(depth_w.write(d));
+  };
+  // The stage's clock is the tick's: t (ms) below.
+  std::vector<std::pair<int, std::uint8_t>> out;  // (tick time ms, frame index from the pixel)
+  auto tickUntil = [&](std::int64_t t_ms, std::size_t want) {
+    for (int i = 0; i < 300 && out.size() < want; ++i) {
+      stage->tick({0, t_ms * kMs, 0, false});
+      while (auto o = obs_in.take()) out.emplace_back(static_cast<int>(t_ms), o->rgb[0]);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  };
+  frame(0);
+  tickUntil(1000, 1);  // the first frame goes out at once
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].second, 0);
+  // 50 and 100 ms later: not due; frame 1 is held, then replaced by frame 2. (Each is taken by
+  // ticks of its own: 100 ticks, 0.5 s, for the samples to arrive.)
+  auto tickFor = [&](std::int64_t t_ms) {
+    for (int i = 0; i < 100; ++i) {
+      stage->tick({0, t_ms * kMs, 0, false});
+      while (auto o = obs_in.take()) out.emplace_back(static_cast<int>(t_ms), o->rgb[0]);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  };
+  frame(1);
+  tickFor(1050);
+  frame(2);
+  tickFor(1100);
+  EXPECT_EQ(out.size(), 1u);
+  tickUntil(1200, 2);  // due: the newest held frame
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].first, 1200);
+  EXPECT_EQ(out[1].second, 2);
+  EXPECT_EQ(stage->health().snapshot().dropped, 1u);
+  frame(3);  // a frame at the pipeline's rate: none lost
+  tickUntil(1400, 3);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[2].second, 3);
+  EXPECT_EQ(stage->health().snapshot().dropped, 1u);
+}
+
 TEST(Ros2Ingest, AProcessHostHandsItTheParticipantAndWithoutDdsItRefusesToStart) {
   graph::StageRegistry registry;
   ASSERT_TRUE(registerRos2Stages(registry));

@@ -5,8 +5,10 @@
 /// the wire under `rt/<topic>` with the types of idl/ros2) and hands them to robot_io::FrameSync
 /// (colour + registered depth + camera info + pose, by stamp). It publishes `observation` and
 /// `pose` (bridged to the rest of the graph like the simulator's), at most one frame per
-/// `publish_period_ms` (the pipeline's rate; the frames in between are thinned, not counted as
-/// refused). Refused inputs are counted in the stage's health (`rejected`) and logged with their
+/// `publish_period_ms` (the pipeline's rate). A frame that comes before its time is held and
+/// sent when the period is up; a newer one replaces it (counted `dropped`, not refused), so a
+/// faster camera is thinned to the newest frame per period and a stream at the pipeline's rate
+/// loses none. Refused inputs are counted in the stage's health (`rejected`) and logged with their
 /// reason (rate limited).
 ///
 /// Config (every key optional):
@@ -65,6 +67,8 @@ class IngestStage final : public dataflow::Stage, public dds::ParticipantUser {
   struct Readers;
   void offer(bool ready, const std::string& what, const std::string& why,
              const dataflow::TickContext& ctx);
+  /// The held frame out, once publish_period_ms has passed since the last one.
+  void publishHeldIfDue(const dataflow::TickContext& ctx);
   void noteRejections(const std::string& what, const std::string& why);
 
   IngestConfig config_;
@@ -73,7 +77,11 @@ class IngestStage final : public dataflow::Stage, public dds::ParticipantUser {
   std::unique_ptr<Readers> readers_;
   dataflow::Publisher<dataflow::ObservationMsg> observations_;
   dataflow::Publisher<dataflow::PoseMsg> poses_;
-  dataflow::ObservationMsg scratch_;  ///< a thinned frame goes here
+  dataflow::ObservationMsg scratch_;  ///< a frame that cannot be held (pool exhausted) goes here
+  /// The newest complete frame not yet published (a newer one replaces it, counted dropped):
+  /// frames are thinned to the pipeline's rate without losing one of a stream at that rate.
+  dataflow::Loan<dataflow::ObservationMsg> held_;
+  std::int64_t held_stamp_ns_ = 0;
   std::uint64_t seq_ = 0;
   std::uint64_t rejected_seen_ = 0;
   std::int64_t last_publish_ns_ = 0;
