@@ -85,19 +85,37 @@ std::int8_t sCombOccupancy(float s, double s_min, double s_max) noexcept {
 Expected<OutputConfig> parseOutputConfig(graph::ConfigFields& f) {
   OutputConfig c;
   robot_io::PathFollowerConfig& p = c.follower;
-  std::string base = robot_io::baseKindName(p.base);
-  for (Status s :
-       {f.get("frame_id", c.frame_id), f.get("navigable", c.navigable_topic),
-        f.get("s_comb", c.s_comb_topic), f.get("path", c.path_topic),
-        f.get("cmd_vel", c.cmd_vel_topic), f.get("candidates", c.candidates_topic),
-        f.get("status", c.status_topic), f.get("s_comb_min", c.s_comb_min),
-        f.get("s_comb_max", c.s_comb_max), f.get("marker_scale_m", c.marker_scale_m),
-        f.get("pose_timeout_ms", c.pose_timeout_ms), f.get("base", base),
-        f.get("max_linear_mps", p.max_linear_mps), f.get("max_angular_radps", p.max_angular_radps),
-        f.get("max_lateral_mps", p.max_lateral_mps), f.get("lookahead_m", p.lookahead_m),
-        f.get("goal_tolerance_m", p.goal_tolerance_m), f.get("heading_gain", p.heading_gain),
-        f.get("rotate_in_place_rad", p.rotate_in_place_rad)}) {
+  std::string base = robot_io::baseKindName(p.base), drive = "path";
+  for (Status s : {f.get("frame_id", c.frame_id),
+                   f.get("navigable", c.navigable_topic),
+                   f.get("s_comb", c.s_comb_topic),
+                   f.get("path", c.path_topic),
+                   f.get("cmd_vel", c.cmd_vel_topic),
+                   f.get("candidates", c.candidates_topic),
+                   f.get("status", c.status_topic),
+                   f.get("s_comb_min", c.s_comb_min),
+                   f.get("s_comb_max", c.s_comb_max),
+                   f.get("marker_scale_m", c.marker_scale_m),
+                   f.get("pose_timeout_ms", c.pose_timeout_ms),
+                   f.get("base", base),
+                   f.get("max_linear_mps", p.max_linear_mps),
+                   f.get("max_angular_radps", p.max_angular_radps),
+                   f.get("max_lateral_mps", p.max_lateral_mps),
+                   f.get("lookahead_m", p.lookahead_m),
+                   f.get("goal_tolerance_m", p.goal_tolerance_m),
+                   f.get("heading_gain", p.heading_gain),
+                   f.get("rotate_in_place_rad", p.rotate_in_place_rad),
+                   f.get("drive", drive),
+                   f.get("forward_step_m", c.forward_step_m),
+                   f.get("turn_step_deg", c.turn_step_deg)}) {
     if (!s) return s;
+  }
+  if (drive != "path" && drive != "actions") {
+    return bad(f.where(), "drive must be path or actions, not '" + drive + "'");
+  }
+  c.drive_actions = drive == "actions";
+  if (!(c.forward_step_m > 0.0) || !(c.turn_step_deg > 0.0)) {
+    return bad(f.where(), "forward_step_m and turn_step_deg must be > 0");
   }
   if (base == "differential") {
     p.base = robot_io::BaseKind::kDifferential;
@@ -207,6 +225,9 @@ Status OutputStage::connect(Bus& bus) {
   }
   if (follower) {
     if (Status s = bus.subscribe(pose_in_, topics::kPose, Delivery::kLatest); !s) return s;
+  }
+  if (follower && c.drive_actions) {
+    if (Status s = bus.subscribe(action_in_, topics::kAction, Delivery::kLatest); !s) return s;
   }
   return Status::ok();
 }
@@ -362,6 +383,43 @@ void OutputStage::takePose(std::int64_t now_ns) {
   b.pose_at_ns = now_ns;
 }
 
+void OutputStage::takeAction(std::int64_t now_ns) {
+  MessageRef<ActionMsg> m = action_in_.take();
+  if (!m || m->action_id <= action_id_) return;
+  action_id_ = m->action_id;
+  const robot_io::PathFollowerConfig& lim = config_.follower;
+  robot_io::VelocityCommand cmd;
+  double duration_s = 0.0;
+  switch (m->kind) {
+    case ActionKind::kStop:
+      break;
+    case ActionKind::kMoveForward:
+      cmd.vx_mps = lim.max_linear_mps;
+      duration_s = config_.forward_step_m / lim.max_linear_mps;
+      break;
+    case ActionKind::kTurnLeft:
+    case ActionKind::kTurnRight:
+      cmd.wz_radps = (m->kind == ActionKind::kTurnLeft ? 1.0 : -1.0) * lim.max_angular_radps;
+      duration_s = config_.turn_step_deg * M_PI / 180.0 / lim.max_angular_radps;
+      break;
+    case ActionKind::kVelocity:
+      if (!finite(m->linear_mps, m->angular_radps) || !std::isfinite(m->duration_s) ||
+          m->duration_s < 0.0 || std::abs(m->linear_mps) > lim.max_linear_mps ||
+          std::abs(m->angular_radps) > lim.max_angular_radps) {
+        reject("action", Status(ErrorCode::kInvalidArgument,
+                                "a velocity action outside the limits or not finite"));
+        return;
+      }
+      cmd.vx_mps = m->linear_mps;
+      cmd.wz_radps = m->angular_radps;
+      duration_s = m->duration_s;
+      break;
+  }
+  action_command_ = cmd;
+  action_until_ns_ = now_ns + static_cast<std::int64_t>(duration_s * 1e9);
+  have_action_ = true;
+}
+
 void OutputStage::takeCandidates() {
   MessageRef<CandidatesMsg> m = candidates_in_.take();
   if (!m) return;
@@ -466,7 +524,11 @@ void OutputStage::publishCommand(std::int64_t now_ns) {
   Buffers& b = *buf_;
   const auto timeout_ns = static_cast<std::int64_t>(config_.pose_timeout_ms * 1e6);
   const bool old_query = b.have_status && b.status_query > b.path_query;
-  if (b.have_pose && now_ns - b.pose_at_ns <= timeout_ns && !b.hold && !old_query) {
+  const bool pose_fresh = b.have_pose && now_ns - b.pose_at_ns <= timeout_ns;
+  if (config_.drive_actions) {
+    command_ =
+        pose_fresh && now_ns < action_until_ns_ ? action_command_ : robot_io::VelocityCommand{};
+  } else if (pose_fresh && !b.hold && !old_query) {
     command_ = robot_io::followPath(config_.follower, b.base, b.waypoints);
   } else {
     command_ = robot_io::VelocityCommand{};
@@ -541,6 +603,7 @@ void OutputStage::tick(const TickContext& ctx) {
   if (candidates_in_) takeCandidates();
   if (status_in_) takeStatus();
   if (pose_in_) takePose(ctx.now_ns);
+  if (action_in_) takeAction(ctx.now_ns);
 
   if (b.layers_new && !c.navigable_topic.empty()) publishNavigable();
   // S_comb again when new windows or layers (unknown cells, the cell size) came.
@@ -556,7 +619,9 @@ void OutputStage::tick(const TickContext& ctx) {
   b.candidates_new = false;
   if (b.status_new) publishStatus();
   b.status_new = false;
-  if (!c.cmd_vel_topic.empty() && b.have_path) publishCommand(ctx.now_ns);
+  if (!c.cmd_vel_topic.empty() && (c.drive_actions ? have_action_ : b.have_path)) {
+    publishCommand(ctx.now_ns);
+  }
 }
 
 Status registerRos2OutputStages(graph::StageRegistry& registry) {

@@ -100,6 +100,7 @@ struct OutputRig {
   dataflow::Publisher<dataflow::CandidatesMsg> candidates;
   dataflow::Publisher<dataflow::MissionStatusMsg> status;
   dataflow::Publisher<dataflow::PoseMsg> pose;
+  dataflow::Publisher<dataflow::ActionMsg> action;
 
   ::testing::AssertionResult setUp(const std::string& yaml) {
     auto d = joinTestDomain();
@@ -117,6 +118,7 @@ struct OutputRig {
                      bus.advertise(candidates, topics::kCandidates, "test"),
                      bus.advertise(status, topics::kMissionStatus, "test"),
                      bus.advertise(pose, topics::kPose, "test"),
+                     bus.advertise(action, topics::kAction, "test"),
                      dataflow::connectStage(*stage, bus), stage->useParticipant(dom.participant)}) {
       if (!s) return ::testing::AssertionFailure() << s.toString();
     }
@@ -520,6 +522,95 @@ TEST(Ros2Output, CmdVelFollowsThePathFromTheBasePose) {
     rig.pose.publish(std::move(m));
   }
   rig.tick(t0 + 700'000'000);
+  EXPECT_EQ(rig.rejected(), rejected + 1);
+}
+
+// drive: actions: the mission's discrete steps as velocities for their durations (forward 0.25 m
+// at 0.4 m/s = 0.625 s; a turn of 15 deg at 0.8 rad/s = 0.327 s), zero after them.
+TEST(Ros2Output, CmdVelExecutesTheMissionsActionsForTheirDurations) {
+  OutputRig rig;
+  ASSERT_TRUE(rig.setUp(
+      "{cmd_vel: /cmd, path: '', status: '', drive: actions, max_linear_mps: 0.4,"
+      " max_angular_radps: 0.8, forward_step_m: 0.25, turn_step_deg: 15, pose_timeout_ms: 5000}"));
+  auto cmd = RosReader<geometry_msgs_msg_dds__Twist_>::make(rig.p(), "rt/cmd", false);
+  ASSERT_TRUE(cmd.matched());
+  auto next = [&]() -> std::optional<std::array<double, 2>> {
+    const auto* t = cmd.next(rig.p());
+    if (t == nullptr) return std::nullopt;
+    return std::array<double, 2>{t->linear.x, t->angular.z};
+  };
+  auto act = [&](std::uint64_t id, dataflow::ActionKind kind) {
+    auto m = rig.action.loan();
+    ASSERT_TRUE(m);
+    m->action_id = id;
+    m->kind = kind;
+    rig.action.publish(std::move(m));
+  };
+  {
+    auto m = rig.pose.loan();
+    ASSERT_TRUE(m);
+    m->T_W_C = Eigen::Matrix4d::Identity();
+    rig.pose.publish(std::move(m));
+  }
+  const std::int64_t t0 = runtime::monotonicNowNs();
+  rig.tick(t0);  // no action yet: nothing sent
+  EXPECT_EQ(cmd.drain(), 0);
+  act(1, dataflow::ActionKind::kMoveForward);
+  rig.tick(t0);
+  auto c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(*c, (std::array<double, 2>{0.4, 0.0}));
+  rig.tick(t0 + 624'000'000);  // still within 0.625 s
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ((*c)[0], 0.4);
+  rig.tick(t0 + 626'000'000);  // the step is done
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(*c, (std::array<double, 2>{0.0, 0.0}));
+  const std::int64_t t1 = t0 + 1'000'000'000;
+  act(2, dataflow::ActionKind::kTurnRight);
+  rig.tick(t1);
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(*c, (std::array<double, 2>{0.0, -0.8}));
+  const double turn_s = 15.0 * std::numbers::pi / 180.0 / 0.8;  // 0.3272 s
+  rig.tick(t1 + static_cast<std::int64_t>((turn_s - 0.001) * 1e9));
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ((*c)[1], -0.8);
+  rig.tick(t1 + static_cast<std::int64_t>((turn_s + 0.001) * 1e9));
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ((*c)[1], 0.0);
+  // The same action again (a re-delivery) is not executed twice; a stop is zero at once.
+  act(2, dataflow::ActionKind::kTurnLeft);
+  rig.tick(t1 + 400'000'000);
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ((*c)[1], 0.0);
+  act(3, dataflow::ActionKind::kTurnLeft);
+  rig.tick(t1 + 500'000'000);
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ((*c)[1], 0.8);
+  act(4, dataflow::ActionKind::kStop);
+  rig.tick(t1 + 510'000'000);
+  c = next();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(*c, (std::array<double, 2>{0.0, 0.0}));
+  // A velocity action beyond the limits: refused, counted.
+  const std::uint64_t rejected = rig.rejected();
+  {
+    auto m = rig.action.loan();
+    ASSERT_TRUE(m);
+    m->action_id = 5;
+    m->kind = dataflow::ActionKind::kVelocity;
+    m->linear_mps = 3.0;
+    m->duration_s = 1.0;
+    rig.action.publish(std::move(m));
+  }
+  rig.tick(t1 + 520'000'000);
   EXPECT_EQ(rig.rejected(), rejected + 1);
 }
 

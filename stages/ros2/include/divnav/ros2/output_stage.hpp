@@ -42,12 +42,21 @@
 ///   rotate_in_place_rad: 0.785             (robot_io/path_follower.hpp)
 ///   camera_x_m, camera_y_m, camera_z_m, camera_qx, camera_qy, camera_qz, camera_qw
 ///                                # base -> camera optical frame, as ros2_ingest's
+///   drive: path | actions        # what cmd_vel executes: path (above) or the mission's discrete
+///                                # actions, each as a velocity for its duration: forward
+///                                # forward_step_m (0.25) at max_linear_mps, a turn
+///                                # turn_step_deg (15) at max_angular_radps (left positive), a
+///                                # velocity action as given; zero after it, and zero when the
+///                                # pose is older than pose_timeout_ms (the mission's own steps,
+///                                # looking around and facing an object included, as the
+///                                # simulator executes them)
 
 #include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "divnav/dataflow/action_msg.hpp"
 #include "divnav/dataflow/candidates_msg.hpp"
 #include "divnav/dataflow/layers_msg.hpp"
 #include "divnav/dataflow/map_window_msg.hpp"
@@ -77,6 +86,9 @@ struct OutputConfig {
   double pose_timeout_ms = 1000.0;
   robot_io::PathFollowerConfig follower;
   Eigen::Matrix4d T_B_C = Eigen::Matrix4d::Identity();  ///< base -> camera
+  bool drive_actions = false;                           ///< drive: actions
+  double forward_step_m = 0.25;
+  double turn_step_deg = 15.0;
 };
 
 /// Parses the keys above (unknown keys, a bad base, limits or quaternion, s_comb_max <=
@@ -106,6 +118,8 @@ class OutputStage final : public dataflow::Stage, public dds::ParticipantUser {
   void takeWindows();
   void takePath();
   void takePose(std::int64_t now_ns);
+  /// drive: actions: the newest action becomes the command until its duration is over.
+  void takeAction(std::int64_t now_ns);
   void takeCandidates();
   void takeStatus();
   void publishNavigable();
@@ -131,7 +145,12 @@ class OutputStage final : public dataflow::Stage, public dds::ParticipantUser {
   dataflow::Subscription<dataflow::CandidatesMsg> candidates_in_;
   dataflow::Subscription<dataflow::MissionStatusMsg> status_in_;
   dataflow::Subscription<dataflow::PoseMsg> pose_in_;
+  dataflow::Subscription<dataflow::ActionMsg> action_in_;  ///< drive: actions
   robot_io::VelocityCommand command_;
+  robot_io::VelocityCommand action_command_;  ///< drive: actions: the newest action's
+  std::int64_t action_until_ns_ = 0;
+  std::uint64_t action_id_ = 0;
+  bool have_action_ = false;
 };
 
 /// Registers `ros2_out` and `ros2_instructions` (instruction_stage.hpp).
