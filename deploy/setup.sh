@@ -12,6 +12,11 @@ packages=(
   libcurl4-openssl-dev libcpp-httplib-dev
   # MCAP record/replay: chunk compression and CRC-32
   libzstd-dev liblz4-dev zlib1g-dev
+  # real perception (docs/perception.md): libtorch for the TorchScript backends (an optional
+  # component, built when present), OpenBLAS (libtorch on Debian's reference BLAS is ~20x
+  # slower), python3-onnx / numpy for the tests' tiny ONNX graphs, python3-torch / torchvision
+  # for the benchmark's random-weight exports of the real architectures
+  libtorch-dev libopenblas0-pthread python3-onnx python3-numpy python3-torch python3-torchvision
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # test tools (network isolation for DDS tests; Node.js for the interop tests against

@@ -2,7 +2,7 @@
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(support)
 endif()
-foreach(module core map perception models io mcap mapping runtime language sim nav dataflow robot_io graph sim_stages mission eval bridge
+foreach(module core map query perception models io mcap mapping runtime language sim nav dataflow robot_io graph sim_stages mission eval bridge
                host)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/CMakeLists.txt)
     add_subdirectory(unit/${module})

@@ -1,4 +1,6 @@
-// `divnav map-rgbd`: the belief map's geometric layers from a recorded RGB-D sequence.
+// `divnav map-rgbd`: the belief map's layers from a recorded RGB-D sequence, with the patch
+// embeddings of an image encoder's model card (--encoder) or the stand-in colour encoder, and the
+// similarity picture of a query (--query, with --text-encoder).
 #include <spdlog/spdlog.h>
 
 #include "command_registry.hpp"
@@ -19,6 +21,14 @@ void setupMapRgbd(CLI::App& app) {
   cmd->add_option("--blur-radius", blur_radius_m, "Blur half-width in metres (0 = off)");
   cmd->add_option("--feature-dim", options.feature_dim, "Stand-in encoder dimension")
       ->check(CLI::Range(1, 4096));
+  cmd->add_option("--encoder", options.encoder_card,
+                  "Model card (YAML) of the image encoder (docs/perception.md); default: the "
+                  "stand-in colour encoder");
+  cmd->add_option("--text-encoder", options.text_encoder_card,
+                  "Model card of the text encoder in the image encoder's space (for --query)");
+  cmd->add_option("--query", options.query,
+                  "Text whose similarity picture is written (similarity.png / .tiff); needs "
+                  "--encoder and --text-encoder");
   cmd->callback([] {
     options.map = preset == "robot" ? divnav::BeliefMapConfig::realRobot()
                                     : divnav::BeliefMapConfig::simulation();
@@ -31,10 +41,14 @@ void setupMapRgbd(CLI::App& app) {
     }
     spdlog::info(
         "map-rgbd: {} of {} frames accepted, {} observed / {} explored / {} occupied cells, "
-        "{:.1f} ms per frame; wrote {}",
+        "{:.1f} ms encoding + {:.1f} ms integration per frame; wrote {}",
         result->frames_accepted, result->frames_total, result->observed_cells,
-        result->explored_cells, result->occupied_cells, result->mean_integration_ms,
-        options.out.string());
+        result->explored_cells, result->occupied_cells, result->mean_encode_ms,
+        result->mean_integration_ms, options.out.string());
+    if (!options.query.empty()) {
+      spdlog::info("map-rgbd: query '{}': largest similarity {:.3f} (similarity.png)",
+                   options.query, result->max_similarity);
+    }
   });
 }
 

@@ -69,7 +69,8 @@ NetnsLink::~NetnsLink() {
 }
 
 Status NetnsLink::setLinkUp(bool up) {
-  if (Status s = tool(ip(spec_.ns_a, {"link", "set", spec_.if_a, up ? "up" : "down"})); !s) return s;
+  if (Status s = tool(ip(spec_.ns_a, {"link", "set", spec_.if_a, up ? "up" : "down"})); !s)
+    return s;
   return up ? waitCarrier() : Status{};
 }
 

@@ -7,7 +7,7 @@ file(GLOB graph_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 divnav_library(divnav_graph
   SOURCES ${graph_sources}
   PUBLIC_DEPS divnav_dataflow divnav_map divnav_nav divnav_perception divnav_language yaml-cpp
-  PRIVATE_DEPS spdlog::spdlog)
+  PRIVATE_DEPS spdlog::spdlog divnav_models)
 # The sim seam: no source or header of the graph includes the simulator (checked at configure).
 file(GLOB graph_headers ${DIVNAV_PIPELINE_INCLUDE}/divnav/graph/*.hpp)
 foreach(f ${graph_sources} ${graph_headers})

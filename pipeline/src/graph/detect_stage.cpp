@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "divnav/dataflow/topics.hpp"
+#include "divnav/models/model_loader.hpp"
 
 namespace divnav::graph {
 
@@ -135,6 +136,25 @@ void DetectStage::tick(const TickContext& ctx) {
   health().setLastSourceSeq(o->header.source_seq);
   ++frames_;
   out_.publish(std::move(msg));
+}
+
+Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std::string name) {
+  DetectStageConfig c;
+  std::string card;
+  for (Status s :
+       {f.get("model_card", card), f.get("expected_dim", c.expected_dim),
+        f.get("max_depth_m", c.max_depth_m), f.get("min_depth_pixels", c.min_depth_pixels),
+        f.get("all_query_texts", c.all_query_texts), f.finish()}) {
+    if (!s) return s;
+  }
+  if (card.empty()) {
+    return Status(ErrorCode::kInvalidArgument, f.where() + ": backend model needs 'model_card'");
+  }
+  auto detector = models::loadDetector(card);
+  if (!detector) {
+    return Status(detector.status().code(), f.where() + ": " + detector.status().message());
+  }
+  return std::make_unique<DetectStage>(std::move(name), c, std::move(*detector));
 }
 
 }  // namespace divnav::graph

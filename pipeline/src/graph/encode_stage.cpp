@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "divnav/dataflow/topics.hpp"
+#include "divnav/models/model_loader.hpp"
 #include "divnav/perception/colour_patch_encoder.hpp"
 
 namespace divnav::graph {
@@ -59,9 +60,23 @@ void EncodeStage::tick(const TickContext& ctx) {
 
 Expected<std::unique_ptr<EncodeStage>> makeImageEncodeStage(ConfigFields& f, std::string name,
                                                             const std::string& backend) {
+  if (backend == "model") {
+    std::string card;
+    for (Status s : {f.get("model_card", card), f.finish()}) {
+      if (!s) return s;
+    }
+    if (card.empty()) {
+      return Status(ErrorCode::kInvalidArgument, f.where() + ": backend model needs 'model_card'");
+    }
+    auto encoder = models::loadPatchEncoder(card);
+    if (!encoder) {
+      return Status(encoder.status().code(), f.where() + ": " + encoder.status().message());
+    }
+    return std::make_unique<EncodeStage>(std::move(name), std::move(*encoder));
+  }
   if (backend != "colour") {
     return Status(ErrorCode::kInvalidArgument,
-                  f.where() + ": backend '" + backend + "' is not sim or colour");
+                  f.where() + ": backend '" + backend + "' is not sim, model or colour");
   }
   int rows = 24, cols = 24, dim = 768;
   std::uint64_t seed = 7;

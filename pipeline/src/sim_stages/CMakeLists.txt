@@ -5,4 +5,4 @@ file(GLOB sim_stages_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 divnav_library(divnav_sim_stages
   SOURCES ${sim_stages_sources}
   PUBLIC_DEPS divnav_graph divnav_sim
-  PRIVATE_DEPS spdlog::spdlog)
+  PRIVATE_DEPS spdlog::spdlog divnav_models)

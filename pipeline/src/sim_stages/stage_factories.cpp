@@ -11,6 +11,7 @@
 #include "divnav/graph/encode_stage.hpp"
 #include "divnav/graph/stage_registry.hpp"
 #include "divnav/graph/validate_stage.hpp"
+#include "divnav/models/model_loader.hpp"
 #include "divnav/sim_stages/sim_stage.hpp"
 #include "divnav/sim_stages/simulated_stages.hpp"
 
@@ -157,12 +158,19 @@ StagePtr makeEncode(const YAML::Node& n) {
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }
 
-// detect: scene_seed, scene_path, expected_dim, max_depth_m, min_depth_pixels, all_query_texts,
+// detect: backend (sim | model: model_card; detect_stage.hpp); sim: scene_seed, scene_path,
+// expected_dim, max_depth_m, min_depth_pixels, all_query_texts,
 //         max_recall, confusion_probability, false_positive_rate, seed
 StagePtr makeDetect(const YAML::Node& n) {
   ConfigFields f(n, "stage 'detect'");
-  std::string name;
-  if (Status s = readName(f, "detect", name); !s) return s;
+  std::string name, backend = "sim";
+  if (Status s = all({readName(f, "detect", name), f.get("backend", backend)}); !s) return s;
+  if (backend == "model") {
+    auto stage = makeModelDetectStage(f, name);
+    if (!stage) return stage.status();
+    return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
+  }
+  if (backend != "sim") return bad(f.where(), "backend '" + backend + "' is not sim or model");
   auto scene = sharedScene(f);
   if (!scene) return scene.status();
   DetectStageConfig c;
@@ -182,20 +190,35 @@ StagePtr makeDetect(const YAML::Node& n) {
 }
 
 // decompose: backend (rules|lvlm), synchronous, language_dir, lexicon_path, lvlm_url, lvlm_model,
-//            lvlm_api_key_env, lvlm_timeout_ms, lvlm_max_attempts; text encoder (simulated):
-//            scene_seed, scene_path, dim, space_seed (the encode stage's values)
+//            lvlm_api_key_env, lvlm_timeout_ms, lvlm_max_attempts; text_encoder (sim | model);
+//            model: text_encoder_card (a model card, models/model_loader.hpp); sim: scene_seed,
+//            scene_path, dim, space_seed (the encode stage's values)
 StagePtr makeDecompose(const YAML::Node& n) {
   ConfigFields f(n, "stage 'decompose'");
-  std::string name;
-  if (Status s = readName(f, "decompose", name); !s) return s;
-  auto scene = sharedScene(f);
-  if (!scene) return scene.status();
+  std::string name, text_encoder = "sim", text_card;
+  if (Status s = all({readName(f, "decompose", name), f.get("text_encoder", text_encoder),
+                      f.get("text_encoder_card", text_card)});
+      !s) {
+    return s;
+  }
+  if (text_encoder != "sim" && text_encoder != "model") {
+    return bad(f.where(), "text_encoder '" + text_encoder + "' is not sim or model");
+  }
+  if ((text_encoder == "model") != !text_card.empty()) {
+    return bad(f.where(), "text_encoder model goes with 'text_encoder_card' (and only it)");
+  }
+  std::shared_ptr<const sim::Scene> scene;
+  if (text_encoder == "sim") {
+    auto shared = sharedScene(f);
+    if (!shared) return shared.status();
+    scene = std::move(*shared);
+  }
   DecomposeStageConfig c;
   sim::SimEncoderConfig enc;
   std::string backend = "rules";
   Status s = all({f.get("backend", backend), f.get("synchronous", c.synchronous),
                   f.get("language_dir", c.language_dir), f.get("lexicon_path", c.lexicon_path),
-                  readLvlm(f, c.lvlm), readEncoder(f, enc), f.finish()});
+                  readLvlm(f, c.lvlm), scene ? readEncoder(f, enc) : Status::ok(), f.finish()});
   if (!s) return s;
   if (backend == "rules") {
     c.backend = DecomposeBackend::kRules;
@@ -204,7 +227,14 @@ StagePtr makeDecompose(const YAML::Node& n) {
   } else {
     return bad(f.where(), "backend '" + backend + "' is not rules or lvlm");
   }
-  auto stage = makeSimDecomposeStage(name, c, *scene, enc);
+  if (!scene) {
+    auto text = models::loadTextEncoder(text_card);
+    if (!text) return bad(f.where(), text.status().message());
+    auto stage = DecomposeStage::create(name, c, std::shared_ptr<TextEncoder>(std::move(*text)));
+    if (!stage) return stage.status();
+    return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
+  }
+  auto stage = makeSimDecomposeStage(name, c, scene, enc);
   if (!stage) return stage.status();
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }

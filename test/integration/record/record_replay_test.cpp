@@ -4,21 +4,30 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "dds_test_support.hpp"
 #include "divnav/bridge/bridge.hpp"
+#include "divnav/dataflow/bus.hpp"
+#include "divnav/dataflow/instruction_msg.hpp"
+#include "divnav/dataflow/topics.hpp"
 #include "divnav/dds/topic.hpp"
 #include "divnav/dds/writer.hpp"
+#include "divnav/graph/stage_registry.hpp"
 #include "divnav/mcap/mcap_reader.hpp"
 #include "divnav/mcap/mcap_writer.hpp"
 #include "divnav/record/recorder.hpp"
 #include "divnav/record/replayer.hpp"
 #include "divnav/record/ros2_catalog.hpp"
+#include "divnav/ros2/ingest_stage.hpp"
+#include "divnav/runtime/clock.hpp"
 #include "nav_msgs.h"
 
 namespace divnav::record {
@@ -382,6 +391,97 @@ TEST(RecordReplay, AnUnknownRos2TypeIsRefusedNamingTheKnownOnes) {
   ro.ros2_topics = {"no_type_given"};
   EXPECT_FALSE(Recorder::start(dom->participant, ro));
   fs::remove(ro.out_path);
+}
+
+}  // namespace
+}  // namespace divnav::record
+
+namespace divnav::record {
+namespace {
+
+// An MCAP written by Foxglove's own writer (@mcap/core, test/node/mcap_check.js `write`: 50
+// std_msgs/String messages made by hand as ROS 2 CDR, on /chatter and /other) replays through
+// `replay` into the pipeline: the ros2_instructions stage on /chatter turns every one of its
+// messages into an instruction, in order. Skipped, saying why, without Node.js or the packages.
+TEST(RecordReplay, AFoxgloveWrittenRos2FileReplaysIntoTheInstructionStage) {
+  const fs::path node_dir = fs::path(DIVNAV_SOURCE_DIR) / "test" / "node";
+  if (access("/usr/bin/node", X_OK) != 0 || !fs::exists(node_dir / "node_modules" / "@mcap")) {
+    GTEST_SKIP() << "Node.js or test/node's packages missing: run deploy/setup.sh";
+  }
+  const fs::path file = temp("foxglove_chatter.mcap"), expect = temp("foxglove_chatter.json");
+  const std::string cmd = "cd '" + node_dir.string() + "' && /usr/bin/node mcap_check.js write '" +
+                          file.string() + "' '" + expect.string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  // What Foxglove wrote on /chatter, in order (the CDR string after the 8-byte header).
+  std::vector<std::string> want;
+  {
+    std::ifstream in(expect);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    int chatter = -1;
+    for (const auto& c : j.at("channels")) {
+      if (c.at("topic") == "/chatter") chatter = c.at("id").get<int>();
+    }
+    ASSERT_GE(chatter, 0);
+    for (const auto& m : j.at("messages")) {
+      if (m.at("channel_id").get<int>() != chatter) continue;
+      const std::string hex = m.at("data_hex").get<std::string>();
+      std::string text;
+      for (std::size_t i = 16; i + 2 <= hex.size(); i += 2) {
+        const char c = static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16));
+        if (c == '\0') break;
+        text.push_back(c);
+      }
+      want.push_back(text);
+    }
+  }
+  ASSERT_GT(want.size(), 20u);
+
+  auto dom = joinTestDomain();
+  ASSERT_TRUE(dom) << dom.status().toString();
+  graph::StageRegistry registry;
+  ASSERT_TRUE(ros2::registerRos2Stages(registry));
+  auto made = registry.create("ros2_instructions", YAML::Load("{topic: /chatter}"));
+  ASSERT_TRUE(made) << made.status().toString();
+  dataflow::Bus bus;
+  dataflow::Subscription<dataflow::InstructionMsg> out;
+  ASSERT_TRUE(dataflow::connectStage(**made, bus));
+  ASSERT_TRUE(bus.subscribe(out, dataflow::topics::kInstruction, dataflow::Delivery::kQueue));
+  bus.freeze();
+  auto* user = dynamic_cast<dds::ParticipantUser*>(made->get());
+  ASSERT_NE(user, nullptr);
+  ASSERT_TRUE(user->useParticipant(dom->participant));
+  ASSERT_TRUE((*made)->start());
+
+  std::atomic<bool> done{false};
+  Expected<ReplayResult> result = Status(ErrorCode::kInternal, "not run");
+  std::thread replayer([&] {
+    ReplayOptions o;
+    o.in_path = file.string();
+    o.rate = 0.05;  // the recorded 1 ms spacing becomes 20 ms: the stage keeps up
+    o.topics = {"/chatter"};
+    result = replay(dom->participant, o);
+    done = true;
+  });
+  std::vector<std::string> got;
+  std::vector<std::uint64_t> ids;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < until && got.size() < want.size()) {
+    (*made)->tick({0, runtime::monotonicNowNs(), 0, false});
+    while (auto m = out.take()) {
+      got.push_back(m->text);
+      ids.push_back(m->query_id);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  replayer.join();
+  ASSERT_TRUE(result) << result.status().toString();
+  EXPECT_EQ(result->published.at("/chatter"), want.size());
+  EXPECT_EQ(result->rejected, 0u);
+  EXPECT_EQ(result->skipped.count("/other"), 1u);  // not asked for
+  EXPECT_EQ(got, want);
+  for (std::size_t i = 1; i < ids.size(); ++i) EXPECT_EQ(ids[i], ids[i - 1] + 1);
+  fs::remove(file);
+  fs::remove(expect);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "divnav/dataflow/query_set_msg.hpp"
 #include "divnav/dataflow/stage.hpp"
 #include "divnav/graph/query_inbox.hpp"
+#include "divnav/graph/stage_registry.hpp"
 #include "divnav/perception/detector.hpp"
 
 namespace divnav::graph {
@@ -63,5 +64,11 @@ class DetectStage final : public dataflow::Stage {
   std::vector<float> depth_scratch_;
   std::uint64_t frames_ = 0;
 };
+
+/// The detect stage of a model-card detector (backend: model; models/model_loader.hpp), from
+/// the rest of its config (`f` has read name and backend): model_card, expected_dim, max_depth_m,
+/// min_depth_pixels, all_query_texts. The boxes go through the same path as the simulated
+/// detector's (position from depth, the mission's consensus filter on S_comb).
+Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std::string name);
 
 }  // namespace divnav::graph
