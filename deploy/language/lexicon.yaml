@@ -203,3 +203,78 @@ demands:
 # rule-based decomposer cannot answer it alone.
 demand_cues: ["i need to", "i want to", "i need something", "i'm", "i am", "help", "i feel",
               "the room is"]
+
+# --- Optional keys (issue 17). A lexicon without them behaves as before this issue. ---
+
+# Words that do not occur in an object name but in a sentence (pronouns, question words, modal and
+# auxiliary verbs). A primary target phrase that contains one is leftover words of a sentence the
+# rules did not understand ("phone is dead where can i charge"): the `needs` below are tried, and
+# if none matches the decomposition says "not understood" instead of searching for the phrase.
+# Nouns that look like these words are left out on purpose ("can": trash can, watering can).
+clause_words: ["i", "i'd", "i'm", "i've", "i'll", "im", "me", "we", "we're", "you", "you're",
+               "he", "she", "they", "could", "would", "should", "will", "shall", "must",
+               "want", "wants", "wanna", "need", "needs", "like", "where", "how", "what",
+               "why", "when", "do", "does", "did", "don't", "doesn't", "can't", "cannot",
+               "have", "has", "had", "am", "be", "been", "is", "are", "was", "were", "it",
+               "it's", "there's", "let's", "to", "help", "feel", "feels", "feeling", "gonna", "got",
+               "get", "going", "please", "something", "anything", "somewhere"]
+
+# Needs -> objects (paper: T_impl), the wider demand lexicon. Used only when the phrase rules above
+# do not understand the instruction (its primary would contain a clause word), so instructions
+# they already understand are decomposed exactly as before. Each entry: `word_sets`, any of which
+# matches when all its words occur in the instruction in any order ("phone dead" matches "my phone
+# is dead"); a word matches itself and its plural; a word ending in "*" matches every word that
+# starts with it ("charg*": charge, charging, charger). The most specific match (most words) wins;
+# ties go to the earlier entry. `object` becomes the primary target (kind implied).
+needs:
+  - {word_sets: ["phone dead", "battery low", "battery empty", "battery dying", "charg*"],
+     object: "charger"}
+  - {word_sets: ["read* bed", "read* bit", "read* night", "read* while", "read* novel",
+                 "read* magazine", "finish* chapter", "bedtime story"], object: "book"}
+  - {word_sets: ["cook*", "pasta", "fry*", "boil* egg*", "make* soup"], object: "stove"}
+  - {word_sets: ["heat* up", "warm* up leftover*", "reheat*", "popcorn"], object: "microwave"}
+  - {word_sets: ["wrinkl*", "iron*", "crease*"], object: "iron"}
+  - {word_sets: ["laundry", "wash* clothes", "dirty clothes", "wash* shirt*"],
+     object: "washing machine"}
+  - {word_sets: ["clothes dry*", "dry* clothes", "dry* laundry"], object: "dryer"}
+  - {word_sets: ["listen* music", "play* song*", "listen* radio", "podcast*"], object: "speaker"}
+  - {word_sets: ["wake* up", "wake* early", "set* alarm"], object: "alarm clock"}
+  - {word_sets: ["how i look", "check* my look*", "my hair look*", "reflection"],
+     object: "mirror"}
+  - {word_sets: ["headache", "bandage*", "plaster*", "wound*", "sprain*"],
+     object: "first aid kit"}
+  - {word_sets: ["take* bath", "soak*", "bubble bath"], object: "bathtub"}
+  - {word_sets: ["take* shower", "shower* quickly", "rinse off"], object: "shower"}
+  - {word_sets: ["milk cold", "keep* cold", "cold drink", "starv*", "store* leftover*",
+                 "ice cream", "chill* drink*"], object: "refrigerator"}
+  - {word_sets: ["print*", "copy* document*", "scan* document*"], object: "printer"}
+  - {word_sets: ["video game*", "watch* movie", "watch* film", "watch* show", "watch* match",
+                 "see* match", "cartoon*"], object: "television"}
+  - {word_sets: ["hair mess", "brush* hair", "comb* hair", "tangled hair"], object: "hairbrush"}
+  - {word_sets: ["cut* paper", "cut* string", "cut* tape", "cut* ribbon"], object: "scissors"}
+  - {word_sets: ["bak*", "roast*", "cake"], object: "oven"}
+  - {word_sets: ["toast*", "bread crispy"], object: "toaster"}
+  - {word_sets: ["boil* water", "make* tea", "kettle"], object: "kettle"}
+  - {word_sets: ["wash* dishes", "dirty dishes", "load* dishes", "clean* plates"],
+     object: "dishwasher"}
+  - {word_sets: ["sweep*", "crumbs floor", "dusty floor"], object: "broom"}
+  - {word_sets: ["hang* coat", "hang* jacket", "put* coat"], object: "coat rack"}
+  - {word_sets: ["write* letter", "sign* form", "jot*", "write* shopping list"], object: "pen"}
+  - {word_sets: ["send* email", "email*", "work* computer", "online", "browse*", "homework"],
+     object: "laptop"}
+  - {word_sets: ["chilly", "shiver*", "cold night", "warm* myself"], object: "blanket"}
+  - {word_sets: ["get* rest", "exhausted", "sleep", "nap", "wiped out"], object: "bed"}
+  - {word_sets: ["feet hurt", "legs hurt", "back hurt*", "sit*"], object: "chair"}
+  - {word_sets: ["relax*", "put my feet up", "lounge*"], object: "sofa"}
+  - {word_sets: ["phone call", "ring* my", "call* someone", "call* back"], object: "phone"}
+  - {word_sets: ["spill*", "wipe* table", "wipe* counter", "dried up stain"],
+     object: "paper towel"}
+  - {word_sets: ["trash", "recycl*", "empty wrapper*", "throw* this"], object: "trash can"}
+  - {word_sets: ["baby cry*", "child cry*", "kid* scared"], object: "teddy bear"}
+  - {word_sets: ["sticky hands", "hands sticky", "rinse* hands", "wash* up"], object: "sink"}
+  - {word_sets: ["stuffy", "air room", "let air in", "let* some air", "open* window"],
+     object: "window"}
+  - {word_sets: ["what time", "late it is", "time is it"], object: "clock"}
+  - {word_sets: ["toilet", "pee", "loo"], object: "toilet"}
+  - {word_sets: ["drink* water", "glass of water", "dehydrat*"], object: "water bottle"}
+  - {word_sets: ["brighter", "dark in here", "turn* on light*", "light up"], object: "lamp"}

@@ -17,6 +17,8 @@ constexpr std::size_t kMaxPhraseBytes = 128;
 constexpr std::array<std::string_view, 11> kKeys = {
     "version",    "relations", "negations", "command_prefixes", "determiners", "fillers",
     "attributes", "places",    "demands",   "inferred_places",  "demand_cues"};
+/// Keys added by issue 17; a lexicon without them behaves as before.
+constexpr std::array<std::string_view, 2> kOptionalKeys = {"clause_words", "needs"};
 
 bool isWordByte(unsigned char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '\'' ||
@@ -27,15 +29,24 @@ Status formatError(std::string_view origin, const std::string& what) {
   return Status(ErrorCode::kParse, "lexicon " + std::string(origin) + ": " + what);
 }
 
-/// A scalar string that tokenises to at least one word.
-Expected<Phrase> readPhrase(const YAML::Node& node, std::string_view origin,
-                            const std::string& where) {
+/// A scalar string of at most kMaxPhraseBytes.
+Expected<std::string> readPhraseText(const YAML::Node& node, std::string_view origin,
+                                     const std::string& where) {
   if (!node.IsScalar()) return formatError(origin, where + " must be a string");
-  const std::string text = node.as<std::string>();
+  std::string text = node.as<std::string>();
   if (text.size() > kMaxPhraseBytes) {
     return formatError(origin,
                        where + " is longer than " + std::to_string(kMaxPhraseBytes) + " bytes");
   }
+  return text;
+}
+
+/// A scalar string that tokenises to at least one word.
+Expected<Phrase> readPhrase(const YAML::Node& node, std::string_view origin,
+                            const std::string& where) {
+  auto read = readPhraseText(node, origin, where);
+  if (!read) return read.status();
+  const std::string& text = *read;
   Phrase words = tokenizeWords(text);
   if (words.empty()) return formatError(origin, where + " has no words: '" + text + "'");
   return words;
@@ -70,6 +81,32 @@ Expected<std::vector<std::string>> readWordList(const YAML::Node& root, const ch
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+/// A need's word set: words separated by spaces, each one word (a trailing "*" = prefix).
+Expected<std::vector<NeedWord>> readNeedWords(const YAML::Node& node, std::string_view origin,
+                                              const std::string& where) {
+  auto read = readPhraseText(node, origin, where);
+  if (!read) return read.status();
+  const std::string& text = *read;
+  std::vector<NeedWord> out;
+  std::istringstream in(text);
+  for (std::string token; in >> token;) {
+    NeedWord w;
+    if (token.size() > 1 && token.back() == '*') {
+      w.prefix = true;
+      token.pop_back();
+    }
+    const std::vector<std::string> words = tokenizeWords(token);
+    if (words.size() != 1 || words[0] != token) {
+      return formatError(
+          origin, where + ": '" + token + "' must be one lower-case word (a trailing * allowed)");
+    }
+    w.word = words[0];
+    out.push_back(std::move(w));
+  }
+  if (out.empty()) return formatError(origin, where + " has no words: '" + text + "'");
   return out;
 }
 
@@ -142,6 +179,44 @@ std::string joinWords(const std::vector<std::string>& words, std::size_t begin, 
   return out;
 }
 
+namespace {
+
+/// The list `key` of {LIST: [ITEM, ...], object: TEXT} entries (the demands, the needs), where
+/// LIST is `list_key`, each ITEM is read by `read_item(node, origin, where)` into the entry's
+/// `items` and the object phrase is joined into `object`.
+template <class Entry, class Item>
+Expected<std::vector<Entry>> readObjectEntries(
+    const YAML::Node& root, const std::string& key, const std::string& list_key,
+    std::vector<Item> Entry::*items,
+    Expected<Item> (*read_item)(const YAML::Node&, std::string_view, const std::string&),
+    std::string_view origin) {
+  const YAML::Node list = root[key];
+  if (!list.IsSequence()) return formatError(origin, "'" + key + "' must be a list");
+  std::vector<Entry> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = key + "[" + std::to_string(i) + "]";
+    const YAML::Node node = list[i];
+    if (!node.IsMap() || node.size() != 2 || !node[list_key] || !node["object"] ||
+        !node[list_key].IsSequence() || node[list_key].size() == 0) {
+      return formatError(origin, where + " must be {" + list_key + ": [TEXT, ...], object: TEXT}");
+    }
+    Entry entry;
+    for (std::size_t k = 0; k < node[list_key].size(); ++k) {
+      const std::string at = where + "." + list_key + "[" + std::to_string(k) + "]";
+      auto item = read_item(node[list_key][k], origin, at);
+      if (!item) return item.status();
+      (entry.*items).push_back(std::move(*item));
+    }
+    auto object = readPhrase(node["object"], origin, where + ".object");
+    if (!object) return object.status();
+    entry.object = joinWords(*object, 0, object->size());
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+}  // namespace
+
 Expected<Lexicon> Lexicon::loadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -170,7 +245,8 @@ Expected<Lexicon> Lexicon::fromYamlString(std::string_view yaml, std::string_vie
     if (!root.IsMap()) return formatError(origin, "the top level must be a mapping");
     for (const auto& kv : root) {
       const std::string key = kv.first.as<std::string>();
-      if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
+      if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end() &&
+          std::find(kOptionalKeys.begin(), kOptionalKeys.end(), key) == kOptionalKeys.end()) {
         return formatError(origin, "unknown key '" + key + "'");
       }
     }
@@ -227,18 +303,18 @@ Expected<Lexicon> Lexicon::fromYamlString(std::string_view yaml, std::string_vie
     if (!cues) return cues.status();
     lex.demand_cues_ = std::move(*cues);
 
-    auto determiners = readWordList(root, "determiners", origin, true);
-    if (!determiners) return determiners.status();
-    lex.determiners_ = std::move(*determiners);
-    auto fillers = readWordList(root, "fillers", origin, true);
-    if (!fillers) return fillers.status();
-    lex.fillers_ = std::move(*fillers);
-    auto attributes = readWordList(root, "attributes", origin, true);
-    if (!attributes) return attributes.status();
-    lex.attributes_ = std::move(*attributes);
-    auto places = readWordList(root, "places", origin, false);
-    if (!places) return places.status();
-    lex.places_ = std::move(*places);
+    // readWordList(root, key, origin, single_word) into `to`.
+    const auto readWords = [&](const char* key, bool single_word,
+                               std::vector<std::string>& to) -> Status {
+      auto words = readWordList(root, key, origin, single_word);
+      if (!words) return words.status();
+      to = std::move(*words);
+      return {};
+    };
+    if (Status s = readWords("determiners", true, lex.determiners_); !s) return s;
+    if (Status s = readWords("fillers", true, lex.fillers_); !s) return s;
+    if (Status s = readWords("attributes", true, lex.attributes_); !s) return s;
+    if (Status s = readWords("places", false, lex.places_); !s) return s;
 
     const YAML::Node inferred = root["inferred_places"];
     if (!inferred.IsMap()) {
@@ -253,26 +329,19 @@ Expected<Lexicon> Lexicon::fromYamlString(std::string_view yaml, std::string_vie
       lex.inferred_places_[key] = joinWords(*place, 0, place->size());
     }
 
-    const YAML::Node demands = root["demands"];
-    if (!demands.IsSequence()) return formatError(origin, "'demands' must be a list");
-    for (std::size_t i = 0; i < demands.size(); ++i) {
-      const std::string where = "demands[" + std::to_string(i) + "]";
-      const YAML::Node d = demands[i];
-      if (!d.IsMap() || d.size() != 2 || !d["triggers"] || !d["object"] ||
-          !d["triggers"].IsSequence() || d["triggers"].size() == 0) {
-        return formatError(origin, where + " must be {triggers: [TEXT, ...], object: TEXT}");
-      }
-      DemandEntry entry;
-      for (std::size_t k = 0; k < d["triggers"].size(); ++k) {
-        auto trig =
-            readPhrase(d["triggers"][k], origin, where + ".triggers[" + std::to_string(k) + "]");
-        if (!trig) return trig.status();
-        entry.triggers.push_back(std::move(*trig));
-      }
-      auto object = readPhrase(d["object"], origin, where + ".object");
-      if (!object) return object.status();
-      entry.object = joinWords(*object, 0, object->size());
-      lex.demands_.push_back(std::move(entry));
+    auto demands =
+        readObjectEntries(root, "demands", "triggers", &DemandEntry::triggers, readPhrase, origin);
+    if (!demands) return demands.status();
+    lex.demands_ = std::move(*demands);
+
+    if (root["clause_words"]) {
+      if (Status s = readWords("clause_words", true, lex.clause_words_); !s) return s;
+    }
+    if (root["needs"]) {
+      auto needs = readObjectEntries(root, "needs", "word_sets", &NeedEntry::word_sets,
+                                     readNeedWords, origin);
+      if (!needs) return needs.status();
+      lex.needs_ = std::move(*needs);
     }
     return lex;
   } catch (const YAML::Exception& e) {
@@ -285,6 +354,29 @@ bool Lexicon::isDeterminer(std::string_view word) const {
 }
 bool Lexicon::isFiller(std::string_view word) const { return containsSorted(fillers_, word); }
 bool Lexicon::isAttribute(std::string_view word) const { return containsSorted(attributes_, word); }
+bool Lexicon::isClauseWord(std::string_view word) const {
+  return containsSorted(clause_words_, word);
+}
+
+const NeedEntry* Lexicon::findNeed(const std::vector<std::string>& words) const {
+  const auto occurs = [&](const NeedWord& n) {
+    return std::any_of(words.begin(), words.end(), [&](const std::string& w) {
+      if (n.prefix) return w.size() >= n.word.size() && w.compare(0, n.word.size(), n.word) == 0;
+      return w == n.word || singularGuess(w) == n.word;
+    });
+  };
+  const NeedEntry* best = nullptr;
+  std::size_t best_size = 0;
+  for (const NeedEntry& e : needs_) {
+    for (const std::vector<NeedWord>& set : e.word_sets) {
+      if (set.size() > best_size && std::all_of(set.begin(), set.end(), occurs)) {
+        best = &e;
+        best_size = set.size();
+      }
+    }
+  }
+  return best;
+}
 
 bool Lexicon::isPlace(std::string_view text) const {
   if (containsSorted(places_, text)) return true;

@@ -70,6 +70,86 @@ bool wordsInInstruction(const std::string& text, const std::set<std::string>& in
   return true;
 }
 
+/// The reply's "relations": [{"kind", "relation", "related": [1 or 2 texts], "radius_m"}].
+/// Strict: exact keys; a known kind that is relationKindOf(relation) for a lexicon relation; each
+/// related text the text of a non-primary target of the reply under that relation; two texts for
+/// "between", one otherwise (one or two for kind "other"); radius null or in (0, 100] m; at most
+/// max_targets items; and every stated constraint of the reply (an explicit non-primary target
+/// with a relation) is in one of them.
+Expected<std::vector<RelationConstraint>> parseReplyRelations(const json& v, const Decomposition& d,
+                                                              const Lexicon& lex,
+                                                              const ReplyLimits& limits) {
+  if (!v.is_array()) return reject("relations is not an array");
+  if (v.size() > limits.max_targets) {
+    return reject("more than " + std::to_string(limits.max_targets) + " relations");
+  }
+  std::vector<RelationConstraint> out;
+  std::set<std::string> covered;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string where = "relations[" + std::to_string(i) + "]";
+    const json& r = v[i];
+    if (Status s = checkExactKeys(r, where, {"kind", "relation", "related", "radius_m"}); !s) {
+      return s;
+    }
+    RelationConstraint c;
+    if (!r.at("kind").is_string()) return reject(where + ".kind is not a string");
+    const auto kind = relationKindFromName(r.at("kind").get<std::string>());
+    if (!kind) return reject(where + ".kind is not a relation kind");
+    c.kind = *kind;
+    if (!r.at("relation").is_string()) return reject(where + ".relation is not a string");
+    const std::string relation = r.at("relation").get<std::string>();
+    if (relation.empty() || codePoints(relation) > limits.max_text_bytes ||
+        !lex.relationProximity(relation)) {
+      return reject(where + ".relation is not a known relation");
+    }
+    c.relation = joinWords(tokenizeWords(relation), 0, tokenizeWords(relation).size());
+    if (relationKindOf(c.relation) != c.kind) {
+      return reject(where + ".kind '" + std::string(relationKindName(c.kind)) +
+                    "' does not match relation '" + c.relation + "' (" +
+                    std::string(relationKindName(relationKindOf(c.relation))) + ")");
+    }
+    const json& related = r.at("related");
+    if (!related.is_array() || related.empty() || related.size() > 2) {
+      return reject(where + ".related must be an array of 1 or 2 texts");
+    }
+    const std::size_t need = c.kind == RelationKind::kBetween ? 2 : 1;
+    if (c.kind != RelationKind::kOther && related.size() != need) {
+      return reject(where + ".related must have " + std::to_string(need) + " text(s)");
+    }
+    for (std::size_t k = 0; k < related.size(); ++k) {
+      auto text = checkedText(related[k], where + ".related[" + std::to_string(k) + "]",
+                              limits.max_text_bytes);
+      if (!text) return text.status();
+      const bool is_target =
+          std::any_of(d.targets.begin(), d.targets.end(), [&](const DecomposedTarget& t) {
+            return !t.is_primary && t.text == *text && t.relation == c.relation;
+          });
+      if (!is_target) {
+        return reject(where + ": '" + *text + "' is not a target related by '" + c.relation + "'");
+      }
+      covered.insert(*text);
+      c.related.push_back(std::move(*text));
+    }
+    const json& radius = r.at("radius_m");
+    if (!radius.is_null()) {
+      if (!radius.is_number()) return reject(where + ".radius_m is not a number or null");
+      // Checked as the float it is kept as (a tiny double would round to 0).
+      const auto m = static_cast<float>(radius.get<double>());
+      if (!(m > 0.0f) || m > 100.0f) return reject(where + ".radius_m is not in (0, 100]");
+      c.radius_m = m;
+    }
+    c.mapped =
+        isMappedRelation(c.kind) && (c.kind != RelationKind::kBetween || c.related.size() == 2);
+    out.push_back(std::move(c));
+  }
+  for (const DecomposedTarget* t : statedConstraints(d)) {
+    if (covered.count(t->text) == 0) {
+      return reject("the target '" + t->text + "' (" + t->relation + ") is missing from relations");
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Expected<Decomposition> parseDecompositionReply(std::string_view content,
@@ -81,7 +161,13 @@ Expected<Decomposition> parseDecompositionReply(std::string_view content,
   const Lexicon& lex = rules_decomposer.lexicon();
   const json reply = json::parse(content.begin(), content.end(), nullptr, false);
   if (reply.is_discarded()) return reject("content is not valid JSON");
-  if (Status s = checkExactKeys(reply, "the reply", {"primary", "targets"}); !s) return s;
+  if (!reply.is_object()) return reject("the reply is not an object");
+  // "relations" (issue 17) is optional: a reply without it gets the relations derived from its
+  // targets, as the rules do.
+  json top = reply;
+  const bool has_relations = top.contains("relations");
+  if (has_relations) top.erase("relations");
+  if (Status s = checkExactKeys(top, "the reply", {"primary", "targets"}); !s) return s;
   auto primary = checkedText(reply.at("primary"), "primary", limits.max_text_bytes);
   if (!primary) return primary.status();
   const json& targets = reply.at("targets");
@@ -210,6 +296,12 @@ Expected<Decomposition> parseDecompositionReply(std::string_view content,
     }
   }
   buildQuerySet(d, limits.max_targets);
+  buildRelations(d, limits.max_targets);
+  if (has_relations) {
+    auto relations = parseReplyRelations(reply.at("relations"), d, lex, limits);
+    if (!relations) return relations.status();
+    d.relations = std::move(*relations);
+  }
   return d;
 }
 
@@ -232,6 +324,14 @@ LvlmDecomposer::LvlmDecomposer(std::unique_ptr<LvlmClient> client, RuleDecompose
     items["items"]["properties"]["relation"] = {{"type", "string"}, {"enum", relations}};
     items["items"]["properties"]["text"]["maxLength"] = limits_.max_text_bytes;
     schema_["properties"]["primary"]["maxLength"] = limits_.max_text_bytes;
+    if (schema_["properties"].contains("relations")) {
+      auto& rel = schema_["properties"]["relations"];
+      rel["maxItems"] = limits_.max_targets;
+      json stated = relations;
+      stated.erase(stated.begin());  // a relation constraint always has a relation
+      rel["items"]["properties"]["relation"] = {{"type", "string"}, {"enum", stated}};
+      rel["items"]["properties"]["related"]["items"]["maxLength"] = limits_.max_text_bytes;
+    }
   } catch (const json::exception& e) {
     spdlog::warn("decompose: schema file has an unexpected shape ({}); sent unchanged", e.what());
     schema_ = prompts_.schema;

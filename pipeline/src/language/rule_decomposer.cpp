@@ -265,6 +265,51 @@ Expected<Decomposition> RuleDecomposer::decomposeConst(std::string_view instruct
   }
   d.primary = d.targets.front().text;
 
+  // 5b. (issue 17) A primary with a clause word is leftover words of a sentence, not an object
+  // name: a need of the wider demand lexicon answers it (the same as a demand: the object is the
+  // primary, kind implied, related places kept), or the instruction is not understood. An
+  // instruction whose primary has no clause word is not affected.
+  if (!demand) {
+    const std::vector<std::string> primary_words = tokenizeWords(d.primary);
+    const auto clause =
+        std::find_if(primary_words.begin(), primary_words.end(),
+                     [&](const std::string& w) { return lexicon_.isClauseWord(w); });
+    if (clause != primary_words.end()) {
+      const NeedEntry* need = lexicon_.findNeed(words);
+      if (need == nullptr) {
+        const std::string reason = "'" + d.primary + "' is not an object name (it has '" + *clause +
+                                   "', a word of a sentence) and no demand or need of the " +
+                                   "lexicon matches the instruction";
+        Decomposition out;
+        out.instruction = std::move(d.instruction);
+        out.source = std::move(d.source);
+        out.understood = false;
+        out.not_understood_reason = reason;
+        return out;
+      }
+      d.targets.clear();
+      d.dropped.clear();
+      DecomposedTarget primary;
+      primary.text = need->object;
+      primary.kind = TargetKind::kImplied;
+      primary.is_primary = true;
+      d.targets.push_back(std::move(primary));
+      for (std::size_t i = 1; i < cleaned.size(); ++i) {
+        const RawPhrase& p = cleaned[i];
+        const std::string text = joinWords(p.words, 0, p.words.size());
+        if (p.relation.empty() || !lexicon_.isPlace(text) || text == need->object) continue;
+        DecomposedTarget t;
+        t.text = text;
+        t.kind = TargetKind::kExplicit;
+        t.relation = p.relation;
+        t.proximity = p.proximity;
+        t.attributes = attributesOf(lexicon_, p.words);
+        d.targets.push_back(std::move(t));
+      }
+      d.primary = d.targets.front().text;
+    }
+  }
+
   // 6. Inferred place for a lone object with no place named.
   if (config_.infer_places && d.targets.size() == 1 && d.dropped.empty() &&
       !lexicon_.isPlace(d.primary)) {
@@ -283,6 +328,8 @@ Expected<Decomposition> RuleDecomposer::decomposeConst(std::string_view instruct
   std::vector<DroppedTarget> early = std::move(d.dropped);
   buildQuerySet(d, config_.max_targets);
   d.dropped.insert(d.dropped.begin(), early.begin(), early.end());
+  // 8. (issue 17) The stated relations, typed; additive (Q and `dropped` are as above).
+  buildRelations(d, config_.max_targets);
   return d;
 }
 

@@ -1,7 +1,7 @@
 # Rule-based decomposer, lexicon, sanitiser: pure functions, also run under TSan.
 divnav_test(test_language
   SOURCES rule_decomposer_test.cpp lexicon_test.cpp decomposition_json_test.cpp
-    decomposition_test.cpp
+    decomposition_test.cpp relation_decomposition_test.cpp demand_phrasings_test.cpp
   DEPS divnav_language
   LABELS tsan)
 # LVLM client, decomposer and validator against a scripted cpp-httplib server on 127.0.0.1.

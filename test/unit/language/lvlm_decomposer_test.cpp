@@ -67,6 +67,73 @@ TEST(LvlmDecomposer, AcceptsAValidReply) {
             relation["enum"].end());
 }
 
+TEST(LvlmDecomposer, AcceptsAReplyWithTypedRelations) {
+  // Issue 17: the reply's "relations" (kind, related texts, stated radius) are kept; Q is as
+  // without them.
+  ScriptedServer server;
+  json reply = {
+      {"primary", "mug"},
+      {"targets",
+       {target("mug", "explicit", "", true), target("sink", "explicit", "far from", false),
+        target("table", "explicit", "on", false)}}};
+  json far = json::object();
+  far["kind"] = "far_from";
+  far["relation"] = "far from";
+  far["related"] = json::array({"sink"});
+  far["radius_m"] = 2.5;
+  json on = json::object();
+  on["kind"] = "proximity";
+  on["relation"] = "on";
+  on["related"] = json::array({"table"});
+  on["radius_m"] = nullptr;
+  reply["relations"] = json::array({far, on});
+  server.pushContent(reply.dump());
+  auto decomposer = makeDecomposer(server);
+  auto report = decomposer->decomposeWithReport("the mug on the table far from the sink");
+  ASSERT_TRUE(report.hasValue()) << report.status().toString();
+  EXPECT_TRUE(report->from_lvlm) << report->fallback_reason;
+  const Decomposition& d = report->decomposition;
+  EXPECT_EQ(d.query_set, (std::vector<std::string>{"mug", "table"}));
+  ASSERT_EQ(d.relations.size(), 2u);
+  EXPECT_EQ(d.relations[0].kind, RelationKind::kFarFrom);
+  EXPECT_EQ(d.relations[0].related, std::vector<std::string>{"sink"});
+  ASSERT_TRUE(d.relations[0].radius_m.has_value());
+  EXPECT_EQ(*d.relations[0].radius_m, 2.5f);
+  EXPECT_TRUE(d.relations[0].mapped);
+  EXPECT_EQ(d.relations[1].kind, RelationKind::kProximity);
+  // The schema sent has the lexicon's relations (without "") for the relation constraints too.
+  const json body = json::parse(server.requests().at(0).body);
+  const json& rel = body["response_format"]["json_schema"]["schema"]["properties"]["relations"];
+  EXPECT_EQ(rel["maxItems"], 8);
+  const json& names = rel["items"]["properties"]["relation"]["enum"];
+  EXPECT_NE(std::find(names.begin(), names.end(), "far from"), names.end());
+  EXPECT_EQ(std::find(names.begin(), names.end(), ""), names.end());
+}
+
+TEST(LvlmDecomposer, AMalformedRelationsReplyFallsBackToTheRules) {
+  ScriptedServer server;
+  json reply = {
+      {"primary", "mug"},
+      {"targets",
+       {target("mug", "explicit", "", true), target("sink", "explicit", "far from", false)}}};
+  json bad = json::object();
+  bad["kind"] = "proximity";  // "far from" is far_from
+  bad["relation"] = "far from";
+  bad["related"] = json::array({"sink"});
+  bad["radius_m"] = nullptr;
+  reply["relations"] = json::array({bad});
+  server.pushContent(reply.dump());
+  auto decomposer = makeDecomposer(server);
+  auto report = decomposer->decomposeWithReport("the mug far from the sink");
+  ASSERT_TRUE(report.hasValue()) << report.status().toString();
+  EXPECT_FALSE(report->from_lvlm);
+  EXPECT_NE(report->fallback_reason.find("does not match relation"), std::string::npos)
+      << report->fallback_reason;
+  EXPECT_EQ(report->decomposition.source, "rules");
+  ASSERT_EQ(report->decomposition.relations.size(), 1u);
+  EXPECT_EQ(report->decomposition.relations[0].kind, RelationKind::kFarFrom);
+}
+
 TEST(LvlmDecomposer, NonProximityReplyTargetsAreDropped) {
   ScriptedServer server;
   server.pushContent(
@@ -343,7 +410,15 @@ TEST(LvlmDecomposer, SchemaFileMatchesTheParser) {
   ASSERT_TRUE(prompts.hasValue()) << prompts.status().toString();
   const json& s = prompts->schema;
   EXPECT_EQ(s["additionalProperties"], false);
-  EXPECT_EQ(s["required"], (json{"primary", "targets"}));
+  // Issue 17: "relations" is required by the schema (strict servers need every property listed);
+  // the parser also accepts a reply without it (derived from the targets).
+  EXPECT_EQ(s["required"], (json{"primary", "targets", "relations"}));
+  const json& rel = s["properties"]["relations"]["items"];
+  EXPECT_EQ(rel["additionalProperties"], false);
+  EXPECT_EQ(rel["required"], (json{"kind", "relation", "related", "radius_m"}));
+  json kinds = json::array();
+  for (RelationKind k : kAllRelationKinds) kinds.push_back(std::string(relationKindName(k)));
+  EXPECT_EQ(rel["properties"]["kind"]["enum"], kinds);
   const json& items = s["properties"]["targets"]["items"];
   EXPECT_EQ(items["additionalProperties"], false);
   EXPECT_EQ(items["required"], (json{"text", "kind", "relation", "primary"}));

@@ -345,6 +345,13 @@ TEST(RuleDecomposer, RandomInputNeverBreaksTheInvariants) {
       EXPECT_EQ(d.status().code(), ErrorCode::kInvalidArgument) << text;
       continue;
     }
+    EXPECT_TRUE(decompositionFromJsonString(decompositionToJsonString(*d)).hasValue()) << text;
+    if (!d->understood) {  // issue 17: nothing to search for, and why
+      EXPECT_FALSE(d->not_understood_reason.empty()) << text;
+      EXPECT_TRUE(d->primary.empty() && d->targets.empty() && d->query_set.empty()) << text;
+      continue;
+    }
+    EXPECT_TRUE(d->not_understood_reason.empty()) << text;
     ASSERT_FALSE(d->query_set.empty()) << text;
     EXPECT_EQ(d->query_set.front(), d->primary) << text;
     EXPECT_FALSE(d->primary.empty()) << text;

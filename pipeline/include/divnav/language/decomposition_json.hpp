@@ -4,7 +4,14 @@
 ///   {"instruction": str, "primary": str,
 ///    "targets": [{"text": str, "kind": "explicit"|"inferred"|"implied", "relation": str,
 ///                 "proximity": bool, "primary": bool, "attributes": [str] (optional)}],
-///    "query_set": [str], "dropped": [{"text": str, "reason": str}], "source": str}
+///    "query_set": [str], "dropped": [{"text": str, "reason": str}], "source": str,
+///    "relations": [{"kind": relationKindName(), "relation": str, "related": [str] (1 or 2),
+///                   "radius_m": number in (0, 100] | null, "mapped": bool}]   (optional),
+///    "understood": bool (optional, default true), "not_understood_reason": str (optional)}
+/// Issue 17's three fields are written always and optional on input (older files parse as
+/// before). A relation's kind must be relationKindOf(relation) and `mapped` must be what the kind
+/// and the number of related texts give. Not understood: primary "", targets, query_set and
+/// relations empty, a non-empty reason; understood: no reason.
 
 #include <nlohmann/json.hpp>
 #include <string>

@@ -26,6 +26,20 @@ struct DemandEntry {
   std::string object;            ///< The implied object ("fire extinguisher").
 };
 
+/// One word of a need's word set: `word` itself (or its plural), or with `prefix` every word
+/// that starts with `word` ("charg*").
+struct NeedWord {
+  std::string word;
+  bool prefix = false;
+};
+
+/// A need and the object that meets it (issue 17, the wider demand lexicon): any of the word
+/// sets matches when all its words occur in the instruction, in any order.
+struct NeedEntry {
+  std::vector<std::vector<NeedWord>> word_sets;
+  std::string object;
+};
+
 /// Immutable after loading: every const method is thread safe.
 class Lexicon {
  public:
@@ -41,10 +55,17 @@ class Lexicon {
   const std::vector<Phrase>& commandPrefixes() const noexcept { return command_prefixes_; }
   const std::vector<DemandEntry>& demands() const noexcept { return demands_; }
   const std::vector<Phrase>& demandCues() const noexcept { return demand_cues_; }
+  /// Optional key `needs` (empty when absent).
+  const std::vector<NeedEntry>& needs() const noexcept { return needs_; }
 
   bool isDeterminer(std::string_view word) const;
   bool isFiller(std::string_view word) const;
   bool isAttribute(std::string_view word) const;
+  /// A word of a sentence, not of an object name (optional key `clause_words`: "i", "where").
+  bool isClauseWord(std::string_view word) const;
+  /// The need whose word set matches `words` (lower-case instruction words) with the most words;
+  /// ties go to the earlier entry. nullptr if none. Thread safe.
+  const NeedEntry* findNeed(const std::vector<std::string>& words) const;
   /// `text` is a place name ("living room"); a plural ("kitchens") matches too.
   bool isPlace(std::string_view text) const;
   /// Proximity flag of a relation phrase ("next to"); a negated phrase ("not near") flips the flag
@@ -67,6 +88,8 @@ class Lexicon {
   std::map<std::string, std::string, std::less<>> inferred_places_;
   std::vector<DemandEntry> demands_;
   std::vector<Phrase> demand_cues_;
+  std::vector<std::string> clause_words_;
+  std::vector<NeedEntry> needs_;
 };
 
 /// Lower-cases ASCII letters and splits on anything that is not a letter, digit, apostrophe,

@@ -27,6 +27,12 @@ struct ReplyLimits {
 /// whose words are not in the instruction (an implied primary is allowed only when the
 /// instruction is a demand); a target the instruction puts under a non-proximity relation
 /// ("not in the bathroom") that the reply relates by a proximity one.
+/// Optional "relations" (issue 17; without it they are derived from the targets as the rules do):
+/// rejected when not an array of at most max_targets exact {"kind", "relation", "related",
+/// "radius_m"} objects, a kind that is not relationKindOf(relation) of a lexicon relation, a
+/// related text that is not a non-primary target under that relation, not two texts for
+/// "between" (one for the others; one or two for "other"), a radius not null or in (0, 100] m,
+/// or a stated constraint of the reply missing from them.
 /// `rules` is the rule-based result for the same instruction (nullptr if it failed).
 /// Thread safe.
 Expected<Decomposition> parseDecompositionReply(std::string_view content,

@@ -15,7 +15,13 @@
 ///     other words pass through unchanged (fine-grained names: "birthday robot");
 ///  6. a single-object instruction that names no place gets the lexicon's inferred place
 ///     (kind inferred, relation "in");
-///  7. Q = primary + proximity targets (no duplicates); the others go to `dropped` with a reason.
+///  7. Q = primary + proximity targets (no duplicates); the others go to `dropped` with a reason;
+///  8. (issue 17) `relations`: every stated relation typed (buildRelations()); additive.
+/// Not understood (issue 17, between 5 and 6): when no demand trigger matched and the primary
+/// phrase has a clause word of the lexicon ("i", "where", "is": words of a sentence, not of an
+/// object name), the lexicon's `needs` are tried (the object becomes the primary, kind implied,
+/// related places kept); if none matches, the result has `understood = false`, the reason, and
+/// empty primary, targets, Q and relations. A primary without a clause word is never affected.
 /// Attribute decision: the primary keeps its attributes ("the blue rug" -> primary "blue rug",
 /// attributes {"blue"}), because the map is queried with CLIP text and "blue rug" is the better
 /// query; the head noun is the last word of the text.
@@ -39,7 +45,8 @@ class RuleDecomposer final : public Decomposer {
  public:
   explicit RuleDecomposer(Lexicon lexicon, RuleDecomposerConfig config = {});
 
-  /// Thread safe. Errors: kInvalidArgument (bad instruction, or no target found).
+  /// Thread safe. Errors: kInvalidArgument (bad instruction, or no target found). An instruction
+  /// that is not understood is a value with `understood == false`, not an error.
   Expected<Decomposition> decompose(std::string_view instruction) override;
   Expected<Decomposition> decomposeConst(std::string_view instruction) const;
 
