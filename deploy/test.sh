@@ -3,8 +3,11 @@
 #   1. deploy/setup.sh (apt packages)
 #   2. format check (clang-format)
 #   3. Release build, warnings as errors, full ctest
-#   4. ASan+UBSan build (gcc), full ctest
-#   5. TSan build (clang) of the concurrency tests only (ctest label "tsan", target tsan_tests)
+#   4. ASan+UBSan build (gcc), full ctest, WITHOUT the optional TorchScript component: the suite
+#      must pass without libtorch too (and the model cards say the component is not built);
+#      the release build (3) has it and runs the TorchScript tests
+#   5. TSan build (clang) of the concurrency tests only (ctest label "tsan", target tsan_tests),
+#      without the TorchScript component
 # Usage: deploy/test.sh [--quick]   (--quick: step 3 only)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,10 +43,11 @@ if ((quick)); then exit 0; fi
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   run_suite asan all -LE nosan -- -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DDIVNAV_SANITIZE=address,undefined \
-  -DDIVNAV_BUILD_BENCH=OFF
+  -DDIVNAV_BUILD_BENCH=OFF -DDIVNAV_WITH_TORCH=OFF
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
   run_suite tsan tsan_tests -L tsan -- -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DCMAKE_C_FLAGS_DEBUG="-O1 -gline-tables-only" \
   -DDIVNAV_SANITIZE=thread \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDIVNAV_BUILD_BENCH=OFF
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDIVNAV_BUILD_BENCH=OFF \
+  -DDIVNAV_WITH_TORCH=OFF
 echo "== all suites passed"
