@@ -36,9 +36,9 @@ processes:
          camera_qx: -0.5, camera_qy: 0.5, camera_qz: -0.5, camera_qw: 0.5}
   - name: perception
     stages:
-      - {type: encode, period_ms: 625, phase_ms: 0, backend: model,
+      - {type: encode, period_ms: 625, phase_ms: 0, backend: torchscript,
          model_card: /etc/divnav/models/image_encoder.yaml}
-      - {type: detect, period_ms: 625, phase_ms: 0, backend: model,
+      - {type: detect, period_ms: 625, phase_ms: 0, backend: opencv,
          model_card: /etc/divnav/models/detector.yaml}
   - name: map
     stages:

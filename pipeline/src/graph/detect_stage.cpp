@@ -138,7 +138,8 @@ void DetectStage::tick(const TickContext& ctx) {
   out_.publish(std::move(msg));
 }
 
-Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std::string name) {
+Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std::string name,
+                                                            const std::string& backend) {
   DetectStageConfig c;
   std::string card;
   for (Status s :
@@ -148,7 +149,11 @@ Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std
     if (!s) return s;
   }
   if (card.empty()) {
-    return Status(ErrorCode::kInvalidArgument, f.where() + ": backend model needs 'model_card'");
+    return Status(ErrorCode::kInvalidArgument,
+                  f.where() + ": backend " + backend + " needs 'model_card'");
+  }
+  if (Status s = models::checkCardBackend(card, backend); !s) {
+    return Status(s.code(), f.where() + ": " + s.message());
   }
   auto detector = models::loadDetector(card);
   if (!detector) {

@@ -60,13 +60,17 @@ void EncodeStage::tick(const TickContext& ctx) {
 
 Expected<std::unique_ptr<EncodeStage>> makeImageEncodeStage(ConfigFields& f, std::string name,
                                                             const std::string& backend) {
-  if (backend == "model") {
+  if (backend == "model" || backend == "torchscript" || backend == "opencv") {
     std::string card;
     for (Status s : {f.get("model_card", card), f.finish()}) {
       if (!s) return s;
     }
     if (card.empty()) {
-      return Status(ErrorCode::kInvalidArgument, f.where() + ": backend model needs 'model_card'");
+      return Status(ErrorCode::kInvalidArgument,
+                    f.where() + ": backend " + backend + " needs 'model_card'");
+    }
+    if (Status s = models::checkCardBackend(card, backend); !s) {
+      return Status(s.code(), f.where() + ": " + s.message());
     }
     auto encoder = models::loadPatchEncoder(card);
     if (!encoder) {
@@ -75,8 +79,9 @@ Expected<std::unique_ptr<EncodeStage>> makeImageEncodeStage(ConfigFields& f, std
     return std::make_unique<EncodeStage>(std::move(name), std::move(*encoder));
   }
   if (backend != "colour") {
-    return Status(ErrorCode::kInvalidArgument,
-                  f.where() + ": backend '" + backend + "' is not sim, model or colour");
+    return Status(
+        ErrorCode::kInvalidArgument,
+        f.where() + ": backend '" + backend + "' is not sim, torchscript, opencv, model or colour");
   }
   int rows = 24, cols = 24, dim = 768;
   std::uint64_t seed = 7;

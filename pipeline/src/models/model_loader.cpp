@@ -76,4 +76,18 @@ Expected<std::unique_ptr<TextEncoder>> loadTextEncoder(const std::string& card_p
 #endif
 }
 
+Status checkCardBackend(const std::string& card_path, const std::string& backend) {
+  if (backend != "model" && backend != "torchscript" && backend != "opencv") {
+    return {ErrorCode::kInvalidArgument,
+            "backend '" + backend + "' is not model, torchscript or opencv"};
+  }
+  auto card = loadModelCard(card_path);
+  if (!card) return card.status();
+  if (backend != "model" && backend != toString(card->backend)) {
+    return {ErrorCode::kInvalidArgument, "backend " + backend + ", but model card " + card_path +
+                                             " is for " + toString(card->backend)};
+  }
+  return Status::ok();
+}
+
 }  // namespace divnav::models

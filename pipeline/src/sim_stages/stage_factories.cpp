@@ -138,8 +138,8 @@ StagePtr makeSim(const YAML::Node& n) {
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }
 
-// encode: backend (sim | colour; encode_stage.hpp); sim: scene_seed, scene_path, dim, grid_rows,
-// grid_cols, patch_noise, space_seed, noise_seed
+// encode: backend (sim | torchscript | model | colour; encode_stage.hpp); sim: scene_seed,
+// scene_path, dim, grid_rows, grid_cols, patch_noise, space_seed, noise_seed
 StagePtr makeEncode(const YAML::Node& n) {
   ConfigFields f(n, "stage 'encode'");
   std::string name, backend = "sim";
@@ -158,19 +158,21 @@ StagePtr makeEncode(const YAML::Node& n) {
   return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
 }
 
-// detect: backend (sim | model: model_card; detect_stage.hpp); sim: scene_seed, scene_path,
-// expected_dim, max_depth_m, min_depth_pixels, all_query_texts,
+// detect: backend (sim | torchscript | opencv | model: model_card; detect_stage.hpp); sim:
+// scene_seed, scene_path, expected_dim, max_depth_m, min_depth_pixels, all_query_texts,
 //         max_recall, confusion_probability, false_positive_rate, seed
 StagePtr makeDetect(const YAML::Node& n) {
   ConfigFields f(n, "stage 'detect'");
   std::string name, backend = "sim";
   if (Status s = all({readName(f, "detect", name), f.get("backend", backend)}); !s) return s;
-  if (backend == "model") {
-    auto stage = makeModelDetectStage(f, name);
+  if (backend == "model" || backend == "torchscript" || backend == "opencv") {
+    auto stage = makeModelDetectStage(f, name, backend);
     if (!stage) return stage.status();
     return StagePtr(std::unique_ptr<dataflow::Stage>(std::move(*stage)));
   }
-  if (backend != "sim") return bad(f.where(), "backend '" + backend + "' is not sim or model");
+  if (backend != "sim") {
+    return bad(f.where(), "backend '" + backend + "' is not sim, torchscript, opencv or model");
+  }
   auto scene = sharedScene(f);
   if (!scene) return scene.status();
   DetectStageConfig c;

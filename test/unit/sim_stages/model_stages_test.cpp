@@ -95,7 +95,7 @@ def encode_image(self, x):
     return torch.adaptive_avg_pool2d(x, [2, 2])
 )");
   m.save(path("image.pt"));
-  auto stage = make("encode", "{backend: model, model_card: " + path("image.yaml") + "}");
+  auto stage = make("encode", "{backend: torchscript, model_card: " + path("image.yaml") + "}");
   ASSERT_TRUE(stage) << stage.status().toString();
   Bus bus;
   Publisher<ObservationMsg> obs;
@@ -180,8 +180,14 @@ def forward(self, x):
     return self.head + 0.0 * x.mean()
 )");
   m.save(path("detector.pt"));
-  auto stage = make("detect", "{backend: model, model_card: " + path("detector.yaml") + "}");
+  auto stage = make("detect", "{backend: torchscript, model_card: " + path("detector.yaml") + "}");
   ASSERT_TRUE(stage) << stage.status().toString();
+  // The stage's backend must be the card's (`model` takes the card's).
+  auto wrong = make("detect", "{backend: opencv, model_card: " + path("detector.yaml") + "}");
+  ASSERT_FALSE(wrong);
+  EXPECT_NE(wrong.status().message().find("is for torchscript"), std::string::npos)
+      << wrong.status().toString();
+  EXPECT_TRUE(make("detect", "{backend: model, model_card: " + path("detector.yaml") + "}"));
   Bus bus;
   Publisher<ObservationMsg> obs;
   Publisher<QuerySetMsg> qs;
@@ -247,7 +253,9 @@ TEST_F(ModelBackedStages, ModelBackendsNeedTheirCard) {
   for (const auto& [type, yaml, key] :
        std::vector<std::tuple<std::string, std::string, std::string>>{
            {"encode", "{backend: model}", "model_card"},
+           {"encode", "{backend: torchscript}", "model_card"},
            {"detect", "{backend: model}", "model_card"},
+           {"detect", "{backend: opencv}", "model_card"},
            {"decompose", "{text_encoder: model}", "text_encoder_card"},
            {"encode", "{backend: vit}", "backend"},
            {"detect", "{backend: yolo}", "backend"},

@@ -65,10 +65,12 @@ class DetectStage final : public dataflow::Stage {
   std::uint64_t frames_ = 0;
 };
 
-/// The detect stage of a model-card detector (backend: model; models/model_loader.hpp), from
-/// the rest of its config (`f` has read name and backend): model_card, expected_dim, max_depth_m,
+/// The detect stage of a model-card detector (backend: torchscript | opencv: the card's backend
+/// must be that one; model: whichever it names; models/model_loader.hpp), from the rest of its
+/// config (`f` has read name and backend): model_card, expected_dim, max_depth_m,
 /// min_depth_pixels, all_query_texts. The boxes go through the same path as the simulated
 /// detector's (position from depth, the mission's consensus filter on S_comb).
-Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std::string name);
+Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std::string name,
+                                                            const std::string& backend);
 
 }  // namespace divnav::graph

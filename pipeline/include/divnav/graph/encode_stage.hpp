@@ -38,8 +38,10 @@ class EncodeStage final : public dataflow::Stage {
 
 /// The encode stage of a backend that reads the camera's colour image (not the simulator's
 /// scene), from the rest of its config (`f` has read name and backend):
-///   backend: model    the image encoder a model card describes (model_card: its path;
-///                     models/model_loader.hpp, docs/perception.md); kUnavailable when the card
+///   backend: torchscript | model
+///                     the image encoder a model card describes (model_card: its path;
+///                     models/model_loader.hpp, docs/perception.md; torchscript: the card must
+///                     say so, model: whichever backend it names); kUnavailable when the card
 ///                     needs a component this build lacks (TorchScript)
 ///   backend: colour   the STAND-IN ColourPatchEncoder (colour statistics, not a vision-language
 ///                     model; text queries mean nothing to it); keys grid_rows, grid_cols, dim,

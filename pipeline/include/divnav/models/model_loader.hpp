@@ -28,4 +28,9 @@ Expected<std::unique_ptr<TextEncoder>> loadTextEncoder(const std::string& card_p
 /// The detector the card describes.
 Expected<std::unique_ptr<Detector>> loadDetector(const std::string& card_path);
 
+/// A stage's `backend:` against the card at `card_path`: "model" takes whatever backend the
+/// card names; "torchscript" or "opencv" must be the card's own (kInvalidArgument saying both
+/// otherwise); any other value is kInvalidArgument. The card's own errors as loadModelCard's.
+Status checkCardBackend(const std::string& card_path, const std::string& backend);
+
 }  // namespace divnav::models
