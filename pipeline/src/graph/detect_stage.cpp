@@ -141,21 +141,14 @@ void DetectStage::tick(const TickContext& ctx) {
 Expected<std::unique_ptr<DetectStage>> makeModelDetectStage(ConfigFields& f, std::string name,
                                                             const std::string& backend) {
   DetectStageConfig c;
-  std::string card;
-  for (Status s :
-       {f.get("model_card", card), f.get("expected_dim", c.expected_dim),
-        f.get("max_depth_m", c.max_depth_m), f.get("min_depth_pixels", c.min_depth_pixels),
-        f.get("all_query_texts", c.all_query_texts), f.finish()}) {
+  auto card = readModelCard(f, backend);
+  if (!card) return card.status();
+  for (Status s : {f.get("expected_dim", c.expected_dim), f.get("max_depth_m", c.max_depth_m),
+                   f.get("min_depth_pixels", c.min_depth_pixels),
+                   f.get("all_query_texts", c.all_query_texts), f.finish()}) {
     if (!s) return s;
   }
-  if (card.empty()) {
-    return Status(ErrorCode::kInvalidArgument,
-                  f.where() + ": backend " + backend + " needs 'model_card'");
-  }
-  if (Status s = models::checkCardBackend(card, backend); !s) {
-    return Status(s.code(), f.where() + ": " + s.message());
-  }
-  auto detector = models::loadDetector(card);
+  auto detector = models::loadDetector(*card);
   if (!detector) {
     return Status(detector.status().code(), f.where() + ": " + detector.status().message());
   }

@@ -61,18 +61,10 @@ void EncodeStage::tick(const TickContext& ctx) {
 Expected<std::unique_ptr<EncodeStage>> makeImageEncodeStage(ConfigFields& f, std::string name,
                                                             const std::string& backend) {
   if (backend == "model" || backend == "torchscript" || backend == "opencv") {
-    std::string card;
-    for (Status s : {f.get("model_card", card), f.finish()}) {
-      if (!s) return s;
-    }
-    if (card.empty()) {
-      return Status(ErrorCode::kInvalidArgument,
-                    f.where() + ": backend " + backend + " needs 'model_card'");
-    }
-    if (Status s = models::checkCardBackend(card, backend); !s) {
-      return Status(s.code(), f.where() + ": " + s.message());
-    }
-    auto encoder = models::loadPatchEncoder(card);
+    auto card = readModelCard(f, backend);
+    if (!card) return card.status();
+    if (Status s = f.finish(); !s) return s;
+    auto encoder = models::loadPatchEncoder(*card);
     if (!encoder) {
       return Status(encoder.status().code(), f.where() + ": " + encoder.status().message());
     }

@@ -9,6 +9,7 @@
 #include "divnav/graph/query_stage.hpp"
 #include "divnav/graph/select_stage.hpp"
 #include "divnav/graph/update_stage.hpp"
+#include "divnav/models/model_loader.hpp"
 
 namespace divnav::graph {
 
@@ -338,6 +339,19 @@ Status registerCoreStages(StageRegistry& registry) {
     if (!s) return s;
   }
   return Status::ok();
+}
+
+Expected<std::string> readModelCard(ConfigFields& f, const std::string& backend) {
+  std::string card;
+  if (Status s = f.get("model_card", card); !s) return s;
+  if (card.empty()) {
+    return Status(ErrorCode::kInvalidArgument,
+                  f.where() + ": backend " + backend + " needs 'model_card'");
+  }
+  if (Status s = models::checkCardBackend(card, backend); !s) {
+    return Status(s.code(), f.where() + ": " + s.message());
+  }
+  return card;
 }
 
 }  // namespace divnav::graph

@@ -339,6 +339,8 @@ Status applyRelation(const RelationGrid& grid, RelationKind kind, const Relation
                      const float* s_comb, float* out, RelationOperatorReport* report) {
   if (Status s = checkGrid(grid); !s.isOk()) return s;
   if (s_comb == nullptr || out == nullptr) return invalid("s_comb and out must not be null");
+  // The scratch gives the size the caller's buffers are for: checked before they are read.
+  if (Status s = checkScratch(grid, scratch); !s.isOk()) return s;
   if (Status s = checkFinite(s_comb, grid.cells(), "S_comb"); !s.isOk()) return s;
   if (Status s = relationFactor(grid, kind, maps, radius_m, config, scratch, report); !s.isOk()) {
     return s;

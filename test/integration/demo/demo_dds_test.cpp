@@ -19,49 +19,18 @@
 #include <vector>
 
 #include "divnav/sim/episode.hpp"
+#include "divnav_process.hpp"
 #include "sim_test_scenes.hpp"
-
-extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string readFile(const fs::path& p) { return divnav::testing::readTextFile(p); }
 
 /// Runs `divnav args...` with output to `log`; returns the exit status (-1 on timeout: killed).
 int runDivnav(const std::vector<std::string>& args, const fs::path& log, double timeout_s) {
-  std::vector<std::string> all = {DIVNAV_CLI};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, DIVNAV_CLI, &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -2;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  kill(pid, SIGINT);  // the demo stops its launcher and the processes
-  std::this_thread::sleep_for(std::chrono::seconds(20));
-  if (waitpid(pid, &status, WNOHANG) != pid) {
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-  }
-  return -1;
+  return divnav::testing::runDivnav(DIVNAV_CLI, args, log, timeout_s);
 }
 
 TEST(DemoOverDds, RunsEveryStageAsAProcessAndWritesSummaryAndPictures) {

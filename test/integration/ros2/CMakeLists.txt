@@ -51,7 +51,8 @@ if(TARGET divnav_ros2 AND TARGET divnav_host AND TARGET divnav)
     SOURCES ros2_robot_layout_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../dds/dds_test_support.cpp
     DEPS divnav_ros2 divnav_dds divnav_mapping divnav_graph divnav_sim divnav_mcap yaml-cpp
     LABELS integration)
-  target_include_directories(test_ros2_robot_layout PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds)
+  target_include_directories(test_ros2_robot_layout PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds
+                             ${PROJECT_SOURCE_DIR}/test/support)
   target_compile_definitions(test_ros2_robot_layout PRIVATE DIVNAV_CLI="$<TARGET_FILE:divnav>")
   add_dependencies(test_ros2_robot_layout divnav)
 endif()

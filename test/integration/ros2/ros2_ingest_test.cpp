@@ -42,6 +42,36 @@ dds::Writer<T> writerOn(const dds::Participant& p, dds::Topic<T>& keep, const st
   return std::move(*w);
 }
 
+/// A robot's four writers on rt/<prefix>/{color,depth,info} and `odom_topic` (the camera
+/// best effort, as a driver's sensor-data QoS), once the stage's readers matched them.
+struct RobotWriters {
+  dds::Topic<sensor_msgs_msg_dds__Image_> ct, dt;
+  dds::Topic<sensor_msgs_msg_dds__CameraInfo_> it;
+  dds::Topic<nav_msgs_msg_dds__Odometry_> ot;
+  dds::Writer<sensor_msgs_msg_dds__Image_> color, depth;
+  dds::Writer<sensor_msgs_msg_dds__CameraInfo_> info;
+  dds::Writer<nav_msgs_msg_dds__Odometry_> odom;
+
+  RobotWriters(const dds::Participant& p, const std::string& prefix, const std::string& odom_topic)
+      : color(writerOn(p, ct, "rt/" + prefix + "/color")),
+        depth(writerOn(p, dt, "rt/" + prefix + "/depth")),
+        info(writerOn(p, it, "rt/" + prefix + "/info")),
+        odom(writerOn(p, ot, odom_topic)) {}
+  /// Whether every writer has matched a reader (waits up to 10 s).
+  bool matched() const {
+    auto one = [](dds_entity_t w) {
+      dds_publication_matched_status_t st{};
+      return dds_get_publication_matched_status(w, &st) >= 0 && st.current_count > 0;
+    };
+    return dds::testing::waitFor(
+        [&] {
+          return one(color.handle()) && one(depth.handle()) && one(info.handle()) &&
+                 one(odom.handle());
+        },
+        10'000);
+  }
+};
+
 TEST(Ros2Ingest, CameraAndOdometrySamplesBecomeOneObservation) {
   auto dom = joinTestDomain();
   ASSERT_TRUE(dom) << dom.status().toString();
@@ -65,13 +95,7 @@ TEST(Ros2Ingest, CameraAndOdometrySamplesBecomeOneObservation) {
   ASSERT_TRUE(stage->useParticipant(p));
   ASSERT_TRUE(stage->start());
 
-  dds::Topic<sensor_msgs_msg_dds__Image_> ct, dt;
-  dds::Topic<sensor_msgs_msg_dds__CameraInfo_> it;
-  dds::Topic<nav_msgs_msg_dds__Odometry_> ot;
-  auto color_w = writerOn(p, ct, "rt/cam/color");
-  auto depth_w = writerOn(p, dt, "rt/cam/depth");
-  auto info_w = writerOn(p, it, "rt/cam/info");
-  auto odom_w = writerOn(p, ot, "rt/odom");
+  RobotWriters robot(p, "cam", "rt/odom");
 
   sensor_msgs_msg_dds__CameraInfo_ info{};
   info.width = 2;
@@ -105,24 +129,15 @@ TEST(Ros2Ingest, CameraAndOdometrySamplesBecomeOneObservation) {
   depth.data._length = depth.data._maximum = 4;
 
   // Once the stage's readers matched the writers (local: at once; the test does not assume it).
-  auto matched = [](dds_entity_t w) {
-    dds_publication_matched_status_t st{};
-    return dds_get_publication_matched_status(w, &st) >= 0 && st.current_count > 0;
-  };
-  ASSERT_TRUE(dds::testing::waitFor(
-      [&] {
-        return matched(color_w.handle()) && matched(depth_w.handle()) && matched(info_w.handle()) &&
-               matched(odom_w.handle());
-      },
-      10'000));
-  ASSERT_TRUE(info_w.write(info));
+  ASSERT_TRUE(robot.matched());
+  ASSERT_TRUE(robot.info.write(info));
   for (int i = 0; i < 2; ++i) {
     odom.header.stamp = stamp(kT0 + i * 100 * kMs);
     odom.pose.pose.position.x = 2.0 * i;
-    ASSERT_TRUE(odom_w.write(odom));
+    ASSERT_TRUE(robot.odom.write(odom));
   }
-  ASSERT_TRUE(color_w.write(color));
-  ASSERT_TRUE(depth_w.write(depth));
+  ASSERT_TRUE(robot.color.write(color));
+  ASSERT_TRUE(robot.depth.write(depth));
   std::optional<dataflow::ObservationMsg> got;
   for (int i = 0; i < 500 && !got; ++i) {
     stage->tick({0, runtime::monotonicNowNs(), 0, false});
@@ -149,7 +164,7 @@ TEST(Ros2Ingest, CameraAndOdometrySamplesBecomeOneObservation) {
   // An image in an encoding the pipeline cannot use: refused, counted in the stage's health.
   const std::uint64_t before = stage->health().snapshot().rejected;
   color.encoding = yuv;
-  ASSERT_TRUE(color_w.write(color));
+  ASSERT_TRUE(robot.color.write(color));
   for (int i = 0; i < 200 && stage->health().snapshot().rejected == before; ++i) {
     stage->tick({0, runtime::monotonicNowNs(), 0, false});
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -182,23 +197,8 @@ TEST(Ros2Ingest, FramesAreThinnedToThePeriodByHoldingTheNewest) {
   bus.freeze();
   ASSERT_TRUE(stage->useParticipant(p));
   ASSERT_TRUE(stage->start());
-  dds::Topic<sensor_msgs_msg_dds__Image_> ct, dt;
-  dds::Topic<sensor_msgs_msg_dds__CameraInfo_> it;
-  dds::Topic<nav_msgs_msg_dds__Odometry_> ot;
-  auto color_w = writerOn(p, ct, "rt/th/color");
-  auto depth_w = writerOn(p, dt, "rt/th/depth");
-  auto info_w = writerOn(p, it, "rt/th/info");
-  auto odom_w = writerOn(p, ot, "rt/th/odom");
-  auto matched = [](dds_entity_t w) {
-    dds_publication_matched_status_t st{};
-    return dds_get_publication_matched_status(w, &st) >= 0 && st.current_count > 0;
-  };
-  ASSERT_TRUE(dds::testing::waitFor(
-      [&] {
-        return matched(color_w.handle()) && matched(depth_w.handle()) && matched(info_w.handle()) &&
-               matched(odom_w.handle());
-      },
-      10'000));
+  RobotWriters robot(p, "th", "rt/th/odom");
+  ASSERT_TRUE(robot.matched());
   char empty[] = "", rgb8[] = "rgb8", u16[] = "16UC1";
   sensor_msgs_msg_dds__CameraInfo_ info{};
   info.width = 1;
@@ -207,7 +207,7 @@ TEST(Ros2Ingest, FramesAreThinnedToThePeriodByHoldingTheNewest) {
   std::memcpy(info.k, k, sizeof k);
   info.header.frame_id = empty;
   info.distortion_model = empty;
-  ASSERT_TRUE(info_w.write(info));
+  ASSERT_TRUE(robot.info.write(info));
   // Frame i at kT0 + 10 i ms with a pose at the same stamp (x = i): 1x1 images.
   auto frame = [&](int i) {
     nav_msgs_msg_dds__Odometry_ odom{};
@@ -216,7 +216,7 @@ TEST(Ros2Ingest, FramesAreThinnedToThePeriodByHoldingTheNewest) {
     odom.header.stamp = stamp(kT0 + i * 10 * kMs);
     odom.pose.pose.orientation.w = 1.0;
     odom.pose.pose.position.x = i;
-    ASSERT_TRUE(odom_w.write(odom));
+    ASSERT_TRUE(robot.odom.write(odom));
     std::uint8_t px[3] = {static_cast<std::uint8_t>(i), 0, 0};
     std::uint8_t mm[2] = {0xE8, 0x03};
     sensor_msgs_msg_dds__Image_ c{};
@@ -232,8 +232,8 @@ TEST(Ros2Ingest, FramesAreThinnedToThePeriodByHoldingTheNewest) {
     d.step = 2;
     d.data._buffer = mm;
     d.data._length = d.data._maximum = 2;
-    ASSERT_TRUE(color_w.write(c));
-    ASSERT_TRUE(depth_w.write(d));
+    ASSERT_TRUE(robot.color.write(c));
+    ASSERT_TRUE(robot.depth.write(d));
   };
   // The stage's clock is the tick's: t (ms) below.
   std::vector<std::pair<int, std::uint8_t>> out;  // (tick time ms, frame index from the pixel)

@@ -6,11 +6,7 @@
 // process from the same recorded messages (decoded here, the pose composed here, a Mapper).
 // SIMULATION: the house is the simulator's, and the encoder is the colour stand-in (the grid
 // does not depend on the features). Real binaries, the test's own DDS domain.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -33,8 +29,7 @@
 #include "divnav/perception/colour_patch_encoder.hpp"
 #include "divnav/ros2/ros2_types.hpp"
 #include "divnav/sim/agent.hpp"
-
-extern char** environ;
+#include "divnav_process.hpp"
 
 namespace divnav {
 namespace {
@@ -42,47 +37,11 @@ namespace {
 namespace fs = std::filesystem;
 using dds::testing::joinTestDomain;
 
-/// `divnav args...` started in the background, output to `log`.
 pid_t spawnDivnav(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> all = {DIVNAV_CLI};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, DIVNAV_CLI, &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
+  return testing::spawnDivnav(DIVNAV_CLI, args, log);
 }
-
-/// Waits for `pid` up to timeout_s; SIGINT then SIGKILL past it. The exit code, -1 if killed.
-int waitDivnav(pid_t pid, double timeout_s) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(pid, SIGINT);
-  for (int i = 0; i < 200; ++i) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+int waitDivnav(pid_t pid, double timeout_s) { return testing::waitDivnav(pid, timeout_s, 10.0); }
+std::string readFile(const fs::path& p) { return testing::readTextFile(p); }
 
 /// The camera mount of the simulated robot (what `divnav sim-ros2` prints): base -> optical.
 Eigen::Matrix4d simCameraMount() { return sim::cameraPose(sim::AgentPose{}, sim::AgentConfig{}); }

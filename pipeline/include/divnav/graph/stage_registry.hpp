@@ -67,6 +67,11 @@ class ConfigFields {
 /// preset first, then the overrides. Absent node: the simulation preset.
 Expected<BeliefMapConfig> parseMapConfig(const YAML::Node& node, const std::string& where);
 
+/// The `model_card` key of a stage whose backend is a model card's (torchscript | opencv |
+/// model): read, required, and the card's own backend checked against `backend`
+/// (models::checkCardBackend). Errors name the stage and the key.
+Expected<std::string> readModelCard(ConfigFields& f, const std::string& backend);
+
 using StageFactory =
     std::function<Expected<std::unique_ptr<dataflow::Stage>>(const YAML::Node& config)>;
 
