@@ -42,6 +42,22 @@ dds::Writer<T> writerOn(const dds::Participant& p, dds::Topic<T>& keep, const st
   return std::move(*w);
 }
 
+/// An Image sample over `data` (not copied): `encoding`, w x h, `step` bytes per row.
+sensor_msgs_msg_dds__Image_ imageSample(std::int64_t stamp_ns, std::uint32_t w, std::uint32_t h,
+                                        char* encoding, std::uint32_t step, std::uint8_t* data,
+                                        std::uint32_t bytes, char* frame_id) {
+  sensor_msgs_msg_dds__Image_ m{};
+  m.header.frame_id = frame_id;
+  m.header.stamp = stamp(stamp_ns);
+  m.width = w;
+  m.height = h;
+  m.step = step;
+  m.encoding = encoding;
+  m.data._buffer = data;
+  m.data._length = m.data._maximum = bytes;
+  return m;
+}
+
 /// A robot's four writers on rt/<prefix>/{color,depth,info} and `odom_topic` (the camera
 /// best effort, as a driver's sensor-data QoS), once the stage's readers matched them.
 struct RobotWriters {
@@ -113,20 +129,8 @@ TEST(Ros2Ingest, CameraAndOdometrySamplesBecomeOneObservation) {
   std::uint8_t bgr[6] = {1, 2, 3, 4, 5, 6};
   std::uint8_t mm[4] = {0xE8, 0x03, 0xD0, 0x07};  // 1000 mm, 2000 mm (little-endian)
   char bgr8[] = "bgr8", u16[] = "16UC1", yuv[] = "yuv422";
-  sensor_msgs_msg_dds__Image_ color{};
-  color.header.frame_id = empty;
-  color.header.stamp = stamp(kT0 + 50 * kMs);
-  color.width = 2;
-  color.height = 1;
-  color.step = 6;
-  color.encoding = bgr8;
-  color.data._buffer = bgr;
-  color.data._length = color.data._maximum = 6;
-  sensor_msgs_msg_dds__Image_ depth = color;
-  depth.encoding = u16;
-  depth.step = 4;
-  depth.data._buffer = mm;
-  depth.data._length = depth.data._maximum = 4;
+  sensor_msgs_msg_dds__Image_ color = imageSample(kT0 + 50 * kMs, 2, 1, bgr8, 6, bgr, 6, empty);
+  sensor_msgs_msg_dds__Image_ depth = imageSample(kT0 + 50 * kMs, 2, 1, u16, 4, mm, 4, empty);
 
   // Once the stage's readers matched the writers (local: at once; the test does not assume it).
   ASSERT_TRUE(robot.matched());
@@ -219,19 +223,8 @@ TEST(Ros2Ingest, FramesAreThinnedToThePeriodByHoldingTheNewest) {
     ASSERT_TRUE(robot.odom.write(odom));
     std::uint8_t px[3] = {static_cast<std::uint8_t>(i), 0, 0};
     std::uint8_t mm[2] = {0xE8, 0x03};
-    sensor_msgs_msg_dds__Image_ c{};
-    c.header.frame_id = empty;
-    c.header.stamp = stamp(kT0 + i * 10 * kMs);
-    c.width = c.height = 1;
-    c.encoding = rgb8;
-    c.step = 3;
-    c.data._buffer = px;
-    c.data._length = c.data._maximum = 3;
-    sensor_msgs_msg_dds__Image_ d = c;
-    d.encoding = u16;
-    d.step = 2;
-    d.data._buffer = mm;
-    d.data._length = d.data._maximum = 2;
+    const auto c = imageSample(kT0 + i * 10 * kMs, 1, 1, rgb8, 3, px, 3, empty);
+    const auto d = imageSample(kT0 + i * 10 * kMs, 1, 1, u16, 2, mm, 2, empty);
     ASSERT_TRUE(robot.color.write(c));
     ASSERT_TRUE(robot.depth.write(d));
   };
