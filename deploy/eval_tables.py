@@ -13,7 +13,7 @@ import json
 import sys
 
 KIND_ORDER = ["simple", "attribute", "fine-grained", "demand", "proximity", "two-relation",
-              "non-proximity"]
+              "non-proximity", "non-proximity-object", "unsatisfiable"]
 CAUSES = ["step_budget", "no_candidates", "approach_timeout", "episode_cap"]
 
 

@@ -107,7 +107,8 @@ int runEval(const EvalOptions& o) {
     if (!kind) {
       spdlog::error(
           "eval: --kinds: unknown kind \"{}\" (simple, attribute, relation, demand, "
-          "non_proximity, fine_grained, two_relations)",
+          "non_proximity, fine_grained, two_relations; opt-in: non_proximity_object, "
+          "unsatisfiable)",
           name);
       return 2;
     }
@@ -236,6 +237,8 @@ int runEval(const EvalOptions& o) {
                     {"feature_dim", o.run.feature_dim},
                     {"query_scope", o.run.query_scope},
                     {"validation", !o.run.no_validation},
+                    {"end_unsatisfiable", !o.run.no_end_unsatisfiable},
+                    {"unsatisfiable_margin", o.run.unsatisfiable_margin},
                     {"alpha", o.run.alpha},
                     {"blur_scale", o.run.blur_scale},
                     {"blur_radius_m", rc.integration.blur_radius_m},
@@ -293,7 +296,8 @@ void setupEval(CLI::App& app) {
   cmd->add_option("--episodes-per-house", opt->episodes_per_house,
                   "Episodes per house P (MultiON minival: 100 episodes in 20 scenes)");
   cmd->add_option("--kinds", opt->kinds,
-                  "Comma-separated instruction kinds to draw targets from (default: all)");
+                  "Comma-separated instruction kinds to draw targets from (default: the paper's "
+                  "seven; opt-in: non_proximity_object, unsatisfiable)");
   cmd->add_option("--seed", opt->seed, "First house seed");
   cmd->add_option("--protocol", opt->protocol,
                   "multion (a wrong FOUND or a give-up ends the episode) | realworld (all 3 "

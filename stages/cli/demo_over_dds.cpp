@@ -187,6 +187,11 @@ YAML::Node makeLayout(const eval::GeneratedEpisode& gen, const eval::EpisodeRunC
     s["method"] = graph::missionMethodName(rc.method);
     s["query_scope"] = queryScopeName(rc.query_scope);
     s["validation"] = rc.validation;
+    s["end_unsatisfiable"] = rc.unsatisfiable.enabled;
+    s["unsatisfiable_margin"] = rc.unsatisfiable.margin;
+    s["unsatisfiable_window_steps"] = rc.unsatisfiable.window_steps;
+    s["unsatisfiable_max_growth"] = rc.unsatisfiable.max_growth;
+    s["unsatisfiable_min_steps"] = rc.unsatisfiable.min_steps;
     s["step_budget"] = rc.step_budget;
     s["continue_after_not_found"] = rc.protocol == eval::Protocol::kRealWorld;
     stages.push_back(s);

@@ -14,7 +14,9 @@ Status bad(const std::string& what) { return Status(ErrorCode::kInvalidArgument,
 }  // namespace
 
 void addRunOptions(CLI::App& cmd, RunOptions& o) {
-  cmd.add_option("--method", o.method, "divnav | onemap (the baseline: primary target only)")
+  cmd.add_option("--method", o.method,
+                 "divnav | divnav-paper (DIV-Nav as published: relations only validated, no "
+                 "unsatisfiable verdict) | onemap (the baseline: primary target only)")
       ->capture_default_str();
   cmd.add_option("--step-budget", o.step_budget, "Agent steps per target")->capture_default_str();
   cmd.add_option("--image-px", o.image_px, "Square camera image size")->capture_default_str();
@@ -28,6 +30,12 @@ void addRunOptions(CLI::App& cmd, RunOptions& o) {
       ->capture_default_str();
   cmd.add_flag("--no-validation", o.no_validation,
                "divnav ablation: FOUND at the approached detection, without validation");
+  cmd.add_flag("--no-end-unsatisfiable", o.no_end_unsatisfiable,
+               "divnav ablation: search an unsatisfiable instruction to the step budget");
+  cmd.add_option("--unsatisfiable-margin", o.unsatisfiable_margin,
+                 "divnav: end a target as not satisfiable when the explored map's best place "
+                 "for all of it is this far below the level of its texts")
+      ->capture_default_str();
   cmd.add_option("--alpha", o.alpha,
                  "divnav ablation: S_comb = alpha S_int + (1 - alpha) max (1: S_int only, 0: max "
                  "only)")
@@ -39,7 +47,9 @@ void addRunOptions(CLI::App& cmd, RunOptions& o) {
 
 Expected<eval::EpisodeRunConfig> toRunConfig(const RunOptions& o, eval::Protocol protocol) {
   const auto method = graph::missionMethodFromName(o.method);
-  if (!method) return bad("--method must be divnav or onemap, not \"" + o.method + "\"");
+  if (!method) {
+    return bad("--method must be divnav, divnav-paper or onemap, not \"" + o.method + "\"");
+  }
   if (o.step_budget < 1) return bad("--step-budget must be >= 1");
   if (o.image_px < 16 || o.image_px > 2048) return bad("--image-px must be in [16, 2048]");
   if (o.grid_cells < 16 || o.grid_cells > 4096) return bad("--grid-cells must be in [16, 4096]");
@@ -65,6 +75,11 @@ Expected<eval::EpisodeRunConfig> toRunConfig(const RunOptions& o, eval::Protocol
   rc.map.feature_dim = o.feature_dim;
   rc.query_scope = *scope;
   rc.validation = !o.no_validation;
+  if (!(o.unsatisfiable_margin >= 0.0 && o.unsatisfiable_margin <= 2.0)) {
+    return bad("--unsatisfiable-margin must be in [0, 2]");
+  }
+  rc.unsatisfiable.enabled = !o.no_end_unsatisfiable;
+  rc.unsatisfiable.margin = static_cast<float>(o.unsatisfiable_margin);
   rc.blend_alpha = static_cast<float>(o.alpha);
   // The blur study: sigma = range x depth_factor x scale; the kernel's half-width grows with it
   // (capped at 1 m, 21 x 21 cells at 0.1 m); 0 turns the blur off.

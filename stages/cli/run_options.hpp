@@ -24,6 +24,8 @@ struct RunOptions {
   // DIV-Nav ablations and the blur study.
   std::string query_scope = "all";
   bool no_validation = false;
+  bool no_end_unsatisfiable = false;
+  double unsatisfiable_margin = 0.2;
   double alpha = kDefaultBlendAlpha;
   double blur_scale = 1.0;
 };

@@ -79,28 +79,62 @@ Status PatchEmbeddingsMsg::validate() const {
   return Status::ok();
 }
 
-Status QuerySetMsg::validate() const {
-  if (texts.empty() || texts.size() > 16) {
-    return {ErrorCode::kInvalidArgument,
-            "query set: " + std::to_string(texts.size()) + " texts (1..16 allowed)"};
-  }
-  if (embedding_dim <= 0 || embeddings.size() != texts.size() * embedding_dim) {
-    return {ErrorCode::kSizeMismatch, "query set: embeddings do not match texts x dim"};
-  }
-  for (std::size_t q = 0; q < texts.size(); ++q) {
+namespace {
+
+Status checkUnitRows(const std::vector<float>& values, std::size_t rows, int dim,
+                     const char* what) {
+  for (std::size_t q = 0; q < rows; ++q) {
     double norm2 = 0.0;
-    for (int k = 0; k < embedding_dim; ++k) {
-      const float v = embeddings[q * embedding_dim + k];
-      if (!std::isfinite(v)) return {ErrorCode::kNonFinite, "query set: non-finite embedding"};
+    for (int k = 0; k < dim; ++k) {
+      const float v = values[q * dim + k];
+      if (!std::isfinite(v)) {
+        return {ErrorCode::kNonFinite, std::string("query set: non-finite ") + what};
+      }
       norm2 += static_cast<double>(v) * v;
     }
     if (std::abs(std::sqrt(norm2) - 1.0) > 1e-3) {
-      return {ErrorCode::kInvalidArgument, "query set: embedding " + std::to_string(q) +
-                                               " is not unit norm (" +
+      return {ErrorCode::kInvalidArgument, std::string("query set: ") + what + " " +
+                                               std::to_string(q) + " is not unit norm (" +
                                                std::to_string(std::sqrt(norm2)) + ")"};
     }
   }
   return Status::ok();
+}
+
+}  // namespace
+
+Status QuerySetMsg::validate() const {
+  if (!decomposition.understood) {
+    if (!texts.empty() || !embeddings.empty() || !relation_texts.empty() ||
+        !relation_embeddings.empty()) {
+      return {ErrorCode::kInvalidArgument,
+              "query set: a decomposition that is not understood has no texts"};
+    }
+    if (decomposition.not_understood_reason.empty()) {
+      return {ErrorCode::kInvalidArgument, "query set: not understood, but no reason given"};
+    }
+    return Status::ok();
+  }
+  if (texts.empty() || texts.size() > 16) {
+    return {ErrorCode::kInvalidArgument,
+            "query set: " + std::to_string(texts.size()) + " texts (1..16 allowed)"};
+  }
+  if (relation_texts.size() > 16) {
+    return {ErrorCode::kInvalidArgument, "query set: " + std::to_string(relation_texts.size()) +
+                                             " relation texts (0..16 allowed)"};
+  }
+  if (embedding_dim <= 0 || embeddings.size() != texts.size() * embedding_dim) {
+    return {ErrorCode::kSizeMismatch, "query set: embeddings do not match texts x dim"};
+  }
+  if (relation_embeddings.size() != relation_texts.size() * embedding_dim) {
+    return {ErrorCode::kSizeMismatch,
+            "query set: relation embeddings do not match relation texts x dim"};
+  }
+  if (Status s = checkUnitRows(embeddings, texts.size(), embedding_dim, "embedding"); !s) {
+    return s;
+  }
+  return checkUnitRows(relation_embeddings, relation_texts.size(), embedding_dim,
+                       "relation embedding");
 }
 
 Status MapWindowMsg::validate() const {
@@ -116,6 +150,22 @@ Status MapWindowMsg::validate() const {
     return {ErrorCode::kSizeMismatch, "map window: values do not match window x layers"};
   }
   if (!allFinite(values)) return {ErrorCode::kNonFinite, "map window: non-finite value"};
+  if (evidence.valid) {
+    const SatisfactionEvidence& e = evidence;
+    const int cells = grid_size_x * grid_size_y;
+    if (!std::isfinite(e.level) || !std::isfinite(e.peak)) {
+      return {ErrorCode::kNonFinite, "map window: non-finite evidence"};
+    }
+    if (e.texts.size() > 32 || e.peak_cell < -1 || e.peak_cell >= cells) {
+      return {ErrorCode::kOutOfRange, "map window: evidence peak outside the grid"};
+    }
+    for (const TextPeak& t : e.texts) {
+      if (t.layer < 0 || t.layer >= 64 || t.cell < -1 || t.cell >= cells ||
+          !std::isfinite(t.value)) {
+        return {ErrorCode::kOutOfRange, "map window: bad evidence text peak"};
+      }
+    }
+  }
   return Status::ok();
 }
 

@@ -38,6 +38,7 @@ EpisodeResult newEpisodeResult(const sim::Scene& scene, const sim::Episode& epis
     r.instruction = episode.targets[i].instruction;
     r.kind = kindLabel(episode.targets[i].kind);
     r.relations = episode.targets[i].relationCount();
+    r.satisfiable = episode.targets[i].satisfiable;
   }
   return result;
 }
@@ -58,6 +59,10 @@ const char* kindLabel(sim::InstructionKind kind) noexcept {
       return "fine-grained";
     case sim::InstructionKind::kTwoRelations:
       return "two-relation";
+    case sim::InstructionKind::kNonProximityObject:
+      return "non-proximity-object";
+    case sim::InstructionKind::kUnsatisfiable:
+      return "unsatisfiable";
   }
   return "unknown";
 }
@@ -155,6 +160,7 @@ Expected<EpisodeResult> runEpisode(std::shared_ptr<const sim::Scene> scene,
   mc.method = cfg.method;
   mc.query_scope = cfg.query_scope;
   mc.validation = cfg.validation;
+  mc.unsatisfiable = cfg.unsatisfiable;
   for (const auto& t : episode.targets) mc.instructions.push_back(t.instruction);
   mc.mission.step_budget = cfg.step_budget;
   mc.mission.continue_after_not_found = cfg.protocol == Protocol::kRealWorld;

@@ -81,7 +81,11 @@ void EpisodeScorer::onStatus(const MissionStatusMsg& st) {
   if (st.state == MissionState::kFound) {
     markFound(idx);
   } else if (st.state == MissionState::kTerminatedNotFound) {
-    finish(idx, TargetOutcome::kNotFound,
+    // An unsatisfiable instruction (simulator, issue 17) is answered right only by saying so.
+    const bool right_no = st.termination == nav::TerminationReason::kConstraintNotSatisfied &&
+                          !episode_.targets[static_cast<std::size_t>(idx)].satisfiable;
+    r.termination_detail = st.termination_detail;
+    finish(idx, right_no ? TargetOutcome::kSuccess : TargetOutcome::kNotFound,
            st.termination == nav::TerminationReason::kNone
                ? std::string("terminated_not_found")
                : std::string(nav::terminationReasonName(st.termination)));
@@ -110,7 +114,8 @@ void EpisodeScorer::markFound(int index) {
                                                           gt_->agent_x_m, gt_->agent_y_m)
                        : -1.0;
   result_.targets[static_cast<std::size_t>(index)].found_distance_m = d;
-  const bool ok = d >= 0.0 && d <= config_.success_radius_m;
+  // FOUND for an instruction that no instance meets is wrong wherever it is.
+  const bool ok = target.satisfiable && d >= 0.0 && d <= config_.success_radius_m;
   if (trace_ != nullptr) {
     EpisodeTrace::Target& t = trace_->targets[static_cast<std::size_t>(index)];
     t.found = true;

@@ -121,6 +121,11 @@ std::string episodeToJson(const EpisodeResult& e) {
                             {"checked_resets", t.checked_resets},
                             {"query_set", t.query_set},
                             {"primary_ok", t.primary_ok}});
+    // Only when they say something (issue 17), so older results read the same.
+    if (!t.satisfiable) j["targets"].back()["satisfiable"] = false;
+    if (!t.termination_detail.empty()) {
+      j["targets"].back()["termination_detail"] = t.termination_detail;
+    }
   }
   return j.dump();
 }
@@ -154,6 +159,8 @@ bool episodeFromJson(const std::string& text, EpisodeResult& out) {
       r.checked_resets = t.value("checked_resets", 0);
       r.query_set = t.value("query_set", std::vector<std::string>());
       r.primary_ok = t.value("primary_ok", true);
+      r.satisfiable = t.value("satisfiable", true);
+      r.termination_detail = t.value("termination_detail", std::string());
       out.targets.push_back(std::move(r));
     }
   } catch (const nlohmann::json::exception&) {

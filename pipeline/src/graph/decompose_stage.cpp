@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 
@@ -22,6 +23,7 @@ struct DecomposeJob {
   std::uint64_t query_id = 0;
   std::string text;
   QueryScope scope = QueryScope::kAll;
+  bool apply_relations = false;
   MsgHeader header;
   std::int64_t taken_ns = 0;
 };
@@ -30,6 +32,7 @@ struct DecomposeResult {
   std::uint64_t seq = 0;
   std::uint64_t query_id = 0;
   QueryScope scope = QueryScope::kAll;
+  bool apply_relations = false;
   MsgHeader header;
   std::int64_t taken_ns = 0;
   std::int64_t done_ns = 0;
@@ -37,6 +40,8 @@ struct DecomposeResult {
   Decomposition decomposition;
   int dim = 0;
   std::vector<float> embeddings;
+  std::vector<std::string> relation_texts;
+  std::vector<float> relation_embeddings;
 };
 
 class DecomposeWorker
@@ -46,19 +51,54 @@ class DecomposeWorker
 
 namespace {
 
-/// The whole job: decompose, then embed Q. Runs on the worker (or the tick thread if synchronous).
+/// The related texts of the mapped non-proximity relations that are not in Q, once each.
+std::vector<std::string> relationTexts(const Decomposition& d) {
+  std::vector<std::string> out;
+  for (const RelationConstraint& r : d.relations) {
+    if (!r.mapped || r.kind == RelationKind::kProximity) continue;
+    for (const std::string& t : r.related) {
+      if (std::find(d.query_set.begin(), d.query_set.end(), t) == d.query_set.end() &&
+          std::find(out.begin(), out.end(), t) == out.end()) {
+        out.push_back(t);
+      }
+    }
+  }
+  return out;
+}
+
+/// Encodes `texts` into rows of `out` (texts.size() x dim).
+Status encodeTexts(TextEncoder& text, const std::vector<std::string>& texts,
+                   std::vector<float>& out) {
+  const std::size_t dim = static_cast<std::size_t>(text.dim());
+  out.assign(texts.size() * dim, 0.0f);
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    std::span<float> row(out.data() + i * dim, dim);
+    if (Status s = text.encode(texts[i], row); !s) {
+      return Status(s.code(), "text encoder: '" + texts[i] + "': " + s.message());
+    }
+  }
+  return Status::ok();
+}
+
+/// The whole job: decompose, then embed Q (and, with apply_relations, the relation texts).
+/// Runs on the worker (or the tick thread if synchronous). A decomposition that is not
+/// understood is a result too (no texts): the mission reports it.
 detail::DecomposeResult runDecompose(detail::DecomposeJob& job, Decomposer& decomposer,
                                      TextEncoder& text) {
   detail::DecomposeResult r;
   r.seq = job.seq;
   r.query_id = job.query_id;
   r.scope = job.scope;
+  r.apply_relations = job.apply_relations;
   r.header = job.header;
   r.taken_ns = job.taken_ns;
   auto d = decomposer.decompose(job.text);
-  if (d) applyQueryScope(*d, job.scope);
+  if (d && d->understood) applyQueryScope(*d, job.scope);
   if (!d) {
     r.status = d.status();
+  } else if (!d->understood) {
+    r.decomposition = std::move(*d);
+    r.dim = text.dim();
   } else if (d->query_set.empty() || d->query_set.size() > 16) {
     r.status = Status(ErrorCode::kInvalidArgument, "decomposition has " +
                                                        std::to_string(d->query_set.size()) +
@@ -66,14 +106,10 @@ detail::DecomposeResult runDecompose(detail::DecomposeJob& job, Decomposer& deco
   } else {
     r.decomposition = std::move(*d);
     r.dim = text.dim();
-    const std::size_t dim = static_cast<std::size_t>(r.dim);
-    r.embeddings.assign(r.decomposition.query_set.size() * dim, 0.0f);
-    for (std::size_t i = 0; i < r.decomposition.query_set.size() && r.status.isOk(); ++i) {
-      std::span<float> out(r.embeddings.data() + i * dim, dim);
-      if (Status s = text.encode(r.decomposition.query_set[i], out); !s) {
-        r.status = Status(s.code(),
-                          "text encoder: '" + r.decomposition.query_set[i] + "': " + s.message());
-      }
+    r.status = encodeTexts(text, r.decomposition.query_set, r.embeddings);
+    if (r.status.isOk() && job.apply_relations) {
+      r.relation_texts = relationTexts(r.decomposition);
+      r.status = encodeTexts(text, r.relation_texts, r.relation_embeddings);
     }
   }
   r.done_ns = monotonicNowNs();
@@ -175,7 +211,8 @@ void DecomposeStage::tick(const TickContext&) {
       reject(what, Status(ErrorCode::kInvalidArgument, "duplicate instruction"));
       continue;
     }
-    detail::DecomposeJob job{seq_ + 1, m->query_id, m->text, m->scope, m->header, monotonicNowNs()};
+    detail::DecomposeJob job{seq_ + 1,           m->query_id, m->text,         m->scope,
+                             m->apply_relations, m->header,   monotonicNowNs()};
     if (config_.synchronous) {
       ++seq_;
       last_query_id_ = m->query_id;
@@ -225,11 +262,18 @@ void DecomposeStage::publishResult(detail::DecomposeResult& r) {
   msg->texts = r.decomposition.query_set;
   msg->embedding_dim = r.dim;
   msg->embeddings = std::move(r.embeddings);
+  msg->relation_texts = std::move(r.relation_texts);
+  msg->relation_embeddings = std::move(r.relation_embeddings);
+  msg->apply_relations = r.apply_relations;
   msg->decomposition = std::move(r.decomposition);
   if (Status s = msg->validate(); !s) {
     ++failed_;
     reject(what, s);
     return;
+  }
+  if (!msg->decomposition.understood) {
+    spdlog::info("[{}] query {}: not understood: {}", name(), msg->query_id,
+                 msg->decomposition.not_understood_reason);
   }
   spdlog::info("[{}] query {}: primary '{}', Q = {} texts ({}, scope {}), {:.1f} ms", name(),
                msg->query_id, msg->decomposition.primary, msg->texts.size(),

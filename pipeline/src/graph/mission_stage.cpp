@@ -20,6 +20,8 @@ const char* missionMethodName(MissionMethod method) noexcept {
       return "divnav";
     case MissionMethod::kOneMap:
       return "onemap";
+    case MissionMethod::kDivNavPaper:
+      return "divnav-paper";
   }
   return "unknown";
 }
@@ -27,6 +29,7 @@ const char* missionMethodName(MissionMethod method) noexcept {
 std::optional<MissionMethod> missionMethodFromName(std::string_view name) noexcept {
   if (name == "divnav") return MissionMethod::kDivNav;
   if (name == "onemap") return MissionMethod::kOneMap;
+  if (name == "divnav-paper") return MissionMethod::kDivNavPaper;
   return std::nullopt;
 }
 
@@ -58,7 +61,9 @@ nav::MissionControllerConfig missionControllerConfig(const MissionStageConfig& c
   nav::MissionControllerConfig n;
   n.grid = c.map.grid;
   n.agent_radius_m = c.map.agent_radius_m;
-  n.validate_before_found = c.method == MissionMethod::kDivNav && c.validation;
+  n.validate_before_found = c.method != MissionMethod::kOneMap && c.validation;
+  n.unsatisfiable = c.unsatisfiable;
+  n.unsatisfiable.enabled = c.unsatisfiable.enabled && c.method == MissionMethod::kDivNav;
   n.mission = c.mission;
   n.planner = c.planner;
   n.follower = c.follower;
@@ -242,6 +247,7 @@ void MissionStage::sendInstruction(const std::string& text) {
   m->query_id = query_id_;
   m->text = text;
   m->scope = config_.method == MissionMethod::kOneMap ? QueryScope::kPrimary : config_.query_scope;
+  m->apply_relations = config_.method == MissionMethod::kDivNav;
   instruction_out_.publish(std::move(m));
 }
 
@@ -256,6 +262,9 @@ void MissionStage::startTarget(int index) {
 
 void MissionStage::resetQueryInputs() {
   query_ready_ = false;
+  rejections_at_start_ = controller_.rejections();
+  evidence_ = {};
+  query_texts_.clear();
   s_comb_complete_ = false;
   candidates_ = {};
   detections_ = {};
@@ -274,7 +283,13 @@ void MissionStage::drainInputs() {
       reject("query set", valid);
     } else if (q->query_id == query_id_ && !query_ready_) {
       decomposition_ = q->decomposition;
+      query_texts_ = q->texts;
+      query_texts_.insert(query_texts_.end(), q->relation_texts.begin(), q->relation_texts.end());
       query_ready_ = true;
+      if (!decomposition_.understood) {
+        spdlog::warn("{}: \"{}\" not understood: {}", name(), instruction_,
+                     decomposition_.not_understood_reason);
+      }
     }
   }
   // S_comb windows of the current query (from its first full window on).
@@ -293,6 +308,7 @@ void MissionStage::drainInputs() {
       s_comb_complete_ = true;
     }
     applyWindow(*w, s_comb_);
+    evidence_ = w->evidence;
     s_comb_seq_ = std::max(s_comb_seq_, w->header.source_seq);
     controller_.combinedChanged();
   }
@@ -366,6 +382,12 @@ void MissionStage::publishStatus(const MsgHeader& h, nav::MissionState state, do
   m->rejections = controller_.rejections();
   m->approach_timeouts = static_cast<std::uint32_t>(machine.approachTimeouts());
   m->termination = termination;
+  if (termination == nav::TerminationReason::kConstraintNotSatisfied ||
+      termination == nav::TerminationReason::kNotUnderstood) {
+    m->termination_detail = termination_detail_.substr(0, 1024);
+  } else {
+    m->termination_detail.clear();
+  }
   status_out_.publish(std::move(m));
 }
 
@@ -458,9 +480,34 @@ void MissionStage::logEvents(const nav::MissionStepOutput& out) {
     spdlog::info("{}: FOUND \"{}\" at ({:.2f}, {:.2f}) after {} steps", name(), instruction_,
                  pose.x_m, pose.y_m, controller_.machine().stepsInQuery());
   } else if (out.state == nav::MissionState::kTerminatedNotFound) {
-    spdlog::info("{}: gave up on \"{}\" ({}) after {} steps", name(), instruction_,
-                 nav::terminationReasonName(out.termination), controller_.machine().stepsInQuery());
+    spdlog::info("{}: gave up on \"{}\" ({}) after {} steps{}{}", name(), instruction_,
+                 nav::terminationReasonName(out.termination), controller_.machine().stepsInQuery(),
+                 termination_detail_.empty() ? "" : ": ", termination_detail_);
   }
+}
+
+std::string MissionStage::unsatisfiedDetail() const {
+  const GridGeometry& g = config_.map.grid;
+  const auto where = [&](int cell) {
+    if (cell < 0) return std::string("nowhere");
+    const CellIndex c = g.fromLinear(cell);
+    return fmt::format("({:.1f}, {:.1f})", g.centerX(c.ix), g.centerY(c.iy));
+  };
+  std::string d = "not_found: constraint not satisfied:";
+  for (const dataflow::TextPeak& t : evidence_.texts) {
+    const std::string text = t.layer >= 0 && static_cast<std::size_t>(t.layer) < query_texts_.size()
+                                 ? query_texts_[static_cast<std::size_t>(t.layer)]
+                                 : "#" + std::to_string(t.layer);
+    d += fmt::format(" '{}' peaks at {:.2f} at {};", text, t.value, where(t.cell));
+  }
+  d += fmt::format(
+      " where all of it holds the map reaches {:.2f} at {} (level {:.2f}, margin {:.2f});"
+      " {} place(s) rejected in this search; the map ({} observed cells) grew by less than "
+      "{:.0f} % over the last {} steps",
+      evidence_.peak, where(evidence_.peak_cell), evidence_.level, config_.unsatisfiable.margin,
+      controller_.rejections() - rejections_at_start_, controller_.observedCells(),
+      100.0 * config_.unsatisfiable.max_growth, config_.unsatisfiable.window_steps);
+  return d;
 }
 
 void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
@@ -489,6 +536,9 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
     }
   }
   in.detections = frame_detections_;
+  in.not_understood = query_ready_ && !decomposition_.understood;
+  if (evidence_.valid)
+    in.satisfaction = nav::MissionStepInput::Satisfaction{evidence_.level, evidence_.peak};
   auto stepped = controller_.step(in);
   if (!stepped) {
     reject("mission step input", stepped.status());
@@ -496,6 +546,13 @@ void MissionStage::onObservation(const MessageRef<ObservationMsg>& ref) {
     return;
   }
   const nav::MissionStepOutput& out = *stepped;
+  termination_detail_.clear();
+  if (out.termination == nav::TerminationReason::kNotUnderstood) {
+    termination_detail_ =
+        "not_found: instruction not understood: " + decomposition_.not_understood_reason;
+  } else if (out.termination == nav::TerminationReason::kConstraintNotSatisfied) {
+    termination_detail_ = unsatisfiedDetail();
+  }
   if (out.target_started) startTarget(controller_.targetIndex());
   logEvents(out);
   if (spdlog::should_log(spdlog::level::debug) && candidates_) {
@@ -605,6 +662,13 @@ Status registerMissionStage(StageRegistry& registry) {
     }
     if (Status s = f.get("consensus_top_percent", cfg.consensus_top_percent); !s) return s;
     if (Status s = f.get("look_around_turns", cfg.look_around_turns); !s) return s;
+    if (Status s = f.get("end_unsatisfiable", cfg.unsatisfiable.enabled); !s) return s;
+    if (Status s = f.get("unsatisfiable_margin", cfg.unsatisfiable.margin); !s) return s;
+    if (Status s = f.get("unsatisfiable_window_steps", cfg.unsatisfiable.window_steps); !s) {
+      return s;
+    }
+    if (Status s = f.get("unsatisfiable_max_growth", cfg.unsatisfiable.max_growth); !s) return s;
+    if (Status s = f.get("unsatisfiable_min_steps", cfg.unsatisfiable.min_steps); !s) return s;
     if (Status s = f.finish(); !s) return s;
     std::size_t start = 0;
     while (start <= instructions.size() && !instructions.empty()) {
@@ -615,8 +679,9 @@ Status registerMissionStage(StageRegistry& registry) {
     }
     auto m = missionMethodFromName(method);
     if (!m) {
-      return Status(ErrorCode::kInvalidArgument,
-                    f.where() + ": method must be divnav or onemap, not '" + method + "'");
+      return Status(
+          ErrorCode::kInvalidArgument,
+          f.where() + ": method must be divnav, divnav-paper or onemap, not '" + method + "'");
     }
     cfg.method = *m;
     auto q = queryScopeFromName(scope);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "divnav/map/exploration_layers.hpp"
 
@@ -21,6 +22,18 @@ std::size_t cellsOf(const GridGeometry& g) {
 
 }  // namespace
 
+Status UnsatisfiableConfig::validate() const {
+  if (!(std::isfinite(margin) && margin >= 0.0f) || window_steps < 1 ||
+      window_steps > kMaxWindowSteps || !(max_growth >= 0.0 && max_growth <= 1.0) ||
+      !(std::isfinite(level_stability) && level_stability >= 0.0f) || min_steps < 0) {
+    return {ErrorCode::kInvalidArgument,
+            "mission: unsatisfiable: margin and level_stability finite and >= 0, window_steps "
+            "in 1.." +
+                std::to_string(kMaxWindowSteps) + ", max_growth in [0, 1], min_steps >= 0"};
+  }
+  return Status::ok();
+}
+
 Status MissionControllerConfig::validate() const {
   if (grid.size_x <= 0 || grid.size_y <= 0 || !(grid.cell_size_m > 0.0) ||
       !std::isfinite(grid.cell_size_m) || !(agent_radius_m >= 0.0)) {
@@ -30,6 +43,7 @@ Status MissionControllerConfig::validate() const {
   if (Status s = mission.validate(); !s) return s;
   if (Status s = planner.validate(); !s) return s;
   if (Status s = follower.validate(); !s) return s;
+  if (Status s = unsatisfiable.validate(); !s) return s;
   if (!(consensus_top_percent > 0.0 && consensus_top_percent <= 100.0)) {
     return {ErrorCode::kInvalidArgument, "mission: consensus_top_percent must be in (0, 100]"};
   }
@@ -79,6 +93,7 @@ void MissionController::startTarget(int index) noexcept {
   consensus_dirty_ = false;
   exclusions_.clear();
   checked_resets_ = 0;
+  deciding_steps_ = 0;
   look_turns_ = 0;
   creep_steps_ = 0;
   verdict_.reset();
@@ -97,6 +112,7 @@ Status MissionController::setMap(const PlanningLayers& layers) {
   navigable_.assign(layers.navigable.begin(), layers.navigable.end());
   occupied_.assign(layers.occupied.begin(), layers.occupied.end());
   observed_.assign(layers.observed.begin(), layers.observed.end());
+  observed_cells_ = static_cast<std::size_t>(std::count(observed_.begin(), observed_.end(), 1));
   have_layers_ = true;
   ++map_seq_;
   consensus_dirty_ = true;
@@ -219,6 +235,22 @@ Expected<MissionStepOutput> MissionController::step(const MissionStepInput& in) 
     out.target_started = true;
     return out;
   }
+  if (in.query_ready && in.not_understood && machine_.state() == MissionState::kSearching) {
+    // Nothing to search for: end the query now (its products never come).
+    MissionInput mi;
+    mi.pose = pose_;
+    mi.give_up = TerminationReason::kNotUnderstood;
+    auto stepped = machine_.step(mi);
+    if (!stepped) return stepped.status();
+    if (config_.mission.continue_after_not_found) {
+      next_pending_ = true;
+    } else {
+      finished_ = true;
+    }
+    MissionStepOutput out = finish(MissionAction::kStop, stepped->state);
+    out.termination = stepped->termination;
+    return out;
+  }
   if (!in.query_ready || !in.products_ready || !have_map_) {
     // Waiting for the decomposition and the first map products of this query: look around.
     return finish(in.query_ready ? MissionAction::kTurnLeft : MissionAction::kStop,
@@ -245,6 +277,28 @@ Expected<MissionStepOutput> MissionController::step(const MissionStepInput& in) 
   }
   mi.verdict = verdict_;
   verdict_.reset();
+  {
+    // The unsatisfiable test's window (every deciding step; the test itself only searching).
+    const UnsatisfiableConfig& u = config_.unsatisfiable;
+    constexpr std::size_t kRing = UnsatisfiableConfig::kMaxWindowSteps + 1;
+    WindowEntry& now = window_[static_cast<std::size_t>(deciding_steps_) % kRing];
+    now = {observed_cells_, in.satisfaction ? in.satisfaction->level : 0.0f,
+           in.satisfaction.has_value()};
+    if (u.enabled && before == MissionState::kSearching && in.satisfaction &&
+        deciding_steps_ >= u.window_steps && machine_.stepsInQuery() >= u.min_steps) {
+      const WindowEntry& then =
+          window_[static_cast<std::size_t>(deciding_steps_ - u.window_steps) % kRing];
+      const std::size_t grown = now.observed - std::min(now.observed, then.observed);
+      const double growth =
+          now.observed > 0 ? static_cast<double>(grown) / static_cast<double>(now.observed) : 1.0;
+      if (then.has_level && growth < u.max_growth &&
+          std::abs(now.level - then.level) <= u.level_stability &&
+          in.satisfaction->level - in.satisfaction->peak >= u.margin) {
+        mi.give_up = TerminationReason::kConstraintNotSatisfied;
+      }
+    }
+    ++deciding_steps_;
+  }
   auto stepped = machine_.step(mi);
   if (!stepped) return stepped.status();  // not reached: the input was checked above
   const MissionOutput& mo = *stepped;

@@ -34,6 +34,10 @@ const char* terminationReasonName(TerminationReason reason) noexcept {
       return "step_budget";
     case TerminationReason::kApproachTimeout:
       return "approach_timeout";
+    case TerminationReason::kConstraintNotSatisfied:
+      return "constraint_not_satisfied";
+    case TerminationReason::kNotUnderstood:
+      return "not_understood";
   }
   return "unknown";
 }

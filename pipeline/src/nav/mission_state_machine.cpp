@@ -118,6 +118,14 @@ Expected<MissionOutput> MissionStateMachine::step(const MissionInput& in) noexce
   out.reset_checked = pending_reset_;
   pending_reset_ = false;
 
+  if (state_ == MissionState::kSearching && in.give_up &&
+      (*in.give_up == TerminationReason::kConstraintNotSatisfied ||
+       *in.give_up == TerminationReason::kNotUnderstood)) {
+    termination_ = *in.give_up;
+    state_ = MissionState::kTerminatedNotFound;
+    fill(out);
+    return out;
+  }
   if (state_ == MissionState::kSearching) {
     ++steps_;
     const MapDetection* best = nullptr;

@@ -15,11 +15,17 @@ SimilarityEngine::SimilarityEngine(const BeliefMapConfig& map_config, float alph
   scratch_.resize(config_.feature_dim);
 }
 
-Status SimilarityEngine::setQueries(std::span<const float> embeddings, int count) {
+Status SimilarityEngine::setQueries(std::span<const float> embeddings, int count, int blended) {
   const int f = config_.feature_dim;
   if (count < 1 || count > 64) {
     return {ErrorCode::kInvalidArgument,
             "query count must be in [1, 64], got " + std::to_string(count)};
+  }
+  if (blended < 0) blended = count;
+  if (blended < 1 || blended > count) {
+    return {ErrorCode::kInvalidArgument, "blended query count must be in [1, " +
+                                             std::to_string(count) + "], got " +
+                                             std::to_string(blended)};
   }
   if (embeddings.size() != static_cast<std::size_t>(count) * f) {
     return {ErrorCode::kSizeMismatch, "query embeddings have " + std::to_string(embeddings.size()) +
@@ -49,6 +55,7 @@ Status SimilarityEngine::setQueries(std::span<const float> embeddings, int count
   }
   queries_ = std::move(normalised);
   query_count_ = count;
+  blended_count_ = blended;
   maps_.assign(count, std::vector<float>(static_cast<std::size_t>(config_.grid.cellCount()), 0.0f));
   needs_full_pass_ = true;
   return Status::ok();
@@ -59,8 +66,8 @@ void SimilarityEngine::computeCell(const float* feature, float precision, int li
   float values[64] = {};
   if (precision > 0.0f) multiDot(feature, queries_.data(), query_count_, f, values);
   for (int q = 0; q < query_count_; ++q) maps_[q][linear] = values[q];
-  combined_[linear] = blendCell(values, query_count_, alpha_);
-  intersection_[linear] = blendCell(values, query_count_, 1.0f);
+  combined_[linear] = blendCell(values, blended_count_, alpha_);
+  intersection_[linear] = blendCell(values, blended_count_, 1.0f);
 }
 
 template <typename Changed>

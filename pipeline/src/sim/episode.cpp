@@ -92,6 +92,36 @@ std::string frame(const std::string& phrase, SimRandom& rng) {
   return std::string(f.before) + phrase + f.after;
 }
 
+/// Non-structure instances by category, in scene order.
+using CategoryIndex = std::map<std::string, std::vector<const Instance*>>;
+
+CategoryIndex indexByCategory(const Scene& scene) {
+  CategoryIndex by_category;
+  for (const auto& inst : scene.instances) {
+    if (inst.kind != InstanceKind::kStructure) by_category[inst.category].push_back(&inst);
+  }
+  return by_category;
+}
+
+/// How many of `instances` satisfy every (relation, reference) pair; *match = the last of them.
+int countMatching(const Scene& scene, const std::vector<const Instance*>& instances,
+                  std::initializer_list<std::pair<std::string, std::string>> constraints,
+                  const Instance** match) {
+  int n = 0;
+  for (const Instance* y : instances) {
+    bool all = true;
+    for (const auto& [relation, reference] : constraints) {
+      const auto h = relationHolds(scene, *y, relation, reference);
+      all = all && h && *h;
+    }
+    if (all) {
+      ++n;
+      *match = y;
+    }
+  }
+  return n;
+}
+
 /// Free cells (agent disc fits) over the scene's floor plan.
 class ReachGrid {
  public:
@@ -178,6 +208,12 @@ const std::vector<InstructionKind>& allInstructionKinds() {
   return kinds;
 }
 
+const std::vector<InstructionKind>& extendedInstructionKinds() {
+  static const std::vector<InstructionKind> kinds = {InstructionKind::kNonProximityObject,
+                                                     InstructionKind::kUnsatisfiable};
+  return kinds;
+}
+
 const char* instructionKindName(InstructionKind kind) noexcept {
   switch (kind) {
     case InstructionKind::kSimple:
@@ -194,13 +230,19 @@ const char* instructionKindName(InstructionKind kind) noexcept {
       return "fine_grained";
     case InstructionKind::kTwoRelations:
       return "two_relations";
+    case InstructionKind::kNonProximityObject:
+      return "non_proximity_object";
+    case InstructionKind::kUnsatisfiable:
+      return "unsatisfiable";
   }
   return "unknown";
 }
 
 std::optional<InstructionKind> instructionKindFromName(std::string_view name) {
-  for (const auto k : allInstructionKinds()) {
-    if (name == instructionKindName(k)) return k;
+  for (const auto* list : {&allInstructionKinds(), &extendedInstructionKinds()}) {
+    for (const auto k : *list) {
+      if (name == instructionKindName(k)) return k;
+    }
   }
   return std::nullopt;
 }
@@ -223,11 +265,10 @@ Status EpisodeConfig::validate() const {
 std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
   std::vector<EpisodeTarget> out;
   std::set<std::string> seen_instructions;
-  std::map<std::string, std::vector<const Instance*>> by_category;
+  CategoryIndex by_category = indexByCategory(scene);
   std::map<std::string, int> fine_count;
   for (const auto& inst : scene.instances) {
     if (inst.kind == InstanceKind::kStructure) continue;
-    by_category[inst.category].push_back(&inst);
     if (!inst.attributes.fine_name.empty()) ++fine_count[inst.attributes.fine_name];
   }
   const auto add = [&](EpisodeTarget t, const Instance& inst, const std::string& text) {
@@ -247,23 +288,11 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
     return t;
   };
   // Instances of `category` for which every (relation, reference) pair holds.
-  const auto countMatching =
+  const auto countMatchingIn =
       [&](const std::string& category,
           std::initializer_list<std::pair<std::string, std::string>> constraints,
           const Instance** match) {
-        int n = 0;
-        for (const Instance* y : by_category[category]) {
-          bool all = true;
-          for (const auto& [relation, reference] : constraints) {
-            const auto h = relationHolds(scene, *y, relation, reference);
-            all = all && h && *h;
-          }
-          if (all) {
-            ++n;
-            *match = y;
-          }
-        }
-        return n;
+        return countMatching(scene, by_category[category], constraints, match);
       };
   const auto roomOf = [&](const Instance& inst) {
     return std::string(roomTypeName(scene.rooms[static_cast<std::size_t>(inst.room_id)].type));
@@ -291,7 +320,7 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
       if (inst.room_id >= 0) {
         const std::string room = roomOf(inst);
         const Instance* match = nullptr;
-        if (countMatching(inst.category, {{"in", room}}, &match) == 1 && match == &inst) {
+        if (countMatchingIn(inst.category, {{"in", room}}, &match) == 1 && match == &inst) {
           add(target(InstructionKind::kRelation, "in", room), inst,
               "find the " + inst.category + " in the " + room);
         }
@@ -304,13 +333,13 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
       const std::string word = relationTypeName(r.type);
       const std::string phrase = inst.category + " " + word + " the " + t->category;
       const Instance* match = nullptr;
-      if (countMatching(inst.category, {{word, t->category}}, &match) == 1 && match == &inst) {
+      if (countMatchingIn(inst.category, {{word, t->category}}, &match) == 1 && match == &inst) {
         add(target(InstructionKind::kRelation, word, t->category), inst, "find the " + phrase);
       }
       // Two relations: the placement and the room ("the cup on the table in the kitchen").
       if (same.size() > 1 && inst.room_id >= 0) {
         const std::string room = roomOf(inst);
-        if (countMatching(inst.category, {{word, t->category}, {"in", room}}, &match) == 1 &&
+        if (countMatchingIn(inst.category, {{word, t->category}, {"in", room}}, &match) == 1 &&
             match == &inst) {
           EpisodeTarget two = target(InstructionKind::kTwoRelations, word, t->category);
           two.relation2 = "in";
@@ -341,7 +370,7 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
     for (const RoomType room : rooms) {
       const Instance* match = nullptr;
       const std::string name = roomTypeName(room);
-      if (countMatching(category, {{"not in", name}}, &match) == 1) {
+      if (countMatchingIn(category, {{"not in", name}}, &match) == 1) {
         add(target(InstructionKind::kNonProximity, "not in", name), *match,
             "find the " + category + " not in the " + name);
       }
@@ -350,6 +379,94 @@ std::vector<EpisodeTarget> enumerateTargets(const Scene& scene) {
   std::stable_sort(out.begin(), out.end(), [](const EpisodeTarget& a, const EpisodeTarget& b) {
     return static_cast<int>(a.kind) < static_cast<int>(b.kind);
   });
+  return out;
+}
+
+std::vector<EpisodeTarget> enumerateExtendedTargets(const Scene& scene) {
+  std::vector<EpisodeTarget> out;
+  std::set<std::string> seen_instructions;
+  const CategoryIndex by_category = indexByCategory(scene);
+  // Canonical text "find the <category> <relation> the <reference>", deduplicated by text.
+  const auto add = [&](InstructionKind kind, const std::string& relation,
+                       const std::string& reference, const Instance& inst, bool satisfiable) {
+    std::string text = "find the " + inst.category + " " + relation + " the " + reference;
+    if (!seen_instructions.insert(text).second) return;
+    EpisodeTarget t;
+    t.instruction = std::move(text);
+    t.kind = kind;
+    t.instance_id = inst.id;
+    t.category = inst.category;
+    t.relation = relation;
+    t.reference = reference;
+    t.ambiguous_category = by_category.at(inst.category).size() > 1;
+    t.satisfiable = satisfiable;
+    out.push_back(std::move(t));
+  };
+  // Furniture categories of the scene. Rugs take no proximity relations, so no proximity phrase
+  // about them is checkable.
+  std::set<std::string> furniture;
+  for (const auto& [category, list] : by_category) {
+    if (list.front()->kind == InstanceKind::kFurniture) furniture.insert(category);
+  }
+  // kNonProximityObject: exactly one instance of a repeated category is not near / far from the
+  // furniture category (which exists).
+  for (const auto& [category, list] : by_category) {
+    if (list.size() < 2 || category == "rug") continue;
+    for (const std::string& reference : furniture) {
+      if (reference == category || reference == "rug") continue;
+      for (const char* relation : {"not near", "away from", "far from"}) {
+        const Instance* match = nullptr;
+        if (countMatching(scene, list, {{relation, reference}}, &match) == 1) {
+          add(InstructionKind::kNonProximityObject, relation, reference, *match, true);
+        }
+      }
+    }
+  }
+  // kUnsatisfiable: the category and the reference exist, no instance meets the constraint.
+  // Placements only name furniture that something in the scene is recorded on / inside / next to
+  // / under (a plausible support).
+  std::set<RoomType> room_types;
+  for (const Room& r : scene.rooms) room_types.insert(r.type);
+  constexpr RelationType kPlacements[] = {RelationType::kOn, RelationType::kInside,
+                                          RelationType::kNextTo, RelationType::kUnder};
+  std::map<RelationType, std::set<std::string>> supports;
+  for (const Instance& inst : scene.instances) {
+    for (const Relation& r : inst.relations) {
+      const Instance* t = scene.findInstance(r.target_id);
+      if (t == nullptr || t->kind != InstanceKind::kFurniture) continue;
+      if (std::find(std::begin(kPlacements), std::end(kPlacements), r.type) !=
+          std::end(kPlacements)) {
+        supports[r.type].insert(t->category);
+      }
+    }
+  }
+  for (const auto& [category, list] : by_category) {
+    const Instance& decoy = *list.front();  // first in scene order: meets nothing stated below
+    const Instance* match = nullptr;
+    for (const RoomType room : room_types) {
+      const std::string name = roomTypeName(room);
+      if (countMatching(scene, list, {{"in", name}}, &match) == 0) {
+        add(InstructionKind::kUnsatisfiable, "in", name, decoy, false);
+      }
+    }
+    if (decoy.kind == InstanceKind::kObject) {
+      for (const RelationType type : kPlacements) {
+        const std::string word = relationTypeName(type);
+        for (const std::string& reference : supports[type]) {
+          if (reference == category) continue;
+          if (countMatching(scene, list, {{word, reference}}, &match) == 0) {
+            add(InstructionKind::kUnsatisfiable, word, reference, decoy, false);
+          }
+        }
+      }
+    }
+    for (const RoomType room : room_types) {
+      const std::string name = roomTypeName(room);
+      if (countMatching(scene, list, {{"not in", name}}, &match) == 0) {
+        add(InstructionKind::kUnsatisfiable, "not in", name, decoy, false);
+      }
+    }
+  }
   return out;
 }
 
@@ -390,6 +507,26 @@ std::string phraseTarget(const EpisodeTarget& t, SimRandom& rng) {
           nounFor(t.category, rng) + pickOne(rng, negations) + referenceFor(t.reference, rng), rng);
       break;
     }
+    case InstructionKind::kNonProximityObject:
+    case InstructionKind::kUnsatisfiable: {
+      // The opt-in kinds draw in an explicit order (noun, relation words, reference, frame).
+      static const std::map<std::string, std::vector<std::string>> negations = {
+          {"not in",
+           {" not in the ", " that is not in the ", " which isn't in the ", " outside the "}},
+          {"not near", {" not near the ", " that is not near the ", " which isn't near the "}},
+          {"away from", {" away from the ", " that is away from the ", " which is away from the "}},
+          {"far from", {" far from the ", " that is far from the ", " which is far from the "}}};
+      text = nounFor(t.category, rng);
+      if (const auto it = negations.find(t.relation); it != negations.end()) {
+        text += pickOne(rng, it->second);
+      } else {  // a positive relation, as kRelation: "the towel that is in the kitchen"
+        text += linkFor(rng);
+        text += pickOne(rng, relationWords(t.relation)) + " the ";
+      }
+      text += referenceFor(t.reference, rng);
+      text = frame(text, rng);
+      break;
+    }
   }
   return text;
 }
@@ -397,9 +534,18 @@ std::string phraseTarget(const EpisodeTarget& t, SimRandom& rng) {
 Expected<std::vector<Episode>> generateEpisodes(const Scene& scene, const EpisodeConfig& config) {
   if (Status s = config.validate(); !s) return s;
   if (Status s = scene.validate(); !s) return s;
-  const std::vector<EpisodeTarget> all = enumerateTargets(scene);
   const std::vector<InstructionKind>& kinds =
       config.kinds.empty() ? allInstructionKinds() : config.kinds;
+  std::vector<EpisodeTarget> all = enumerateTargets(scene);
+  // The opt-in kinds only when asked for: the default targets (and draws) stay as they were.
+  const auto& extended = extendedInstructionKinds();
+  if (std::any_of(kinds.begin(), kinds.end(), [&](InstructionKind k) {
+        return std::find(extended.begin(), extended.end(), k) != extended.end();
+      })) {
+    std::vector<EpisodeTarget> more = enumerateExtendedTargets(scene);
+    all.insert(all.end(), std::make_move_iterator(more.begin()),
+               std::make_move_iterator(more.end()));
+  }
   const ReachGrid grid(scene, config.agent, config.grid_m);
   std::vector<std::size_t> free_cells;
   for (std::size_t i = 0; i < grid.cellCount(); ++i) {
@@ -426,19 +572,28 @@ Expected<std::vector<Episode>> generateEpisodes(const Scene& scene, const Episod
       ep.scene_seed = scene.seed;
       ep.start = {grid.cx(static_cast<int>(start % grid.nx())),
                   grid.cy(static_cast<int>(start / grid.nx())), rng.uniform(-M_PI, M_PI)};
+      // Distinct targets: satisfiable ones by instance, unsatisfiable ones by their canonical
+      // instruction (their decoy is no goal, so it neither blocks nor is blocked by an instance).
       std::set<std::uint32_t> used;
+      std::set<std::string> used_unsatisfiable;
       for (int slot = 0; slot < config.targets_per_episode; ++slot) {
         // The kind first (uniform over the kinds with a target left), then a target of it, so
         // every kind is as likely in every slot whatever the house offers most of.
         std::map<InstructionKind, std::vector<const EpisodeTarget*>> options;
         for (const EpisodeTarget* t : reachable) {
-          if (used.count(t->instance_id) == 0) options[t->kind].push_back(t);
+          const bool left = t->satisfiable ? used.count(t->instance_id) == 0
+                                           : used_unsatisfiable.count(t->instruction) == 0;
+          if (left) options[t->kind].push_back(t);
         }
         if (options.empty()) break;
         auto it = options.begin();
         std::advance(it, static_cast<std::ptrdiff_t>(rng.index(options.size())));
         const EpisodeTarget* chosen = pickOne(rng, it->second);
-        used.insert(chosen->instance_id);
+        if (chosen->satisfiable) {
+          used.insert(chosen->instance_id);
+        } else {
+          used_unsatisfiable.insert(chosen->instruction);
+        }
         EpisodeTarget target = *chosen;
         target.instruction = phraseTarget(*chosen, rng);
         ep.targets.push_back(std::move(target));
@@ -471,17 +626,20 @@ std::string episodesToJson(const std::vector<Episode>& episodes, int indent) {
     ej["start"] = {{"x_m", ep.start.x_m}, {"y_m", ep.start.y_m}, {"yaw_rad", ep.start.yaw_rad}};
     json targets = json::array();
     for (const auto& t : ep.targets) {
-      targets.push_back({{"instruction", t.instruction},
-                         {"kind", instructionKindName(t.kind)},
-                         {"instance_id", t.instance_id},
-                         {"category", t.category},
-                         {"relation", t.relation},
-                         {"reference", t.reference},
-                         {"relation2", t.relation2},
-                         {"reference2", t.reference2},
-                         {"attribute", t.attribute},
-                         {"relations", t.relationCount()},
-                         {"ambiguous_category", t.ambiguous_category}});
+      json tj = {{"instruction", t.instruction},
+                 {"kind", instructionKindName(t.kind)},
+                 {"instance_id", t.instance_id},
+                 {"category", t.category},
+                 {"relation", t.relation},
+                 {"reference", t.reference},
+                 {"relation2", t.relation2},
+                 {"reference2", t.reference2},
+                 {"attribute", t.attribute},
+                 {"relations", t.relationCount()},
+                 {"ambiguous_category", t.ambiguous_category}};
+      // Written only when false: files of satisfiable targets stay byte-identical to before.
+      if (!t.satisfiable) tj["satisfiable"] = false;
+      targets.push_back(std::move(tj));
     }
     ej["targets"] = targets;
     list.push_back(ej);
@@ -518,6 +676,7 @@ Expected<std::vector<Episode>> episodesFromJson(std::string_view text) {
         t.reference2 = tj.value("reference2", std::string());
         t.attribute = tj.value("attribute", std::string());
         t.ambiguous_category = tj.value("ambiguous_category", false);
+        t.satisfiable = tj.value("satisfiable", true);  // missing: satisfiable (older files)
         ep.targets.push_back(t);
       }
       out.push_back(std::move(ep));

@@ -21,9 +21,14 @@ std::optional<RelationQuery> parseRelation(std::string_view phrase) {
     q.negated = !q.negated;
     return q;
   }
-  if (norm == "far from" || norm == "far away from") {
+  if (norm == "away from") {  // "the cup away from the sink": not near
     q.type = RelationType::kNear;
     q.negated = !q.negated;
+    return q;
+  }
+  if (norm == "far from" || norm == "far away from") {  // a distance, not "not near"
+    q.type = RelationType::kNear;
+    q.far = true;
     return q;
   }
   if (norm == "on" || norm == "on top of" || norm == "atop") {
@@ -50,7 +55,22 @@ std::optional<bool> relationHolds(const Scene& scene, const Instance& x, std::st
   const std::string category = room ? std::string() : canonicalCategory(target_text);
   if (!room && category.empty()) return std::nullopt;
   bool holds = false;
-  if (room) {
+  if (q->far) {
+    // Far from every instance of the category (every room of the type); none at all: far.
+    holds = true;
+    if (room) {
+      for (const Room& r : scene.rooms) {
+        if (r.type != *room) continue;
+        const Box footprint{{r.x_min_m, r.y_min_m, 0.0}, {r.x_max_m, r.y_max_m, 0.0}};
+        if (x.bounds.footprintGap(footprint) < kFarFromMinGapM) holds = false;
+      }
+    } else {
+      for (const Instance& t : scene.instances) {
+        if (t.category != category || t.id == x.id) continue;
+        if (x.bounds.footprintGap(t.bounds) < kFarFromMinGapM) holds = false;
+      }
+    }
+  } else if (room) {
     // Rooms: "in", or "near" (being in it counts).
     if (q->type != RelationType::kInside && q->type != RelationType::kNear) return std::nullopt;
     holds = x.room_id >= 0 && scene.rooms[static_cast<std::size_t>(x.room_id)].type == *room;

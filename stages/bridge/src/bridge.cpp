@@ -97,7 +97,8 @@ std::uint64_t payloadBytes(const divnav_msg_ExplorationLayers& s) {
 }
 template <>
 std::uint64_t payloadBytes(const divnav_msg_QuerySet& s) {
-  return sizeof(s) + seqBytes(s.embeddings) + seqBytes(s.texts);
+  return sizeof(s) + seqBytes(s.embeddings) + seqBytes(s.texts) + seqBytes(s.relation_embeddings) +
+         seqBytes(s.relation_texts) + seqBytes(s.decomposition.relations);
 }
 template <>
 std::uint64_t payloadBytes(const divnav_msg_SimilarityMaps& s) {
@@ -105,7 +106,7 @@ std::uint64_t payloadBytes(const divnav_msg_SimilarityMaps& s) {
 }
 template <>
 std::uint64_t payloadBytes(const divnav_msg_CombinedMap& s) {
-  return sizeof(s) + seqBytes(s.values);
+  return sizeof(s) + seqBytes(s.values) + seqBytes(s.evidence_texts);
 }
 
 template <typename Codec>

@@ -20,6 +20,7 @@ Status InstructionCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   s_.query_id = m.query_id;
   if (Status s = putStr(s_.text, m.text, "instruction.text"); !s) return s;
   s_.scope = static_cast<divnav_msg_QueryScope>(static_cast<int>(m.scope));
+  s_.apply_relations = m.apply_relations;
   return write(s_);
 }
 
@@ -31,13 +32,14 @@ Expected<bool> InstructionCodec::decode(const Idl& s, Msg& out) {
   out.query_id = s.query_id;
   out.text = getStr(s.text);  // untrusted: the decompose stage sanitises it
   out.scope = static_cast<QueryScope>(enumBits(s.scope));
+  out.apply_relations = s.apply_relations;
   return true;
 }
 
 // ---- query set --------------------------------------------------------------------------------
 
 Status QuerySetCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
-  if (m.texts.size() > divnav_msg_kMaxQueries) {
+  if (m.texts.size() > divnav_msg_kMaxQueries || m.relation_texts.size() > divnav_msg_kMaxQueries) {
     return err(ErrorCode::kOutOfRange, "query set: more than kMaxQueries texts");
   }
   toHeader(m.header, s_.header);
@@ -63,14 +65,30 @@ Status QuerySetCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   dds::lend(s_.relations, relations_);
   s_.embedding_dim = static_cast<std::uint32_t>(std::max(0, m.embedding_dim));
   dds::lend(s_.embeddings, m.embeddings);
+  relation_texts_.resize(m.relation_texts.size());
+  for (std::size_t i = 0; i < m.relation_texts.size(); ++i) {
+    if (Status s = putStr(relation_texts_[i].text, m.relation_texts[i], "query_set.relation_texts");
+        !s) {
+      return s;
+    }
+  }
+  dds::lend(s_.relation_texts, relation_texts_);
+  dds::lend(s_.relation_embeddings, m.relation_embeddings);
+  s_.apply_relations = m.apply_relations;
   if (Status s = toDecomposition(m.decomposition, decomposition_, s_.decomposition); !s) return s;
   return write(s_);
 }
 
 Expected<bool> QuerySetCodec::decode(const Idl& s, Msg& out) {
-  if (s.embedding_dim == 0 || s.embedding_dim > divnav_msg_kMaxFeatureDim ||
+  // embedding_dim 0 only with no texts at all (a decomposition that is not understood);
+  // validate() below has the rest (1..16 texts when understood, none when not, unit norm).
+  if (s.embedding_dim > divnav_msg_kMaxFeatureDim ||
       static_cast<std::uint64_t>(s.texts._length) * s.embedding_dim != s.embeddings._length) {
     return sizeErr("query set: embeddings are not texts x embedding_dim");
+  }
+  if (static_cast<std::uint64_t>(s.relation_texts._length) * s.embedding_dim !=
+      s.relation_embeddings._length) {
+    return sizeErr("query set: relation embeddings are not relation texts x embedding_dim");
   }
   fromHeader(s.header, out.header);
   out.query_id = s.query_id;
@@ -81,8 +99,15 @@ Expected<bool> QuerySetCodec::decode(const Idl& s, Msg& out) {
   out.embedding_dim = static_cast<int>(s.embedding_dim);
   const auto e = dds::view(s.embeddings);
   out.embeddings.assign(e.begin(), e.end());
+  const auto rtexts = dds::view(s.relation_texts);
+  out.relation_texts.resize(rtexts.size());
+  for (std::size_t i = 0; i < rtexts.size(); ++i) out.relation_texts[i] = getStr(rtexts[i]);
+  const auto re = dds::view(s.relation_embeddings);
+  out.relation_embeddings.assign(re.begin(), re.end());
+  out.apply_relations = s.apply_relations;
   if (Status st = fromDecomposition(s.decomposition, out.decomposition); !st) return st;
-  if (Status st = out.validate(); !st) return st;  // 1..16 texts, finite unit-norm embeddings
+  // 1..16 texts (none if not understood, with a reason), finite unit-norm embeddings.
+  if (Status st = out.validate(); !st) return st;
   return true;
 }
 

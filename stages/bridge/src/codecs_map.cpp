@@ -300,8 +300,9 @@ void putWindow(const MapWindowMsg& m, Sample& s) {
   dds::lend(s.values, m.values);
 }
 
+/// The window part of a sample into `out` (not validated yet: the caller adds the evidence).
 template <typename Sample>
-Expected<bool> takeWindow(const Sample& s, int layers, const char* what, MapWindowMsg& out) {
+Status takeWindow(const Sample& s, int layers, const char* what, MapWindowMsg& out) {
   if (Status st = checkGrid(s.grid, false); !st) return st;
   if (!std::isfinite(s.alpha)) return err(ErrorCode::kNonFinite, std::string(what) + ": alpha");
   fromHeader(s.header, out.header);
@@ -315,8 +316,44 @@ Expected<bool> takeWindow(const Sample& s, int layers, const char* what, MapWind
   out.full = s.full;
   const auto v = dds::view(s.values);
   out.values.assign(v.begin(), v.end());
-  if (Status st = out.validate(); !st) return st;  // values sized, finite
-  return true;
+  return Status::ok();
+}
+
+/// The evidence of a CombinedMap sample, checked whether valid or not (a remote writer's values):
+/// finite, cells inside the grid or -1, layers below 64 (MapWindowMsg::validate()).
+Status takeEvidence(const divnav_msg_CombinedMap& s, SatisfactionEvidence& out) {
+  const auto texts = dds::view(s.evidence_texts);
+  if (texts.size() > divnav_msg_kMaxEvidencePeaks) {
+    return err(ErrorCode::kOutOfRange, "combined map: more than kMaxEvidencePeaks peaks");
+  }
+  if (!std::isfinite(s.evidence_level) || !std::isfinite(s.evidence_peak)) {
+    return err(ErrorCode::kNonFinite, "combined map: non-finite evidence level or peak");
+  }
+  const std::int64_t cells = static_cast<std::int64_t>(s.grid.rows) * s.grid.cols;
+  auto cellOk = [cells](std::int32_t c) { return c >= -1 && c < cells; };
+  if (!cellOk(s.evidence_peak_cell)) {
+    return err(ErrorCode::kOutOfRange, "combined map: evidence peak cell " +
+                                           std::to_string(s.evidence_peak_cell) +
+                                           " outside the grid");
+  }
+  out.texts.resize(texts.size());
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    const divnav_msg_TextPeak& t = texts[i];
+    if (!std::isfinite(t.value)) {
+      return err(ErrorCode::kNonFinite,
+                 "combined map: evidence_texts[" + std::to_string(i) + "] value is not finite");
+    }
+    if (!cellOk(t.cell) || t.layer >= 64) {
+      return err(ErrorCode::kOutOfRange, "combined map: evidence_texts[" + std::to_string(i) +
+                                             "] layer or cell outside the maps");
+    }
+    out.texts[i] = TextPeak{static_cast<int>(t.layer), t.value, static_cast<int>(t.cell)};
+  }
+  out.valid = s.evidence_valid;
+  out.level = s.evidence_level;
+  out.peak = s.evidence_peak;
+  out.peak_cell = static_cast<int>(s.evidence_peak_cell);
+  return Status::ok();
 }
 
 }  // namespace
@@ -331,17 +368,43 @@ Expected<bool> SimilarityCodec::decode(const Idl& s, Msg& out) {
   if (s.query_count == 0 || s.query_count > divnav_msg_kMaxQueries) {
     return err(ErrorCode::kOutOfRange, "similarity maps: query_count out of range");
   }
-  return takeWindow(s, static_cast<int>(s.query_count), "similarity maps", out);
+  if (Status st = takeWindow(s, static_cast<int>(s.query_count), "similarity maps", out); !st) {
+    return st;
+  }
+  out.evidence = SatisfactionEvidence{};           // S_comb windows alone carry it
+  if (Status st = out.validate(); !st) return st;  // values sized, finite
+  return true;
 }
 
 Status CombinedCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   if (m.layers != 1) return sizeErr("combined map: must have exactly one layer");
   putWindow(m, s_);
+  const SatisfactionEvidence& e = m.evidence;
+  evidence_texts_.clear();
+  if (e.valid) {
+    if (e.texts.size() > divnav_msg_kMaxEvidencePeaks) {
+      return err(ErrorCode::kOutOfRange, "combined map: more than kMaxEvidencePeaks peaks");
+    }
+    for (const TextPeak& t : e.texts) {
+      if (t.layer < 0) return err(ErrorCode::kOutOfRange, "combined map: negative evidence layer");
+      evidence_texts_.push_back(
+          divnav_msg_TextPeak{static_cast<std::uint32_t>(t.layer), t.value, t.cell});
+    }
+  }
+  // Not valid: nothing computed, sent as the defaults (the receiver checks the values anyway).
+  s_.evidence_valid = e.valid;
+  s_.evidence_level = e.valid ? e.level : 0.0f;
+  s_.evidence_peak = e.valid ? e.peak : 0.0f;
+  s_.evidence_peak_cell = e.valid ? e.peak_cell : -1;
+  dds::lend(s_.evidence_texts, evidence_texts_);
   return write(s_);
 }
 
 Expected<bool> CombinedCodec::decode(const Idl& s, Msg& out) {
-  return takeWindow(s, 1, "combined map", out);
+  if (Status st = takeWindow(s, 1, "combined map", out); !st) return st;
+  if (Status st = takeEvidence(s, out.evidence); !st) return st;
+  if (Status st = out.validate(); !st) return st;  // values sized, finite; the evidence too
+  return true;
 }
 
 }  // namespace divnav::bridge

@@ -109,7 +109,11 @@ static_assert(divnav_msg_TERMINATION_NONE == static_cast<int>(nav::TerminationRe
               divnav_msg_TERMINATION_STEP_BUDGET ==
                   static_cast<int>(nav::TerminationReason::kStepBudget) &&
               divnav_msg_TERMINATION_APPROACH_TIMEOUT ==
-                  static_cast<int>(nav::TerminationReason::kApproachTimeout));
+                  static_cast<int>(nav::TerminationReason::kApproachTimeout) &&
+              divnav_msg_TERMINATION_CONSTRAINT_NOT_SATISFIED ==
+                  static_cast<int>(nav::TerminationReason::kConstraintNotSatisfied) &&
+              divnav_msg_TERMINATION_NOT_UNDERSTOOD ==
+                  static_cast<int>(nav::TerminationReason::kNotUnderstood));
 
 // ---- path -------------------------------------------------------------------------------------
 
@@ -177,6 +181,10 @@ Status MissionStatusCodec::encode(const Msg& m, const SampleWriter<Idl>& write) 
   s_.rejections = m.rejections;
   s_.approach_timeouts = m.approach_timeouts;
   s_.termination = static_cast<divnav_msg_TerminationReason>(m.termination);
+  if (Status s = putStr(s_.termination_detail, m.termination_detail, "mission.termination_detail");
+      !s) {
+    return s;
+  }
   return write(s_);
 }
 
@@ -185,7 +193,7 @@ Expected<bool> MissionStatusCodec::decode(const Idl& s, Msg& out) {
     return err(ErrorCode::kOutOfRange, "mission status: negative count");
   }
   if (enumBits(s.state) > divnav_msg_MISSION_WAITING ||
-      enumBits(s.termination) > divnav_msg_TERMINATION_APPROACH_TIMEOUT) {
+      enumBits(s.termination) > divnav_msg_TERMINATION_NOT_UNDERSTOOD) {
     return err(ErrorCode::kOutOfRange, "mission status: state or termination out of range");
   }
   if (Status st = finiteScalar(s.distance_to_goal_m, "mission.distance_to_goal_m"); !st) return st;
@@ -204,6 +212,7 @@ Expected<bool> MissionStatusCodec::decode(const Idl& s, Msg& out) {
   out.rejections = s.rejections;
   out.approach_timeouts = s.approach_timeouts;
   out.termination = static_cast<nav::TerminationReason>(enumBits(s.termination));
+  out.termination_detail = getStr(s.termination_detail);
   return true;
 }
 

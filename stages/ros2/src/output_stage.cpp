@@ -462,6 +462,7 @@ void OutputStage::takeStatus() {
   j["rejections"] = m->rejections;
   j["approach_timeouts"] = m->approach_timeouts;
   j["termination"] = nav::terminationReasonName(m->termination);
+  if (!m->termination_detail.empty()) j["termination_detail"] = m->termination_detail;
   j["source_seq"] = m->header.source_seq;
   // The instruction is untrusted text: invalid UTF-8 is replaced, never thrown on.
   b.json = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);

@@ -4,9 +4,12 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "divnav/bridge/codecs.hpp"
+#include "divnav/dds/sequence.hpp"
 #include "divnav/runtime/host_clock.hpp"
 
 namespace divnav::bridge {
@@ -34,6 +37,30 @@ typename Codec::Msg roundTrip(const typename Codec::Msg& msg, int* samples = nul
   EXPECT_TRUE(complete);
   if (samples != nullptr) *samples = n;
   return out;
+}
+
+/// Encodes msg, lets `change` edit a copy of the (first) sample as a remote writer could, and
+/// returns what a fresh receiver's decode() makes of it (ok: decoded and complete).
+template <typename Codec, typename Change>
+Status decodeChanged(const typename Codec::Msg& msg, Change change) {
+  Codec tx;
+  Status result(ErrorCode::kInternal, "no sample written");
+  bool first = true;
+  const Status s = tx.encode(msg, [&](const typename Codec::Idl& sample) {
+    if (!first) return Status::ok();
+    first = false;
+    typename Codec::Idl copy = sample;  // shallow: the lent buffers are still alive
+    change(copy);
+    Codec rx;
+    typename Codec::Msg out;
+    auto r = rx.decode(copy, out);
+    result = !r.hasValue() ? r.status()
+             : *r          ? Status::ok()
+                           : Status(ErrorCode::kInternal, "incomplete");
+    return Status::ok();
+  });
+  EXPECT_TRUE(s.isOk()) << s.toString();
+  return result;
 }
 
 ObservationMsg observation() {
@@ -354,7 +381,8 @@ TEST(Codecs, EnumsFromTheWireOutsideTheirRangeAreRefusedAndChangeNothing) {
   for (int v = 0; v <= static_cast<int>(nav::MissionState::kWaiting); ++v) {
     MissionStatusMsg ms;
     ms.state = static_cast<nav::MissionState>(v);
-    ms.termination = static_cast<nav::TerminationReason>(v % 4);
+    ms.termination = static_cast<nav::TerminationReason>(
+        v % (static_cast<int>(nav::TerminationReason::kNotUnderstood) + 1));
     const MissionStatusMsg r = roundTrip<MissionStatusCodec>(ms);
     EXPECT_EQ(r.state, ms.state) << nav::missionStateName(ms.state);
     EXPECT_EQ(r.termination, ms.termination);
@@ -373,6 +401,10 @@ TEST(Codecs, EnumsFromTheWireOutsideTheirRangeAreRefusedAndChangeNothing) {
   std::uint32_t raw = divnav_msg_MISSION_WAITING + 1;
   std::memcpy(&bad_state.state, &raw, sizeof raw);
   EXPECT_EQ(mc.decode(bad_state, out).status().code(), ErrorCode::kOutOfRange);
+  divnav_msg_MissionStatus next_reason{};
+  raw = divnav_msg_TERMINATION_NOT_UNDERSTOOD + 1;
+  std::memcpy(&next_reason.termination, &raw, sizeof raw);
+  EXPECT_EQ(mc.decode(next_reason, out).status().code(), ErrorCode::kOutOfRange);
   divnav_msg_MissionStatus bad_reason{};
   raw = 0xFFFFFFFFu;
   std::memcpy(&bad_reason.termination, &raw, sizeof raw);
@@ -411,6 +443,360 @@ TEST(Codecs, PoseRoundTripsAndANonRigidOneIsRefused) {
   EXPECT_EQ(out.T_W_C, p.T_W_C);  // unchanged
   bad.T_W_C[0] = std::nan("");
   EXPECT_EQ(codec.decode(bad, out).status().code(), ErrorCode::kNonFinite);
+}
+
+}  // namespace
+}  // namespace divnav::bridge
+
+// ---- issue 17: relations, not-understood sets, satisfaction evidence, termination detail ----
+
+namespace divnav::bridge {
+namespace {
+
+using namespace dataflow;
+
+/// Unit rows of `dim` values: row r has 1 at (r % dim).
+std::vector<float> unitRows(std::size_t rows, int dim) {
+  std::vector<float> v(rows * static_cast<std::size_t>(dim), 0.0f);
+  for (std::size_t r = 0; r < rows; ++r) v[r * dim + r % dim] = 1.0f;
+  return v;
+}
+
+/// "the cup not in the kitchen, between the sofa and the tv, within 2.5 m": two relations, the
+/// related texts not in Q as relation texts.
+QuerySetMsg relationQuerySet() {
+  QuerySetMsg q;
+  q.query_id = 7;
+  q.instruction = "the cup not in the kitchen between the sofa and the tv";
+  q.texts = {"cup", "table"};
+  q.embedding_dim = 3;
+  q.embeddings = unitRows(2, 3);
+  q.relation_texts = {"kitchen", "sofa", "tv"};
+  q.relation_embeddings = unitRows(3, 3);
+  q.apply_relations = true;
+  Decomposition& d = q.decomposition;
+  d.instruction = q.instruction;
+  d.primary = "cup";
+  d.source = "rules";
+  d.targets.push_back({"cup", TargetKind::kExplicit, true, "", true, {}});
+  d.targets.push_back({"table", TargetKind::kInferred, false, "on", true, {}});
+  d.query_set = q.texts;
+  d.dropped.push_back({"kitchen", "non-proximity relation 'not in'"});
+  d.relations.push_back({RelationKind::kNegativeContainment, "not in", {"kitchen"}, {}, true});
+  d.relations.push_back({RelationKind::kBetween, "between", {"sofa", "tv"}, 2.5f, true});
+  d.relations.push_back({RelationKind::kDirectional, "left of", {"lamp"}, {}, false});
+  return q;
+}
+
+void expectSameRelations(const std::vector<RelationConstraint>& got,
+                         const std::vector<RelationConstraint>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(got[i].kind, want[i].kind) << i;
+    EXPECT_EQ(got[i].relation, want[i].relation) << i;
+    EXPECT_EQ(got[i].related, want[i].related) << i;
+    EXPECT_EQ(got[i].radius_m, want[i].radius_m) << i;
+    EXPECT_EQ(got[i].mapped, want[i].mapped) << i;
+  }
+}
+
+TEST(Codecs, QuerySetRelationsAndRelationTextsRoundTrip) {
+  const QuerySetMsg q = relationQuerySet();
+  ASSERT_TRUE(q.validate().isOk()) << q.validate().toString();
+  const QuerySetMsg r = roundTrip<QuerySetCodec>(q);
+  EXPECT_EQ(r.texts, q.texts);
+  EXPECT_EQ(r.embeddings, q.embeddings);
+  EXPECT_EQ(r.relation_texts, q.relation_texts);
+  EXPECT_EQ(r.relation_embeddings, q.relation_embeddings);
+  EXPECT_TRUE(r.apply_relations);
+  EXPECT_TRUE(r.decomposition.understood);
+  EXPECT_EQ(r.decomposition.not_understood_reason, "");
+  expectSameRelations(r.decomposition.relations, q.decomposition.relations);
+  ASSERT_EQ(r.decomposition.relations.size(), 3u);
+  EXPECT_FALSE(r.decomposition.relations[0].radius_m.has_value());  // "not in": none stated
+  EXPECT_EQ(r.decomposition.relations[1].radius_m, 2.5f);
+  EXPECT_EQ(r.decomposition.relations[1].related, (std::vector<std::string>{"sofa", "tv"}));
+  EXPECT_FALSE(r.decomposition.relations[2].mapped);
+
+  // Every kind survives as itself (the IDL enum lists them in the C++ order).
+  for (const RelationKind k : kAllRelationKinds) {
+    QuerySetMsg one = q;
+    one.decomposition.relations = {{k, "rel", {"x"}, 1.0f, isMappedRelation(k)}};
+    EXPECT_EQ(roundTrip<QuerySetCodec>(one).decomposition.relations.at(0).kind, k)
+        << relationKindName(k);
+  }
+
+  // The validation request carries the same decomposition.
+  ValidationRequestMsg v;
+  v.instruction = q.instruction;
+  v.decomposition = q.decomposition;
+  const ValidationRequestMsg rv = roundTrip<ValidationRequestCodec>(v);
+  expectSameRelations(rv.decomposition.relations, q.decomposition.relations);
+  EXPECT_TRUE(rv.decomposition.understood);
+
+  // What cannot go on the wire is refused on the sending side.
+  QuerySetCodec tx;
+  auto sendable = [&](const QuerySetMsg& m) {
+    return tx.encode(m, [](const divnav_msg_QuerySet&) { return Status::ok(); }).isOk();
+  };
+  EXPECT_TRUE(sendable(q));
+  QuerySetMsg bad = q;
+  bad.decomposition.relations[1].related.push_back("door");  // 3 related texts
+  EXPECT_FALSE(sendable(bad));
+  bad = q;
+  bad.decomposition.relations[0].related.clear();
+  EXPECT_FALSE(sendable(bad));
+  bad = q;
+  bad.decomposition.relations[1].radius_m = 0.0f;
+  EXPECT_FALSE(sendable(bad));
+  bad = q;
+  bad.decomposition.relations[1].radius_m = std::nanf("");
+  EXPECT_FALSE(sendable(bad));
+}
+
+TEST(Codecs, ANotUnderstoodQuerySetRoundTripsWithoutTexts) {
+  QuerySetMsg q;
+  q.query_id = 8;
+  q.instruction = "phone is dead where can i charge";
+  q.embedding_dim = 768;  // the decompose stage sends its encoder's dim
+  q.decomposition.instruction = q.instruction;
+  q.decomposition.source = "rules";
+  q.decomposition.understood = false;
+  q.decomposition.not_understood_reason = "no object to search for";
+  ASSERT_TRUE(q.validate().isOk()) << q.validate().toString();
+  const QuerySetMsg r = roundTrip<QuerySetCodec>(q);
+  EXPECT_FALSE(r.decomposition.understood);
+  EXPECT_EQ(r.decomposition.not_understood_reason, "no object to search for");
+  EXPECT_TRUE(r.texts.empty());
+  EXPECT_TRUE(r.embeddings.empty());
+  EXPECT_TRUE(r.relation_texts.empty());
+  EXPECT_EQ(r.instruction, q.instruction);
+  q.embedding_dim = 0;  // nothing was encoded at all
+  EXPECT_FALSE(roundTrip<QuerySetCodec>(q).decomposition.understood);
+
+  // The receiver checks what validate() checks: a not-understood set has no texts and a reason,
+  // an understood one has texts.
+  auto withText = [](divnav_msg_QuerySet& s) {
+    static divnav_msg_Text text = "cup";
+    static std::vector<float> e(768, 0.0f);
+    e[0] = 1.0f;
+    dds::lend(s.texts, &text, 1);
+    s.embedding_dim = 768;
+    dds::lend(s.embeddings, e);
+  };
+  EXPECT_TRUE(decodeChanged<QuerySetCodec>(q, [](divnav_msg_QuerySet&) {}).isOk());
+  EXPECT_EQ(decodeChanged<QuerySetCodec>(q, withText).code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(decodeChanged<QuerySetCodec>(
+                q, [](divnav_msg_QuerySet& s) { s.decomposition.not_understood_reason[0] = '\0'; })
+                .code(),
+            ErrorCode::kInvalidArgument);
+  EXPECT_EQ(decodeChanged<QuerySetCodec>(
+                q, [](divnav_msg_QuerySet& s) { s.decomposition.understood = true; })
+                .code(),
+            ErrorCode::kInvalidArgument);  // understood, but no texts
+  EXPECT_TRUE(decodeChanged<QuerySetCodec>(q, [&](divnav_msg_QuerySet& s) {
+                withText(s);
+                s.decomposition.understood = true;
+              }).isOk());
+}
+
+TEST(Codecs, BadRelationsFromTheWireAreRefused) {
+  const QuerySetMsg q = relationQuerySet();
+  // A copy of the sample's relations the change may edit (the sample lends the codec's own).
+  std::vector<divnav_msg_RelationConstraint> rel;
+  auto editRelations = [&](auto edit) {
+    return decodeChanged<QuerySetCodec>(q, [&](divnav_msg_QuerySet& s) {
+      const auto v = dds::view(s.decomposition.relations);
+      rel.assign(v.begin(), v.end());
+      edit(rel);
+      dds::lend(s.decomposition.relations, rel);
+    });
+  };
+  EXPECT_TRUE(editRelations([](auto&) {}).isOk());
+  // An unknown kind: the one after RELATION_OTHER, and all bits set.
+  for (const std::uint32_t raw : {std::uint32_t{divnav_msg_RELATION_OTHER} + 1, 0xFFFFFFFFu}) {
+    EXPECT_EQ(editRelations([&](auto& r) { std::memcpy(&r[0].kind, &raw, sizeof raw); }).code(),
+              ErrorCode::kOutOfRange)
+        << raw;
+  }
+  // 3 related texts (and none) on a relation.
+  divnav_msg_Text three[3] = {"sofa", "tv", "door"};
+  EXPECT_EQ(editRelations([&](auto& r) { dds::lend(r[1].related, three, 3); }).code(),
+            ErrorCode::kOutOfRange);
+  EXPECT_EQ(editRelations([&](auto& r) { dds::lend(r[1].related, three, 0); }).code(),
+            ErrorCode::kOutOfRange);
+  EXPECT_TRUE(editRelations([&](auto& r) { dds::lend(r[1].related, three, 2); }).isOk());
+  // A stated radius must be finite and > 0; a negative one is "not stated".
+  for (const float radius : {0.0f, std::nanf(""), std::numeric_limits<float>::infinity(),
+                             -std::numeric_limits<float>::infinity()}) {
+    EXPECT_EQ(editRelations([&](auto& r) { r[1].radius_m = radius; }).code(),
+              ErrorCode::kOutOfRange)
+        << radius;
+  }
+  QuerySetMsg out;
+  QuerySetCodec tx, rx;
+  (void)tx.encode(q, [&](const divnav_msg_QuerySet& sample) {
+    divnav_msg_QuerySet s = sample;
+    const auto v = dds::view(s.decomposition.relations);
+    rel.assign(v.begin(), v.end());
+    rel[1].radius_m = -5.0f;
+    dds::lend(s.decomposition.relations, rel);
+    EXPECT_TRUE(rx.decode(s, out).hasValue());
+    return Status::ok();
+  });
+  ASSERT_EQ(out.decomposition.relations.size(), 3u);
+  EXPECT_FALSE(out.decomposition.relations[1].radius_m.has_value());
+}
+
+TEST(Codecs, RelationEmbeddingsMustMatchRelationTextsTimesDim) {
+  const QuerySetMsg q = relationQuerySet();
+  EXPECT_TRUE(decodeChanged<QuerySetCodec>(q, [](divnav_msg_QuerySet&) {}).isOk());
+  EXPECT_EQ(decodeChanged<QuerySetCodec>(
+                q, [](divnav_msg_QuerySet& s) { --s.relation_embeddings._length; })
+                .code(),
+            ErrorCode::kSizeMismatch);
+  EXPECT_EQ(
+      decodeChanged<QuerySetCodec>(q, [](divnav_msg_QuerySet& s) { --s.relation_texts._length; })
+          .code(),
+      ErrorCode::kSizeMismatch);
+  // Sent as the in-process message has them (the codec lends them): refused on arrival.
+  QuerySetMsg bad = q;
+  bad.relation_embeddings.resize(bad.relation_embeddings.size() - 3);
+  EXPECT_EQ(decodeChanged<QuerySetCodec>(bad, [](divnav_msg_QuerySet&) {}).code(),
+            ErrorCode::kSizeMismatch);
+  // Not unit norm.
+  bad = q;
+  bad.relation_embeddings[0] = 2.0f;
+  EXPECT_EQ(decodeChanged<QuerySetCodec>(bad, [](divnav_msg_QuerySet&) {}).code(),
+            ErrorCode::kInvalidArgument);
+}
+
+MapWindowMsg combinedWindow() {
+  MapWindowMsg w;
+  w.query_id = 2;
+  w.grid_size_x = 10;
+  w.grid_size_y = 8;
+  w.window = CellWindow{2, 3, 4, 2};
+  w.layers = 1;
+  w.alpha = 0.9f;
+  w.values.assign(8, 0.25f);
+  w.evidence.valid = true;
+  w.evidence.level = 0.8f;
+  w.evidence.peak = 0.6f;
+  w.evidence.peak_cell = 17;
+  w.evidence.texts = {{0, 0.8f, 17}, {1, 0.85f, -1}, {3, 0.9f, 79}};  // 79: the last cell
+  return w;
+}
+
+TEST(Codecs, CombinedMapCarriesTheSatisfactionEvidence) {
+  const MapWindowMsg w = combinedWindow();
+  ASSERT_TRUE(w.validate().isOk()) << w.validate().toString();
+  const MapWindowMsg r = roundTrip<CombinedCodec>(w);
+  EXPECT_EQ(r.values, w.values);
+  EXPECT_TRUE(r.evidence.valid);
+  EXPECT_EQ(r.evidence.level, 0.8f);
+  EXPECT_EQ(r.evidence.peak, 0.6f);
+  EXPECT_EQ(r.evidence.peak_cell, 17);
+  ASSERT_EQ(r.evidence.texts.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.evidence.texts[i].layer, w.evidence.texts[i].layer) << i;
+    EXPECT_EQ(r.evidence.texts[i].value, w.evidence.texts[i].value) << i;
+    EXPECT_EQ(r.evidence.texts[i].cell, w.evidence.texts[i].cell) << i;
+  }
+
+  // Without evidence: valid false stays false (and nothing else comes with it).
+  MapWindowMsg none = w;
+  none.evidence = SatisfactionEvidence{};
+  MapWindowMsg into = w;  // a receiver's message that held evidence before
+  CombinedCodec tx, rx;
+  (void)tx.encode(none, [&](const divnav_msg_CombinedMap& s) {
+    EXPECT_FALSE(s.evidence_valid);
+    EXPECT_TRUE(rx.decode(s, into).hasValue());
+    return Status::ok();
+  });
+  EXPECT_FALSE(into.evidence.valid);
+  EXPECT_TRUE(into.evidence.texts.empty());
+  EXPECT_EQ(into.evidence.peak_cell, -1);
+
+  // The similarity maps carry none: decoded, their evidence is not valid.
+  MapWindowMsg s = w;
+  s.layers = 2;
+  s.values.assign(16, 0.5f);
+  EXPECT_FALSE(roundTrip<SimilarityCodec>(s, nullptr).evidence.valid);
+
+  // More peaks than the IDL bound are refused on the sending side.
+  MapWindowMsg many = w;
+  many.evidence.texts.assign(divnav_msg_kMaxEvidencePeaks + 1, TextPeak{0, 0.5f, 0});
+  EXPECT_FALSE(tx.encode(many, [](const divnav_msg_CombinedMap&) { return Status::ok(); }));
+  many.evidence.texts.resize(divnav_msg_kMaxEvidencePeaks);
+  EXPECT_EQ(roundTrip<CombinedCodec>(many).evidence.texts.size(), divnav_msg_kMaxEvidencePeaks);
+}
+
+TEST(Codecs, BadEvidenceFromTheWireIsRefused) {
+  const MapWindowMsg w = combinedWindow();
+  std::vector<divnav_msg_TextPeak> peaks;
+  auto editPeaks = [&](auto edit) {
+    return decodeChanged<CombinedCodec>(w, [&](divnav_msg_CombinedMap& s) {
+      const auto v = dds::view(s.evidence_texts);
+      peaks.assign(v.begin(), v.end());
+      edit(s, peaks);
+      dds::lend(s.evidence_texts, peaks);
+    });
+  };
+  EXPECT_TRUE(editPeaks([](auto&, auto&) {}).isOk());
+  // A NaN (or infinite) value.
+  EXPECT_EQ(editPeaks([](auto&, auto& p) { p[1].value = std::nanf(""); }).code(),
+            ErrorCode::kNonFinite);
+  EXPECT_EQ(
+      editPeaks([](auto&, auto& p) { p[0].value = std::numeric_limits<float>::infinity(); }).code(),
+      ErrorCode::kNonFinite);
+  EXPECT_EQ(editPeaks([](auto& s, auto&) { s.evidence_level = std::nanf(""); }).code(),
+            ErrorCode::kNonFinite);
+  EXPECT_EQ(editPeaks([](auto& s, auto&) { s.evidence_peak = std::nanf(""); }).code(),
+            ErrorCode::kNonFinite);
+  // A cell outside the 10 x 8 grid (-1 is allowed: an empty map).
+  EXPECT_EQ(editPeaks([](auto&, auto& p) { p[2].cell = 80; }).code(), ErrorCode::kOutOfRange);
+  EXPECT_EQ(editPeaks([](auto&, auto& p) { p[2].cell = -2; }).code(), ErrorCode::kOutOfRange);
+  EXPECT_EQ(editPeaks([](auto& s, auto&) { s.evidence_peak_cell = 80; }).code(),
+            ErrorCode::kOutOfRange);
+  EXPECT_TRUE(editPeaks([](auto& s, auto&) { s.evidence_peak_cell = -1; }).isOk());
+  // A layer past the maps.
+  EXPECT_EQ(editPeaks([](auto&, auto& p) { p[0].layer = 64; }).code(), ErrorCode::kOutOfRange);
+  // More than 32 peaks.
+  EXPECT_EQ(editPeaks([](auto&, auto& p) {
+              p.assign(divnav_msg_kMaxEvidencePeaks + 1, divnav_msg_TextPeak{0, 0.5f, 0});
+            }).code(),
+            ErrorCode::kOutOfRange);
+  // Checked when not valid too: the sample's values are a remote writer's.
+  EXPECT_EQ(editPeaks([](auto& s, auto& p) {
+              s.evidence_valid = false;
+              p[0].value = std::nanf("");
+            }).code(),
+            ErrorCode::kNonFinite);
+}
+
+TEST(Codecs, MissionStatusCarriesTheNewTerminationsAndTheirDetail) {
+  MissionStatusMsg ms;
+  ms.state = nav::MissionState::kTerminatedNotFound;
+  ms.target_count = 1;
+  ms.termination = nav::TerminationReason::kConstraintNotSatisfied;
+  ms.termination_detail = "not_found: constraint not satisfied (level 0.81, peak 0.42)";
+  const MissionStatusMsg r = roundTrip<MissionStatusCodec>(ms);
+  EXPECT_EQ(r.termination, nav::TerminationReason::kConstraintNotSatisfied);
+  EXPECT_EQ(r.termination_detail, ms.termination_detail);
+
+  ms.termination = nav::TerminationReason::kNotUnderstood;
+  ms.termination_detail = "no object to search for";
+  const MissionStatusMsg ru = roundTrip<MissionStatusCodec>(ms);
+  EXPECT_EQ(ru.termination, nav::TerminationReason::kNotUnderstood);
+  EXPECT_EQ(ru.termination_detail, "no object to search for");
+
+  // At most 1024 bytes.
+  ms.termination_detail.assign(1024, 'd');
+  EXPECT_EQ(roundTrip<MissionStatusCodec>(ms).termination_detail.size(), 1024u);
+  ms.termination_detail.push_back('d');
+  MissionStatusCodec mc;
+  EXPECT_FALSE(mc.encode(ms, [](const divnav_msg_MissionStatus&) { return Status::ok(); }));
 }
 
 }  // namespace

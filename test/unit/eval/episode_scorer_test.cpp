@@ -177,5 +177,44 @@ TEST(EpisodeScorer, AnUnseenEndIsTakenFromTheFoundCountAndTheCapEndsTheRunningTa
   EXPECT_EQ(scorer.endFrame(), 0u);  // no status ended the episode
 }
 
+// Issue 17: an unsatisfiable target succeeds only by the "constraint not satisfied" ending; any
+// FOUND is wrong, even at its decoy; a satisfiable target that ends so is a not-found.
+TEST(EpisodeScorer, UnsatisfiableTargetsAreRightOnlyWhenTheMissionSaysSo) {
+  Fixture f;
+  f.gen.episode.targets[0].satisfiable = false;
+  f.gen.episode.targets[1].satisfiable = false;
+  EpisodeScorer scorer(*f.gen.scene, f.gen.episode, f.config, sim::AgentConfig{}, nullptr, {});
+  const auto [x0, y0] = f.centreOf(0);
+  scorer.onGroundTruth(f.at(x0, y0, 0.0, 1));
+  scorer.onQuerySet(f.querySet(1, 0));
+  scorer.onStatus(Fixture::status(0, 1, MissionState::kSearching, 1, 1));
+  auto no = Fixture::status(0, 1, MissionState::kTerminatedNotFound, 220, 2);
+  no.termination = TerminationReason::kConstraintNotSatisfied;
+  no.termination_detail = "not_found: constraint not satisfied: 'cup' peaks at 0.80";
+  scorer.onStatus(no);
+  EXPECT_EQ(scorer.result().targets[0].outcome, TargetOutcome::kSuccess);
+  EXPECT_EQ(scorer.result().targets[0].termination, "constraint_not_satisfied");
+  EXPECT_EQ(scorer.result().targets[0].termination_detail, no.termination_detail);
+  EXPECT_FALSE(scorer.result().targets[0].satisfiable);
+
+  // FOUND at the unsatisfiable target's own instance (its decoy): a false positive.
+  const auto [x1, y1] = f.centreOf(1);
+  scorer.onQuerySet(f.querySet(2, 1));
+  scorer.onStatus(Fixture::status(1, 2, MissionState::kSearching, 1, 3));
+  scorer.onGroundTruth(f.at(x1, y1, 1.0, 4));
+  auto found = Fixture::status(1, 2, MissionState::kFound, 30, 4);
+  found.found = 1;
+  scorer.onStatus(found);
+  EXPECT_EQ(scorer.result().targets[1].outcome, TargetOutcome::kFalsePositive);
+
+  // A satisfiable target declared unsatisfiable: not found (a wrong "no").
+  scorer.onStatus(Fixture::status(2, 3, MissionState::kSearching, 1, 5));
+  auto wrong = Fixture::status(2, 3, MissionState::kTerminatedNotFound, 300, 6);
+  wrong.termination = TerminationReason::kConstraintNotSatisfied;
+  scorer.onStatus(wrong);
+  EXPECT_EQ(scorer.result().targets[2].outcome, TargetOutcome::kNotFound);
+  EXPECT_EQ(scorer.result().targets[2].termination, "constraint_not_satisfied");
+}
+
 }  // namespace
 }  // namespace divnav::eval

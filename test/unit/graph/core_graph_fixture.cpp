@@ -46,18 +46,20 @@ SelectStageConfig selectConfig() {
   return c;
 }
 
-QueryStageConfig queryConfig(Blending blending) {
+QueryStageConfig queryConfig(Blending blending, const RelationOperatorConfig& relations) {
   QueryStageConfig c;
+  c.relations = relations;
   c.map = smallMap();
   c.full_refresh_ticks = 0;
   c.combine = blending == Blending::kInQuery;
   return c;
 }
 
-Graph::Graph(int query_count, const std::string& checkpoint, Blending blending)
+Graph::Graph(int query_count, const std::string& checkpoint, Blending blending,
+             const RelationOperatorConfig& relations)
     : integrate("integrate", IntegrateStageConfig{smallMap(), IntegrationConfig::simulation()}),
       update(std::move(*UpdateStage::create("update", updateConfig(checkpoint)))),
-      query(std::move(*QueryStage::create("query", queryConfig(blending)))),
+      query(std::move(*QueryStage::create("query", queryConfig(blending, relations)))),
       blend(blending == Blending::kBlendStage
                 ? std::make_unique<BlendStage>("blend", BlendStageConfig{})
                 : nullptr),

@@ -47,8 +47,10 @@ enum class Blending { kInQuery, kBlendStage };
 
 struct Graph {
   /// `checkpoint`: the update stage's checkpoint folder (empty: none).
+  /// `relations`: the query stage's relation operators (issue 17).
   explicit Graph(int query_count, const std::string& checkpoint = "",
-                 Blending blending = Blending::kInQuery);
+                 Blending blending = Blending::kInQuery,
+                 const RelationOperatorConfig& relations = {});
   /// The core stages in tick order (integrate, update, query, [blend,] select).
   std::vector<Stage*> stages();
   void publishQuery(int count);

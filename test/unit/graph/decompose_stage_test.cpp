@@ -35,12 +35,14 @@ struct DecomposeRig {
     EXPECT_TRUE(exec.start().isOk());
   }
   ~DecomposeRig() { exec.stop(); }
-  void send(std::uint64_t id, const std::string& text, QueryScope scope = QueryScope::kAll) {
+  void send(std::uint64_t id, const std::string& text, QueryScope scope = QueryScope::kAll,
+            bool apply_relations = true) {
     Loan<InstructionMsg> m = in.loan();
     ASSERT_TRUE(m);
     m->query_id = id;
     m->text = text;
     m->scope = scope;
+    m->apply_relations = apply_relations;
     in.publish(std::move(m));
   }
   /// Steps until a query set comes out (asynchronous: the worker needs real time; bounded).
@@ -211,6 +213,59 @@ TEST(DecomposeStage, BadLanguageFolderIsAnError) {
   DecomposeStageConfig c;
   c.lexicon_path = "/nonexistent/lexicon.yaml";
   EXPECT_FALSE(makeSimDecomposeStage("decompose", c, testing::makeTwoRemotesRoom(), {}).hasValue());
+}
+
+// Issue 17: with apply_relations the related texts of the mapped non-proximity relations that
+// are not in Q are encoded as relation texts; DIV-Nav as published (false) gets none.
+TEST(DecomposeStage, RelationTextsOfTheNonProximityRelationsAreEncodedWhenAsked) {
+  DecomposeRig rig(sync());
+  rig.send(1, "find the cup not in the kitchen");
+  rig.exec.step();
+  auto q = rig.out.take();
+  ASSERT_TRUE(q);
+  ASSERT_TRUE(q->validate().isOk()) << q->validate().toString();
+  EXPECT_EQ(q->texts, std::vector<std::string>{"cup"});
+  EXPECT_EQ(q->relation_texts, std::vector<std::string>{"kitchen"});
+  EXPECT_EQ(q->relation_embeddings.size(), static_cast<std::size_t>(q->embedding_dim));
+  EXPECT_TRUE(q->apply_relations);
+  ASSERT_EQ(q->decomposition.relations.size(), 1u);
+  EXPECT_EQ(q->decomposition.relations[0].kind, RelationKind::kNegativeContainment);
+
+  rig.send(2, "find the cup not in the kitchen", QueryScope::kAll, false);
+  rig.exec.step();
+  auto p = rig.out.take();
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->texts, std::vector<std::string>{"cup"});
+  EXPECT_TRUE(p->relation_texts.empty());
+  EXPECT_TRUE(p->relation_embeddings.empty());
+  EXPECT_FALSE(p->apply_relations);
+  EXPECT_EQ(p->decomposition.relations.size(), 1u);  // typed all the same (additive)
+}
+
+// "between" keeps its two texts in Q (proximity, as published): no extra relation text.
+TEST(DecomposeStage, ARelationWhoseTextsAreInQNeedsNoRelationText) {
+  DecomposeRig rig(sync());
+  rig.send(1, "find the lamp between the sofa and the tv");
+  rig.exec.step();
+  auto q = rig.out.take();
+  ASSERT_TRUE(q);
+  EXPECT_TRUE(q->relation_texts.empty());
+  ASSERT_EQ(q->decomposition.relations.size(), 1u);
+  EXPECT_EQ(q->decomposition.relations[0].kind, RelationKind::kBetween);
+}
+
+// An instruction the rules do not understand is answered (not rejected): no texts, the reason.
+TEST(DecomposeStage, ANotUnderstoodInstructionIsPublishedWithItsReason) {
+  DecomposeRig rig(sync());
+  rig.send(1, "can you help me with my taxes");
+  rig.exec.step();
+  auto q = rig.out.take();
+  ASSERT_TRUE(q);
+  EXPECT_TRUE(q->validate().isOk()) << q->validate().toString();
+  EXPECT_FALSE(q->decomposition.understood);
+  EXPECT_FALSE(q->decomposition.not_understood_reason.empty());
+  EXPECT_TRUE(q->texts.empty());
+  EXPECT_EQ(rig.stage->health().snapshot().rejected, 0u);
 }
 
 }  // namespace

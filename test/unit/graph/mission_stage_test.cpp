@@ -190,6 +190,7 @@ class MissionFixture {
       last_found = m->found;
       last_finished = m->finished;
       last_termination = nav::terminationReasonName(m->termination);
+      last_detail = m->termination_detail;
     }
     return s;
   }
@@ -206,6 +207,7 @@ class MissionFixture {
     while (auto m = instr.take()) {
       out.emplace_back(m->query_id, m->text);
       last_scope = m->scope;
+      last_apply_relations = m->apply_relations;
     }
     return out;
   }
@@ -241,6 +243,8 @@ class MissionFixture {
   std::string last_termination;
   std::uint32_t last_search_epoch = 0;
   QueryScope last_scope = QueryScope::kAll;
+  bool last_apply_relations = false;
+  std::string last_detail;
 };
 
 nav::NavCandidate candidate(double x, double y, float score,
@@ -627,6 +631,44 @@ TEST(MissionStage, RegistryCreatesItFromYaml) {
   EXPECT_FALSE(r.create("mission", YAML::Load("{instructions: 'x', bogus: 1}")).hasValue());
   EXPECT_FALSE(r.create("mission", YAML::Load("{method: divnav}")).hasValue());  // none
   EXPECT_FALSE(r.create("mission", YAML::Load("{instructions: 'x', method: other}")).hasValue());
+}
+
+// Issue 17: DIV-Nav asks for the relations as operators, DIV-Nav as published and OneMap do not.
+TEST(MissionStage, OnlyDivNavAsksForTheRelationOperators) {
+  for (const auto& [method, apply] :
+       {std::pair{MissionMethod::kDivNav, true}, std::pair{MissionMethod::kDivNavPaper, false},
+        std::pair{MissionMethod::kOneMap, false}}) {
+    MissionFixture f(twoTargets(method));
+    ASSERT_EQ(f.instructions().size(), 1u);
+    EXPECT_EQ(f.last_apply_relations, apply) << missionMethodName(method);
+    EXPECT_EQ(missionMethodFromName(missionMethodName(method)), method);
+  }
+}
+
+// A decomposition that is not understood ends the target at once, with the reason in the status;
+// the next target starts.
+TEST(MissionStage, ANotUnderstoodInstructionIsReportedAndTheNextTargetStarts) {
+  MissionStageConfig c = twoTargets();
+  c.mission.continue_after_not_found = true;
+  MissionFixture f(c);
+  ASSERT_EQ(f.instructions().size(), 1u);
+  {
+    auto m = f.q_pub.loan();
+    ASSERT_TRUE(m);
+    m->query_id = 1;
+    m->decomposition.instruction = "find the cup on the table";
+    m->decomposition.understood = false;
+    m->decomposition.not_understood_reason = "no object named";
+    f.q_pub.publish(std::move(m));
+  }
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.lastState(), "terminated_not_found");
+  EXPECT_EQ(f.last_termination, "not_understood");
+  EXPECT_NE(f.last_detail.find("not understood: no object named"), std::string::npos)
+      << f.last_detail;
+  f.observe(0, 0, 0);
+  EXPECT_EQ(f.instructions().size(), 1u);  // the second target
+  EXPECT_EQ(f.stage.health().snapshot().rejected, 0u);
 }
 
 }  // namespace

@@ -341,5 +341,102 @@ TEST(MissionController, BadInputChangesNothing) {
   EXPECT_FALSE(broken.begin(1).isOk());
 }
 
+// Issue 17: an instruction no explored place meets ends with kConstraintNotSatisfied once the map
+// stopped growing, the evidence settled and its gap is wide; each condition alone is not enough.
+struct UnsatRun {
+  int ended_at = -1;  ///< Deciding step at which the query ended, -1 if it did not.
+  TerminationReason reason = TerminationReason::kNone;
+};
+
+UnsatRun runUnsat(bool enabled, float level, float peak, bool growing, bool level_moves,
+                  bool with_evidence = true) {
+  MissionControllerConfig cfg = Rig::defaults();
+  cfg.unsatisfiable.enabled = enabled;
+  cfg.unsatisfiable.window_steps = 10;
+  cfg.unsatisfiable.min_steps = 15;
+  cfg.unsatisfiable.margin = 0.2f;
+  cfg.mission.step_budget = 200;
+  Rig r(cfg, 1);
+  const std::vector<NavCandidate> goals = {cand(2.0, 2.0, 1.1f)};
+  const auto n = r.observed.size();
+  r.observed.assign(n, 0);
+  for (int k = 0; k < 60; ++k) {
+    // The observed area: all of it from the start, or one more row of cells per step.
+    const std::size_t seen = growing ? std::min(n, static_cast<std::size_t>(64 * (k + 1))) : n;
+    std::fill(r.observed.begin(), r.observed.begin() + static_cast<std::ptrdiff_t>(seen), 1);
+    EXPECT_TRUE(r.ctl.setMap({r.navigable, r.occupied, r.observed}).isOk());
+    MissionStepInput in;
+    in.pose = r.pose;
+    in.query_ready = true;
+    in.products_ready = true;
+    in.candidates = goals;
+    in.chosen_index = 0;
+    in.s_comb = r.s_comb;
+    if (with_evidence) {
+      in.satisfaction =
+          MissionStepInput::Satisfaction{level + (level_moves ? 0.01f * k : 0.0f), peak};
+    }
+    auto out = r.ctl.step(in);
+    EXPECT_TRUE(out.hasValue());
+    if (!out.hasValue()) return {};
+    if (out->state == MissionState::kTerminatedNotFound) {
+      return {k, out->termination};
+    }
+    r.move(out->action);
+  }
+  return {};
+}
+
+TEST(MissionController, AnUnsatisfiableInstructionEndsWithTheReasonOnceTheMapSettled) {
+  const UnsatRun run = runUnsat(true, 0.8f, 0.5f, false, false);
+  EXPECT_EQ(run.reason, TerminationReason::kConstraintNotSatisfied);
+  // Not before min_steps budgeted steps, and not before the window is full.
+  EXPECT_GE(run.ended_at, 14);
+  EXPECT_LE(run.ended_at, 16);
+}
+
+TEST(MissionController, NoUnsatisfiableVerdictWithoutEveryCondition) {
+  EXPECT_EQ(runUnsat(false, 0.8f, 0.5f, false, false).ended_at, -1);        // DIV-Nav as published
+  EXPECT_EQ(runUnsat(true, 0.8f, 0.65f, false, false).ended_at, -1);        // gap 0.15 < margin
+  EXPECT_EQ(runUnsat(true, 0.8f, 0.5f, true, false).ended_at, -1);          // the map still grows
+  EXPECT_EQ(runUnsat(true, 0.4f, 0.1f, false, true).ended_at, -1);          // the level still moves
+  EXPECT_EQ(runUnsat(true, 0.8f, 0.5f, false, false, false).ended_at, -1);  // nothing stated
+}
+
+TEST(MissionController, ANotUnderstoodInstructionEndsAtOnceWithoutProducts) {
+  MissionControllerConfig cfg = Rig::defaults();
+  cfg.mission.continue_after_not_found = true;
+  Rig r(cfg, 2);
+  MissionStepInput in;
+  in.pose = r.pose;
+  in.query_ready = true;
+  in.not_understood = true;  // no products: none come for it
+  auto out = r.ctl.step(in);
+  ASSERT_TRUE(out.hasValue());
+  EXPECT_EQ(out->state, MissionState::kTerminatedNotFound);
+  EXPECT_EQ(out->termination, TerminationReason::kNotUnderstood);
+  EXPECT_EQ(out->action, MissionAction::kStop);
+  EXPECT_EQ(r.ctl.machine().stepsInQuery(), 0);
+  out = r.ctl.step(in);  // the next target starts
+  ASSERT_TRUE(out.hasValue());
+  EXPECT_TRUE(out->target_started);
+  EXPECT_EQ(r.ctl.targetIndex(), 1);
+}
+
+TEST(MissionController, BadUnsatisfiableConfigIsRefused) {
+  MissionControllerConfig cfg = Rig::defaults();
+  EXPECT_TRUE(cfg.validate().isOk());
+  cfg.unsatisfiable.window_steps = 0;
+  EXPECT_FALSE(cfg.validate().isOk());
+  cfg.unsatisfiable.window_steps = UnsatisfiableConfig::kMaxWindowSteps + 1;
+  EXPECT_FALSE(cfg.validate().isOk());
+  cfg = Rig::defaults();
+  cfg.unsatisfiable.margin = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(cfg.validate().isOk());
+  cfg = Rig::defaults();
+  cfg.unsatisfiable.max_growth = 1.5;
+  EXPECT_FALSE(cfg.validate().isOk());
+}
+
 }  // namespace
 }  // namespace divnav::nav

@@ -366,5 +366,34 @@ TEST(MissionStateMachine, BadInputChangesNothing) {
   EXPECT_FALSE(bad.validate().isOk());
 }
 
+TEST(MissionStateMachine, AGiveUpEndsASearchWithItsReasonButNotAnApproach) {
+  for (const TerminationReason reason :
+       {TerminationReason::kConstraintNotSatisfied, TerminationReason::kNotUnderstood}) {
+    Driver d;
+    ASSERT_TRUE(d.sm.begin(2).isOk());
+    (void)d.step();
+    d.in.give_up = reason;
+    const MissionOutput out = d.step();
+    EXPECT_EQ(out.state, MissionState::kTerminatedNotFound);
+    EXPECT_EQ(out.termination, reason);
+    EXPECT_EQ(d.sm.stepsInQuery(), 1);  // the give-up step is not budgeted
+    d.in.give_up.reset();
+    ASSERT_TRUE(d.sm.nextQuery().isOk());
+    EXPECT_EQ(d.sm.termination(), TerminationReason::kNone);
+  }
+  // Approaching: a give-up is ignored (the approach finishes first); so is a budget reason.
+  Driver d;
+  ASSERT_TRUE(d.sm.begin(1).isOk());
+  d.detections = {det(2.0, 0.0, 0.9f, 0.7f)};
+  EXPECT_EQ(d.step().state, MissionState::kApproaching);
+  d.detections.clear();
+  d.in.give_up = TerminationReason::kConstraintNotSatisfied;
+  EXPECT_EQ(d.step().state, MissionState::kApproaching);
+  Driver e;
+  ASSERT_TRUE(e.sm.begin(1).isOk());
+  e.in.give_up = TerminationReason::kStepBudget;
+  EXPECT_EQ(e.step().state, MissionState::kSearching);
+}
+
 }  // namespace
 }  // namespace divnav::nav

@@ -20,6 +20,29 @@ struct CellWindow {
   int cells() const noexcept { return size_x * size_y; }
 };
 
+/// The peak of one similarity map over the whole grid.
+struct TextPeak {
+  int layer = -1;      ///< Index into the query stage's maps: Q first, then the relation texts.
+  float value = 0.0f;  ///< max_c S_layer(c).
+  int cell = -1;       ///< Linear index of the first cell with that value (-1: empty map).
+};
+
+/// Whether any place of the map meets what the instruction states (issue 17), computed by the
+/// query stage over the whole grid with every combined window:
+///   S_sat(c) = min over the stated texts t of S_t(c), times the factors of the mapped
+///              non-proximity relations as in (R0) of query/relation_operators.hpp,
+///   level    = min over the stated texts of max_c S_t(c),
+/// the stated texts being the primary and the related texts of its stated proximity relations.
+/// Where a place satisfies the instruction, S_sat there comes up to `level`; `level - peak`
+/// large means no place seen so far has all of it at once.
+struct SatisfactionEvidence {
+  bool valid = false;  ///< Computed: the instruction states at least one constraint.
+  float level = 0.0f;
+  float peak = 0.0f;  ///< max_c S_sat(c).
+  int peak_cell = -1;
+  std::vector<TextPeak> texts;  ///< The stated texts' peaks, then the relation texts' (<= 32).
+};
+
 struct MapWindowMsg {
   MsgHeader header;
   std::uint64_t query_id = 0;
@@ -32,8 +55,10 @@ struct MapWindowMsg {
   bool full = false;  ///< The window is the whole grid (a refresh).
   /// values[(layer * window.size_y + wy) * window.size_x + wx].
   std::vector<float> values;
+  /// S_comb windows of a query that states a constraint: the evidence (else valid = false).
+  SatisfactionEvidence evidence;
 
-  /// Window inside the grid, values sized, finite.
+  /// Window inside the grid, values sized, finite (the evidence too, at most 32 peaks).
   Status validate() const;
 };
 

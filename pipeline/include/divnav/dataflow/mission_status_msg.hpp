@@ -32,6 +32,9 @@ struct MissionStatusMsg {
   /// state kTerminatedNotFound: why the search gave up (step budget, no candidates, approach
   /// timeout); kNone otherwise. The evaluation's TNF causes come from here.
   nav::TerminationReason termination = nav::TerminationReason::kNone;
+  /// kConstraintNotSatisfied / kNotUnderstood: the evidence or the reason in words ("" else),
+  /// at most 1024 bytes.
+  std::string termination_detail;
 };
 
 }  // namespace divnav::dataflow

@@ -43,6 +43,8 @@ struct EpisodeRunConfig {
   QueryScope query_scope = QueryScope::kAll;
   bool validation = true;
   float blend_alpha = kDefaultBlendAlpha;
+  /// Method divnav only: end an unsatisfiable target with a reason (issue 17).
+  nav::UnsatisfiableConfig unsatisfiable = {.enabled = true};
   int image_px = 256;     ///< Square camera image (the paper: 256 x 256, 79 deg).
   int step_budget = 500;  ///< Per target (MissionConfig::step_budget).
   int max_ticks = 0;      ///< Safety cap on lockstep ticks (0: targets x (budget + 200)).

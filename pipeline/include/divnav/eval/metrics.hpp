@@ -10,6 +10,8 @@
 /// - Progress = mean over episodes of successes / targets of the episode.
 /// - Success  = fraction of episodes with every target found.
 /// - FP       = false positives / A;   TNF = not-found terminations / A (SRAT + FP + TNF = 1).
+/// - An unsatisfiable target (issue 17) succeeds when the search ends with
+///   "constraint_not_satisfied"; a satisfiable one that ends so is a not-found (a wrong "no").
 /// - per-object SR = successes / T (the real-world table; equals SRAT when all are attempted).
 /// - SPL      = mean over attempted targets of S * l / max(p, l): l the geodesic shortest path
 ///              from where the target's search began to the target's success region, p the path
@@ -53,6 +55,10 @@ struct TargetResult {
   int checked_resets = 0;     ///< C resets because no goal was left.
   std::vector<std::string> query_set;  ///< Q the map was queried with.
   bool primary_ok = true;              ///< The decomposition's primary names the target's category.
+  /// False for an unsatisfiable instruction (simulator, issue 17): success is ending it with
+  /// "constraint_not_satisfied", any FOUND is a false positive.
+  bool satisfiable = true;
+  std::string termination_detail;  ///< The mission's evidence or reason ("" if none).
 };
 
 struct EpisodeResult {

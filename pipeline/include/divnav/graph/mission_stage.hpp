@@ -55,7 +55,11 @@ namespace divnav::graph {
 
 class StageRegistry;
 
-enum class MissionMethod { kDivNav, kOneMap };
+/// kDivNav: DIV-Nav with the non-proximity relations applied as map operators and unsatisfiable
+/// instructions ended with a reason (issue 17, beyond the paper). kDivNavPaper: DIV-Nav as
+/// published (the relations are only validated, the search runs to the step budget).
+/// kOneMap: the paper's baseline (the primary target alone, no validation).
+enum class MissionMethod { kDivNav, kOneMap, kDivNavPaper };
 const char* missionMethodName(MissionMethod method) noexcept;
 std::optional<MissionMethod> missionMethodFromName(std::string_view name) noexcept;
 
@@ -74,6 +78,9 @@ struct MissionStageConfig {
   /// FOUND (false: FOUND at the approached detection, as the baseline).
   QueryScope query_scope = QueryScope::kAll;
   bool validation = true;
+  /// kDivNav only (the other methods never end a search early): `enabled` (default true) ends a
+  /// target whose stated constraint no explored place meets (nav::UnsatisfiableConfig).
+  nav::UnsatisfiableConfig unsatisfiable = {.enabled = true};
   nav::MissionConfig mission;
   nav::PlannerConfig planner;
   nav::FollowerConfig follower;
@@ -135,6 +142,8 @@ class MissionStage final : public dataflow::Stage {
   void publishPath(const dataflow::MsgHeader& h, const nav::PlanReport& plan);
   void sendValidation(const dataflow::ObservationMsg& obs, const nav::ValidationOrder& order);
   void logEvents(const nav::MissionStepOutput& out);
+  /// The evidence of a kConstraintNotSatisfied ending, in words (for the status and the log).
+  std::string unsatisfiedDetail() const;
 
   MissionStageConfig config_;
   nav::MissionController controller_;
@@ -162,6 +171,10 @@ class MissionStage final : public dataflow::Stage {
   // Inputs of the current query.
   bool query_ready_ = false;  ///< The query set of query_id_ arrived.
   Decomposition decomposition_;
+  std::vector<std::string> query_texts_;     ///< The query set's texts, then its relation texts.
+  dataflow::SatisfactionEvidence evidence_;  ///< Newest evidence of the current query.
+  std::string termination_detail_;           ///< For the status of the step that ended a query.
+  std::uint64_t rejections_at_start_ = 0;    ///< controller_.rejections() when the target began.
   std::string instruction_;
   bool s_comb_complete_ = false;
   std::vector<float> s_comb_;
@@ -189,9 +202,11 @@ class MissionStage final : public dataflow::Stage {
 
 /// Registers stage type "mission" (stage_registry.hpp). Keys: map (parseMapConfig),
 /// instructions ("first|second|third", required unless instructions_from: topic),
-/// instructions_from (config | topic), method (divnav | onemap), query_scope
+/// instructions_from (config | topic), method (divnav | divnav-paper | onemap), query_scope
 /// (all | stated | primary; divnav only), validation (divnav only), step_budget,
-/// continue_after_not_found, consensus_top_percent, look_around_turns.
+/// continue_after_not_found, consensus_top_percent, look_around_turns, end_unsatisfiable
+/// (divnav only), unsatisfiable_margin, unsatisfiable_window_steps, unsatisfiable_max_growth,
+/// unsatisfiable_min_steps (nav::UnsatisfiableConfig).
 ///
 /// Released by input (wall clock), an observation waits up to max_wait_ms (stage_registry.hpp)
 /// for the products of its own frame (the query in force for it, candidates, S_comb, layers,

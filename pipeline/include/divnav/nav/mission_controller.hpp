@@ -25,6 +25,7 @@
 /// step() does not allocate, except when the exclusions or the artificial obstacles grow beyond
 /// their reserved room.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -47,6 +48,31 @@ namespace divnav::nav {
 /// The agent's discrete action of one step.
 enum class MissionAction : std::uint8_t { kStop, kMoveForward, kTurnLeft, kTurnRight };
 
+/// Ending a query whose instruction no explored place meets (issue 17, beyond the paper; off in
+/// DIV-Nav as published, which searches to the step budget). Over the last `window_steps`
+/// deciding steps of the query (the controller keeps their observed-cell counts and levels), the
+/// query ends with kConstraintNotSatisfied when, searching, with no detection to approach:
+///   - the instruction states a constraint (MissionStepInput::satisfaction is given) and at least
+///     `min_steps` budgeted steps were spent on it;
+///   - the map has stopped growing: the observed cells grew by less than `max_growth` (a
+///     fraction) over the window (the robot has seen what it can reach; frontier segments at
+///     the edge of what it saw never vanish entirely, so they are not the test);
+///   - the evidence has settled: the level changed by at most `level_stability` over the window;
+///   - no place has all of the instruction at once: level - peak >= `margin` (similarity units;
+///     dataflow::SatisfactionEvidence).
+/// The defaults were chosen on calibration houses that the evaluation does not use
+/// (docs/evaluation.md "Beyond the paper").
+struct UnsatisfiableConfig {
+  bool enabled = false;
+  float margin = 0.2f;
+  int window_steps = 100;  ///< 1..kMaxWindowSteps.
+  double max_growth = 0.02;
+  float level_stability = 0.01f;
+  int min_steps = 100;
+  static constexpr int kMaxWindowSteps = 512;
+  Status validate() const;
+};
+
 struct MissionControllerConfig {
   GridGeometry grid;
   /// The artificial obstacles are dilated by the navigable kernel of this radius (as the update
@@ -66,6 +92,7 @@ struct MissionControllerConfig {
   double face_tolerance_deg = 20.0;  ///< Validating: turn until the object is this close to
                                      ///< the optical axis, then ask.
   int look_around_turns = 12;        ///< Turns at a reached search goal (and a partial path end).
+  UnsatisfiableConfig unsatisfiable;
 
   /// The messages start with "mission: " (the stage's config is checked through this).
   Status validate() const;
@@ -99,6 +126,16 @@ struct MissionStepInput {
   /// This frame's detections only (empty if the detections are of another frame). Indices into
   /// this span are what the output refers to (held_detection, ValidationOrder::detection).
   std::span<const FrameDetection> detections;
+  /// The decomposition of the current target says it was not understood: the query ends at
+  /// once (kNotUnderstood), without waiting for map products (none come).
+  bool not_understood = false;
+  /// The query stage's evidence for the current S_comb (an instruction with a stated
+  /// constraint; absent otherwise): level and peak as in dataflow::SatisfactionEvidence.
+  struct Satisfaction {
+    float level = 0.0f;
+    float peak = 0.0f;
+  };
+  std::optional<Satisfaction> satisfaction;
 };
 
 /// What the held view (the latest frame with the approached object in it) should become.
@@ -198,6 +235,10 @@ class MissionController {
   bool hasMap() const noexcept { return have_map_; }
   std::size_t obstacleCount() const noexcept { return artificial_obstacles_.size(); }
   std::uint64_t planFailures() const noexcept { return plan_failures_; }
+  /// Deciding steps of this query so far (the unsatisfiable test's window counts them).
+  int decidingSteps() const noexcept { return deciding_steps_; }
+  /// Observed cells of the newest layers.
+  std::size_t observedCells() const noexcept { return observed_cells_; }
   const Pose2D& pose() const noexcept { return pose_; }
   /// The path of the newest successful plan.
   const std::vector<Waypoint>& waypoints() const noexcept { return waypoints_; }
@@ -245,12 +286,21 @@ class MissionController {
   // The map (copies of the newest layers).
   bool have_map_ = false;
   bool have_layers_ = false;
+  std::size_t observed_cells_ = 0;
   std::vector<std::uint8_t> navigable_, occupied_, observed_;
   std::vector<std::uint8_t> planner_navigable_, planner_occupied_;  ///< With the obstacles.
   bool consensus_dirty_ = false;
 
   // Per query.
   std::uint32_t checked_resets_ = 0;
+  int deciding_steps_ = 0;
+  /// Per deciding step of the query (a ring of kMaxWindowSteps + 1): observed cells and level.
+  struct WindowEntry {
+    std::size_t observed = 0;
+    float level = 0.0f;
+    bool has_level = false;
+  };
+  std::array<WindowEntry, UnsatisfiableConfig::kMaxWindowSteps + 1> window_{};
   std::optional<ValidationVerdict> verdict_;
   bool request_open_ = false;  ///< Validating: the request is still to be sent (after facing).
   std::uint32_t request_id_ = 0;

@@ -28,6 +28,11 @@ enum class TerminationReason : std::uint8_t {
   kNoCandidates,     ///< Budget spent while searching with no eligible candidate.
   kStepBudget,       ///< Budget spent while searching with candidates left.
   kApproachTimeout,  ///< Budget spent while approaching a detection.
+  /// Issue 17 (beyond the paper): the explored map has no place that meets the stated
+  /// constraint ("not_found: constraint not satisfied"), decided before the budget ran out.
+  kConstraintNotSatisfied,
+  /// The decomposer found nothing to search for (Decomposition::understood is false).
+  kNotUnderstood,
 };
 /// Name for logs and JSON ("step_budget"; "none" for kNone).
 const char* terminationReasonName(TerminationReason reason) noexcept;

@@ -13,6 +13,7 @@
 ///   kApproaching --blocked or approach timeout--> kSearching (place rejected)
 ///   kValidating  --verdict confirmed-->           kFound (call FOUND)
 ///   kValidating  --verdict rejected or timeout--> kSearching (place rejected)
+///   kSearching   --give_up (driver)-->            kTerminatedNotFound (its reason)
 /// kFound and kTerminatedNotFound end a query; nextQuery() starts the next one (or kComplete).
 /// A detection passes if its detector score >= min_detector_score, its cell's S_comb >= the
 /// consensus threshold of the input, and it is not within rejected_radius_m of a rejected place.
@@ -71,6 +72,10 @@ struct MissionInput {
   /// more accurate than the far first sighting. Ignored in other states or if not finite.
   std::optional<Waypoint> refined_target;
   std::optional<ValidationVerdict> verdict;  ///< The validator's answer, when it arrives.
+  /// The driver decided the query cannot be met (issue 17): kConstraintNotSatisfied or
+  /// kNotUnderstood. Searching only (an approach in progress is finished first): the query ends
+  /// at once in kTerminatedNotFound with this reason. Other values are ignored.
+  std::optional<TerminationReason> give_up;
 };
 
 struct MissionOutput {

@@ -37,9 +37,13 @@ class SimilarityEngine {
 
   /// Sets the query set: `count` embeddings of featureDim() floats each, row-major (primary first).
   /// Each must be finite with norm within 1e-3 of 1 (renormalised) -- otherwise kInvalidArgument /
-  /// kNonFinite and the previous query set stays. 1 <= count <= 64.
-  Status setQueries(std::span<const float> embeddings, int count);
+  /// kNonFinite and the previous query set stays. 1 <= count <= 64. Only the first `blended`
+  /// maps (1..count; -1: all) go into S_comb and S_int; the others (the related texts of the
+  /// non-proximity relations, issue 17) are computed alongside for the relation operators.
+  Status setQueries(std::span<const float> embeddings, int count, int blended = -1);
   int queryCount() const noexcept { return query_count_; }
+  /// The maps blended into S_comb (the first blendedCount() of queryCount()).
+  int blendedCount() const noexcept { return blended_count_; }
 
   /// Brings S_i and S_comb up to date with `map` (same config as the constructor's): the cells
   /// whose cell_version is newer than the last update.
@@ -66,6 +70,7 @@ class SimilarityEngine {
   BeliefMapConfig config_;
   float alpha_;
   int query_count_ = 0;
+  int blended_count_ = 0;
   std::vector<float> queries_;            ///< query_count_ x f.
   std::vector<std::vector<float>> maps_;  ///< S_i, dense.
   std::vector<float> combined_;           ///< S_comb, dense.

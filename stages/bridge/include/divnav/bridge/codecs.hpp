@@ -59,6 +59,8 @@ struct DecompositionScratch {
   std::vector<std::vector<TextSlot>> attributes;
   std::vector<TextSlot> query_set;
   std::vector<divnav_msg_DroppedTarget> dropped;
+  std::vector<divnav_msg_RelationConstraint> relations;
+  std::vector<std::vector<TextSlot>> related;
 };
 Status toDecomposition(const Decomposition& in, DecompositionScratch& scratch,
                        divnav_msg_Decomposition& out);
@@ -142,6 +144,7 @@ class QuerySetCodec {
   std::vector<TextSlot> texts_;
   std::vector<divnav_msg_TargetKind> kinds_;
   std::vector<NameSlot> relations_;
+  std::vector<TextSlot> relation_texts_;
   DecompositionScratch decomposition_;
 };
 
@@ -154,13 +157,15 @@ class SimilarityCodec {
   Idl s_{};
 };
 
-/// S_comb windows (combined_map): one layer.
+/// S_comb windows (combined_map): one layer, with the satisfaction evidence (the similarity
+/// maps carry none: decoded, their evidence is not valid).
 class CombinedCodec {
  public:
   DIVNAV_BRIDGE_CODEC_API(dataflow::MapWindowMsg, divnav_msg_CombinedMap);
 
  private:
   Idl s_{};
+  std::vector<divnav_msg_TextPeak> evidence_texts_;
 };
 
 class CandidatesCodec {
