@@ -149,9 +149,21 @@ Expected<json> LvlmValidator::buildMessages(const ValidationRequest& request) co
                     {"y_min", scaled(b.y_min_px)},
                     {"x_max", scaled(b.x_max_px)},
                     {"y_max", scaled(b.y_max_px)}};
+  // The typed relations when the decomposer gave them (issue 17: their kind says whether the
+  // primary must be in / near / between the objects or away from them), else the stated targets.
   json constraints = json::array();
-  for (const DecomposedTarget* t : statedConstraints(request.decomposition)) {
-    constraints.push_back({{"relation", t->relation}, {"object", t->text}});
+  if (!request.decomposition.relations.empty()) {
+    for (const RelationConstraint& r : request.decomposition.relations) {
+      json c = {{"relation", r.relation},
+                {"kind", std::string(relationKindName(r.kind))},
+                {"objects", r.related}};
+      if (r.radius_m) c["distance_m"] = *r.radius_m;
+      constraints.push_back(std::move(c));
+    }
+  } else {
+    for (const DecomposedTarget* t : statedConstraints(request.decomposition)) {
+      constraints.push_back({{"relation", t->relation}, {"objects", json::array({t->text})}});
+    }
   }
   const std::map<std::string, std::string> values = {
       {"instruction_json", dumpData(json(*instruction))},

@@ -130,73 +130,86 @@ TEST(SteadyState, CheckpointsAreWrittenWithoutAllocatingInTheTickOrTheWriter) {
 
 TEST(SteadyState, TheSimEncodeDetectAndMissionStagesDoNotAllocateOnceWarm) {
   // A whole episode graph in a small room (lockstep, as divnav eval runs it): after warm-up the
-  // sim, encode, detect and mission ticks allocate nothing.
-  auto scene = std::make_shared<const sim::Scene>(sim::testing::makeTwoRemotesRoom());
-  BeliefMapConfig map = BeliefMapConfig::simulation();
-  map.grid = {160, 160, 0.1};
-  map.feature_dim = 32;
-  SimStageConfig sc;
-  sc.generate_episode = false;
-  sc.start_pose = sim::AgentPose{3.0, 3.2, -1.5707963};
-  sc.renderer.camera.width_px = 96;
-  sc.renderer.camera.height_px = 96;
-  auto simst = std::move(*SimStage::create("sim", sc, scene));
-  sim::SimEncoderConfig enc;
-  enc.space.dim = map.feature_dim;
-  DecomposeStageConfig dc;
-  dc.synchronous = true;
-  auto decompose = std::move(*makeSimDecomposeStage("decompose", dc, scene, enc));
-  ValidateStageConfig vc;
-  vc.synchronous = true;
-  auto validate =
-      std::move(*makeSimValidateStage("validate", vc, scene, sim::SimValidatorConfig{}));
-  auto encode = std::move(*makeSimEncodeStage("encode", scene, enc));
-  auto detect = std::move(
-      *makeSimDetectStage("detect", DetectStageConfig{}, scene, sim::SimDetectorConfig{}));
-  IntegrateStage integrate("integrate", IntegrateStageConfig{map, IntegrationConfig::simulation()});
-  UpdateStageConfig uc;
-  uc.map = map;
-  auto update = std::move(*UpdateStage::create("update", uc));
-  auto query = std::move(*QueryStage::create("query", QueryStageConfig{map, 8}));
-  SelectStageConfig selc;
-  selc.map = map;
-  SelectStage select("select", selc);
-  MissionStageConfig mc;
-  mc.map = map;
-  // A target that is never found keeps the mission searching (the steady state of a search).
-  mc.instructions = {"find the piano"};
-  mc.mission.step_budget = 100000;
-  MissionStage mission("mission", mc);
-  dataflow::Bus bus;
-  std::vector<dataflow::Stage*> stages = {
-      simst.get(), decompose.get(), validate.get(), encode.get(), detect.get(),
-      &integrate,  update.get(),    query.get(),    &select,      &mission};
-  for (dataflow::Stage* st : stages) ASSERT_TRUE(st->connect(bus).isOk()) << st->name();
-  bus.freeze();
-  runtime::SimulatedClock clock;
-  dataflow::LockstepExecutor exec(clock, 100'000'000);
-  for (dataflow::Stage* st : stages) exec.add(*st);
-  ASSERT_TRUE(exec.start().isOk());
-  for (int i = 0; i < 300; ++i) exec.step();  // warm-up: the room is explored, buffers grown
-  for (dataflow::Stage* st :
-       std::initializer_list<dataflow::Stage*>{simst.get(), encode.get(), detect.get(), &mission}) {
-    long n = 0;
-    for (int i = 0; i < 20; ++i) {
-      // Every stage ticks in graph order; only the one under test is counted.
-      for (dataflow::Stage* other : stages) {
-        if (other != st) {
-          other->tick(dataflow::TickContext{});
-          continue;
-        }
-        divnav::testing::CountAllocations count;
-        st->tick(dataflow::TickContext{});
-        n += count.count();
-      }
+  // sim, encode, detect and mission ticks allocate nothing; with a non-proximity relation
+  // (issue 17: operators, evidence, whole S_comb windows each frame) the query tick neither.
+  for (const bool relation : {false, true}) {
+    SCOPED_TRACE(relation ? "with a relation" : "without relations");
+    auto scene = std::make_shared<const sim::Scene>(sim::testing::makeTwoRemotesRoom());
+    BeliefMapConfig map = BeliefMapConfig::simulation();
+    map.grid = {160, 160, 0.1};
+    map.feature_dim = 32;
+    SimStageConfig sc;
+    sc.generate_episode = false;
+    sc.start_pose = sim::AgentPose{3.0, 3.2, -1.5707963};
+    sc.renderer.camera.width_px = 96;
+    sc.renderer.camera.height_px = 96;
+    auto simst = std::move(*SimStage::create("sim", sc, scene));
+    sim::SimEncoderConfig enc;
+    enc.space.dim = map.feature_dim;
+    DecomposeStageConfig dc;
+    dc.synchronous = true;
+    auto decompose = std::move(*makeSimDecomposeStage("decompose", dc, scene, enc));
+    ValidateStageConfig vc;
+    vc.synchronous = true;
+    auto validate =
+        std::move(*makeSimValidateStage("validate", vc, scene, sim::SimValidatorConfig{}));
+    auto encode = std::move(*makeSimEncodeStage("encode", scene, enc));
+    auto detect = std::move(
+        *makeSimDetectStage("detect", DetectStageConfig{}, scene, sim::SimDetectorConfig{}));
+    IntegrateStage integrate("integrate",
+                             IntegrateStageConfig{map, IntegrationConfig::simulation()});
+    UpdateStageConfig uc;
+    uc.map = map;
+    auto update = std::move(*UpdateStage::create("update", uc));
+    QueryStageConfig qc;
+    qc.map = map;
+    qc.full_refresh_ticks = 8;
+    auto query = std::move(*QueryStage::create("query", qc));
+    SelectStageConfig selc;
+    selc.map = map;
+    SelectStage select("select", selc);
+    MissionStageConfig mc;
+    mc.map = map;
+    // A target that is never found keeps the mission searching (the steady state of a search).
+    mc.instructions = {relation ? "find the piano not in the kitchen" : "find the piano"};
+    mc.mission.step_budget = 100000;
+  mc.unsatisfiable.enabled = false;  // keep searching (this test is about the steady state)
+    MissionStage mission("mission", mc);
+    dataflow::Bus bus;
+    std::vector<dataflow::Stage*> stages = {
+        simst.get(), decompose.get(), validate.get(), encode.get(), detect.get(),
+        &integrate,  update.get(),    query.get(),    &select,      &mission};
+    for (dataflow::Stage* st : stages) ASSERT_TRUE(st->connect(bus).isOk()) << st->name();
+    bus.freeze();
+    runtime::SimulatedClock clock;
+    dataflow::LockstepExecutor exec(clock, 100'000'000);
+    for (dataflow::Stage* st : stages) exec.add(*st);
+    ASSERT_TRUE(exec.start().isOk());
+    for (int i = 0; i < 300; ++i) exec.step();  // warm-up: the room is explored, buffers grown
+    std::vector<dataflow::Stage*> counted = {simst.get(), encode.get(), detect.get(), &mission};
+    if (relation) {
+      counted.push_back(query.get());
+      ASSERT_TRUE(query->evidence().valid);  // the relation is applied
     }
-    EXPECT_EQ(n, 0) << st->name() << " allocated " << n << " times in 20 ticks";
+    for (dataflow::Stage* st : counted) {
+      long n = 0;
+      for (int i = 0; i < 20; ++i) {
+        // Every stage ticks in graph order; only the one under test is counted.
+        for (dataflow::Stage* other : stages) {
+          if (other != st) {
+            other->tick(dataflow::TickContext{});
+            continue;
+          }
+          divnav::testing::CountAllocations count;
+          st->tick(dataflow::TickContext{});
+          n += count.count();
+        }
+      }
+      EXPECT_EQ(n, 0) << st->name() << " allocated " << n << " times in 20 ticks";
+    }
+    EXPECT_GT(simst->actionsApplied(), 300u);
+    exec.stop();
   }
-  EXPECT_GT(simst->actionsApplied(), 300u);
-  exec.stop();
 }
 
 }  // namespace

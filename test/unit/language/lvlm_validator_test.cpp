@@ -131,8 +131,9 @@ TEST(LvlmValidator, SendsTheImageAsADataUrlAndParsesTheAnswer) {
 // inferred place (the rules infer "in the kitchen" for a lone cup; a cup elsewhere is a cup).
 TEST(LvlmValidator, ThePromptStatesOnlyTheInstructionsConstraints) {
   ScriptedServer server;
-  server.pushContent(R"({"primary_present": true, "constraint_holds": true, "reason": "ok"})");
-  server.pushContent(R"({"primary_present": true, "constraint_holds": true, "reason": "ok"})");
+  for (int i = 0; i < 3; ++i) {
+    server.pushContent(R"({"primary_present": true, "constraint_holds": true, "reason": "ok"})");
+  }
   auto validator = makeValidator(server);
   Frame frame = makeFrame(64, 48);
   Decomposition& d = frame.request.decomposition;
@@ -161,9 +162,32 @@ TEST(LvlmValidator, ThePromptStatesOnlyTheInstructionsConstraints) {
   frame.request.instruction = "find the cup in the kitchen";
   ASSERT_TRUE(validator->validate(frame.request).hasValue());
   const std::string stated = textOf(1);
-  EXPECT_NE(stated.find(R"("stated_constraints": [{"object":"kitchen","relation":"in"}])"),
+  EXPECT_NE(stated.find(R"("stated_constraints": [{"objects":["kitchen"],"relation":"in"}])"),
             std::string::npos)
       << stated;
+  // Typed relations (issue 17) go to the model with their kind and stated distance.
+  d.targets[1].relation = "not in";
+  RelationConstraint not_in;
+  not_in.kind = RelationKind::kNegativeContainment;
+  not_in.relation = "not in";
+  not_in.related = {"kitchen"};
+  RelationConstraint far;
+  far.kind = RelationKind::kFarFrom;
+  far.relation = "far from";
+  far.related = {"sink"};
+  far.radius_m = 3.0f;
+  d.relations = {not_in, far};
+  frame.request.instruction = "find the cup not in the kitchen, at least 3 m from the sink";
+  ASSERT_TRUE(validator->validate(frame.request).hasValue());
+  const std::string typed = textOf(2);
+  EXPECT_NE(
+      typed.find(R"({"kind":"negative_containment","objects":["kitchen"],"relation":"not in"})"),
+      std::string::npos)
+      << typed;
+  EXPECT_NE(typed.find(
+                R"({"distance_m":3.0,"kind":"far_from","objects":["sink"],"relation":"far from"})"),
+            std::string::npos)
+      << typed;
 }
 
 TEST(LvlmValidator, LargeFramesAreScaledWithTheirBox) {
