@@ -45,6 +45,13 @@ struct DecomposeRig {
     m->apply_relations = apply_relations;
     in.publish(std::move(m));
   }
+  /// Synchronous stage: sends one instruction and returns its query set of the same tick.
+  MessageRef<QuerySetMsg> decomposeNow(std::uint64_t id, const std::string& text,
+                                       bool apply_relations = true) {
+    send(id, text, QueryScope::kAll, apply_relations);
+    exec.step();
+    return out.take();
+  }
   /// Steps until a query set comes out (asynchronous: the worker needs real time; bounded).
   MessageRef<QuerySetMsg> next() {
     for (int i = 0; i < 20000; ++i) {
@@ -219,9 +226,7 @@ TEST(DecomposeStage, BadLanguageFolderIsAnError) {
 // are not in Q are encoded as relation texts; DIV-Nav as published (false) gets none.
 TEST(DecomposeStage, RelationTextsOfTheNonProximityRelationsAreEncodedWhenAsked) {
   DecomposeRig rig(sync());
-  rig.send(1, "find the cup not in the kitchen");
-  rig.exec.step();
-  auto q = rig.out.take();
+  auto q = rig.decomposeNow(1, "find the cup not in the kitchen");
   ASSERT_TRUE(q);
   ASSERT_TRUE(q->validate().isOk()) << q->validate().toString();
   EXPECT_EQ(q->texts, std::vector<std::string>{"cup"});
@@ -231,9 +236,7 @@ TEST(DecomposeStage, RelationTextsOfTheNonProximityRelationsAreEncodedWhenAsked)
   ASSERT_EQ(q->decomposition.relations.size(), 1u);
   EXPECT_EQ(q->decomposition.relations[0].kind, RelationKind::kNegativeContainment);
 
-  rig.send(2, "find the cup not in the kitchen", QueryScope::kAll, false);
-  rig.exec.step();
-  auto p = rig.out.take();
+  auto p = rig.decomposeNow(2, "find the cup not in the kitchen", false);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->texts, std::vector<std::string>{"cup"});
   EXPECT_TRUE(p->relation_texts.empty());
@@ -245,9 +248,7 @@ TEST(DecomposeStage, RelationTextsOfTheNonProximityRelationsAreEncodedWhenAsked)
 // "between" keeps its two texts in Q (proximity, as published): no extra relation text.
 TEST(DecomposeStage, ARelationWhoseTextsAreInQNeedsNoRelationText) {
   DecomposeRig rig(sync());
-  rig.send(1, "find the lamp between the sofa and the tv");
-  rig.exec.step();
-  auto q = rig.out.take();
+  auto q = rig.decomposeNow(1, "find the lamp between the sofa and the tv");
   ASSERT_TRUE(q);
   EXPECT_TRUE(q->relation_texts.empty());
   ASSERT_EQ(q->decomposition.relations.size(), 1u);
@@ -257,9 +258,7 @@ TEST(DecomposeStage, ARelationWhoseTextsAreInQNeedsNoRelationText) {
 // An instruction the rules do not understand is answered (not rejected): no texts, the reason.
 TEST(DecomposeStage, ANotUnderstoodInstructionIsPublishedWithItsReason) {
   DecomposeRig rig(sync());
-  rig.send(1, "can you help me with my taxes");
-  rig.exec.step();
-  auto q = rig.out.take();
+  auto q = rig.decomposeNow(1, "can you help me with my taxes");
   ASSERT_TRUE(q);
   EXPECT_TRUE(q->validate().isOk()) << q->validate().toString();
   EXPECT_FALSE(q->decomposition.understood);

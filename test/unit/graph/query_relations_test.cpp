@@ -49,6 +49,17 @@ void publishRelationQuery(Graph& g, bool apply_relations, std::uint64_t id = 1) 
   g.qset.publish(std::move(q));
 }
 
+/// Publishes frames [first, last) and counts the combined windows of query `id`.
+int windowsOfQuery(Graph& g, std::uint64_t id, int first, int last) {
+  int n = 0;
+  for (int k = first; k < last; ++k) {
+    g.publishFrame(k);
+    g.exec.step();
+    while (auto m = g.combined.take()) n += m->query_id == id;
+  }
+  return n;
+}
+
 float maxOf(const std::vector<float>& v) { return *std::max_element(v.begin(), v.end()); }
 
 TEST(QueryRelations, NegativeContainmentMultipliesSCombAndTheEvidenceSaysWhereItPeaks) {
@@ -132,23 +143,11 @@ TEST(QueryRelations, AQuerySetThatIsNotUnderstoodStopsTheOutputWithoutARejection
     ASSERT_TRUE(m.validate().isOk());
     g.qset.publish(std::move(q));
   }
-  int windows_of_2 = 0;
-  for (int k = 3; k < 6; ++k) {
-    g.publishFrame(k);
-    g.exec.step();
-    while (auto m = g.combined.take()) windows_of_2 += m->query_id == 2;
-  }
-  EXPECT_EQ(windows_of_2, 0);
+  EXPECT_EQ(windowsOfQuery(g, 2, 3, 6), 0);
   EXPECT_EQ(g.query->health().snapshot().rejected, 0u);
   // The next understood set brings the output back.
   publishRelationQuery(g, true, 3);
-  int windows_of_3 = 0;
-  for (int k = 6; k < 8; ++k) {
-    g.publishFrame(k);
-    g.exec.step();
-    while (auto m = g.combined.take()) windows_of_3 += m->query_id == 3;
-  }
-  EXPECT_GT(windows_of_3, 0);
+  EXPECT_GT(windowsOfQuery(g, 3, 6, 8), 0);
 }
 
 }  // namespace
