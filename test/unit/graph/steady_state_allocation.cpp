@@ -173,7 +173,7 @@ TEST(SteadyState, TheSimEncodeDetectAndMissionStagesDoNotAllocateOnceWarm) {
     // A target that is never found keeps the mission searching (the steady state of a search).
     mc.instructions = {relation ? "find the piano not in the kitchen" : "find the piano"};
     mc.mission.step_budget = 100000;
-  mc.unsatisfiable.enabled = false;  // keep searching (this test is about the steady state)
+    mc.unsatisfiable.enabled = false;  // keep searching (this test is about the steady state)
     MissionStage mission("mission", mc);
     dataflow::Bus bus;
     std::vector<dataflow::Stage*> stages = {
