@@ -3,6 +3,8 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -307,31 +310,76 @@ struct Child {
   std::string log;
 };
 
+/// Starts `args` (args[0] the executable) with stdout and stderr into `log`.
+Expected<pid_t> spawnLogged(const std::string& log, std::vector<std::string> args) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, args[0].c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return Status(ErrorCode::kIo, "cannot start " + args[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
 Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string& cyclone,
-                             const std::string& name, const std::vector<std::string>& stages) {
+                             const std::string& name, const std::vector<std::string>& stages,
+                             const LatencyBenchConfig& c) {
   Child child;
   child.name = name;
   const std::string cfg = (dir / (name + ".yaml")).string();
   {
     std::ofstream out(cfg);
-    out << "name: " << name << "\ndds: {domain: " << domain << ", config: " << cyclone
-        << "}\nstages:\n";
+    out << "name: " << name << "\ndds: {domain: " << domain << ", config: " << cyclone << "}\n";
+    if (c.shared_memory) out << "bridge: {shared_memory_qos: true}\n";
+    if (c.malloc_keep) out << "rt: {malloc_keep: true}\n";
+    out << "stages:\n";
     for (const auto& s : stages) out << "  - " << s << "\n";
   }
   child.log = (dir / (name + ".log")).string();
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, child.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  const std::string exe = host::thisExecutable();
-  std::vector<std::string> args = {exe, "process", "--config", cfg};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const int rc = posix_spawn(&child.pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return Status(ErrorCode::kIo, "cannot start " + exe + " process for " + name);
+  auto pid = spawnLogged(child.log, {host::thisExecutable(), "process", "--config", cfg});
+  if (!pid) return Status(ErrorCode::kIo, "process for " + name + ": " + pid.status().message());
+  child.pid = *pid;
   return child;
+}
+
+/// Whether an iceoryx RouDi takes clients on this host (its unix socket /tmp/roudi answers).
+/// Cyclone's participant creation with shared memory on and no RouDi blocks for a minute and then
+/// aborts (dds-notes.md sec. 5), so the bench checks first.
+///
+/// The bench does not start RouDi itself: RouDi terminates every process still registered with
+/// it when it stops, and a process's iceoryx runtime stays registered until the process exits,
+/// so a RouDi stopped by the harness would kill the harness. RouDi is the host's daemon, started
+/// before the run (bench/dataflow/shm_latency.sh does, with deploy/iceoryx/roudi.toml).
+bool roudiRunning() {
+  const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strncpy(addr.sun_path, "/tmp/roudi", sizeof addr.sun_path - 1);
+  const bool ok = connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
+  close(fd);
+  return ok;
+}
+
+/// The Cyclone config with the shared-memory transport enabled (before </Domain>).
+Expected<std::string> sharedMemoryConfig(const fs::path& dir, const std::string& cyclone) {
+  std::string xml = readTextFile(cyclone);
+  const auto end = xml.rfind("</Domain>");
+  if (end == std::string::npos) {
+    return Status(ErrorCode::kInvalidArgument, "'" + cyclone + "' has no <Domain> to extend");
+  }
+  xml.insert(end,
+             "  <SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel></SharedMemory>\n  ");
+  const std::string path = (dir / "cyclone-shm.xml").string();
+  std::ofstream out(path);
+  out << xml;
+  if (!out) return Status(ErrorCode::kIo, "cannot write " + path);
+  return path;
 }
 
 void stopChildren(std::vector<Child>& children) {
@@ -377,6 +425,9 @@ void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
           h.p99_us = std::stod(value);
         } else if (key == "mean_bytes") {
           h.bytes = std::stod(value);
+        } else if (key == "take_decode_p50_us") {
+          h.take_decode_p50_us = std::stod(value);
+          continue;  // optional (older logs)
         } else {
           continue;
         }
@@ -454,14 +505,37 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   setenv("DIVNAV_DDS_TAG", tag.c_str(), 1);
   const fs::path dir = fs::temp_directory_path() / tag;
   fs::create_directories(dir);
-  auto dom = dds::Domain::create(domain, readTextFile(c.cyclone_config));
+  std::string cyclone = c.cyclone_config;
+  if (c.shared_memory) {
+    // deploy/iceoryx/roudi.toml's largest chunk: a bigger sample would abort its writer.
+    constexpr std::size_t kLargestChunk = 8u << 20;
+    const std::size_t layers = static_cast<std::size_t>(c.map_size) * c.map_size * 5;
+    const std::size_t patches =
+        static_cast<std::size_t>(c.patch_rows) * c.patch_cols * c.feature_dim * 4;
+    const std::size_t image = static_cast<std::size_t>(c.width_px) * c.height_px * 9;
+    if (std::max({layers, patches, image}) + 65536 > kLargestChunk) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "--shm: a sample of this run exceeds the 8 MiB chunks of "
+                    "deploy/iceoryx/roudi.toml");
+    }
+    if (!roudiRunning()) {
+      return Status(ErrorCode::kUnavailable,
+                    "--shm needs a running iceoryx RouDi (Debian package iceoryx): "
+                    "iox-roudi -c deploy/iceoryx/roudi.toml & (bench/dataflow/shm_latency.sh "
+                    "starts and stops one)");
+    }
+    auto xml = sharedMemoryConfig(dir, c.cyclone_config);
+    if (!xml) return xml.status();
+    cyclone = *xml;
+  }
+  auto dom = dds::Domain::create(domain, readTextFile(cyclone));
   if (!dom) return dom.status();
   auto participant = dds::Participant::create(domain);
   if (!participant) return participant.status();
   const auto stages = stageYaml(c);
   std::vector<Child> children;
   auto start = [&](const std::string& name, const std::vector<std::string>& list) -> Status {
-    auto ch = spawnProcess(dir, domain, c.cyclone_config, name, list);
+    auto ch = spawnProcess(dir, domain, cyclone, name, list, c);
     if (!ch) return ch.status();
     children.push_back(*ch);
     return Status::ok();
@@ -488,7 +562,9 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   Bus bus;
   Endpoint e;
   e.connect(bus, c.frames);
-  auto bridges = bridge::BridgeSet::attach(bus, *participant, bridge::BridgeOptions{}, nullptr);
+  bridge::BridgeOptions bridge_options;
+  bridge_options.shared_memory_qos = c.shared_memory;
+  auto bridges = bridge::BridgeSet::attach(bus, *participant, bridge_options, nullptr);
   if (!bridges) return fail(bridges.status());
   auto health = dds::HealthMonitor::create(*participant);
   if (!health) return fail(health.status());
@@ -509,6 +585,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   LayoutReport r;
   r.layout = layout;
   r.name = layout == BenchLayout::kFile ? file : benchLayoutName(layout);
+  if (c.shared_memory) r.name += " (shm)";
   for (std::size_t i = 0; i < children.size(); ++i) {
     const ProcSample u = procSample(children[i].pid);
     const double cpu_ms = (u.cpu_s - before[i].cpu_s) * 1e3 / c.frames;
@@ -526,7 +603,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   const bridge::HopSummary own = (*bridges)->find(topics::kCombined.name)->hopSummary();
   if (own.count > 0) {
     r.hops.push_back({topics::kCombined.name, "bench", static_cast<int>(own.count), own.p50_us,
-                      own.p99_us, own.mean_bytes, 0.0});
+                      own.p99_us, own.mean_bytes, 0.0, own.take_decode_p50_us});
   }
   finishLatencies(c, e, r);
   std::error_code ec;
@@ -637,9 +714,16 @@ void measureDdsperf(const LatencyBenchConfig& config, std::vector<HopFigure>& ho
     const long bytes = std::max(16L, static_cast<long>(h.bytes) / 8 * 8);
     if (!by_size.count(bytes)) {
       // ping/pong on one host; the mean round trip over 4 s, halved (one way).
-      const std::string cmd =
-          "ddsperf -i 8 -D 6 pong >/dev/null 2>&1 & sleep 0.5; ddsperf -i 8 -D 4 ping 10Hz size " +
-          std::to_string(bytes) + " 2>&1 | grep -oE 'mean [0-9.]+us' | tail -1; wait";
+      // With malloc_keep the stage processes keep big blocks on the heap: ddsperf gets the
+      // same allocator settings (GLIBC_TUNABLES), so the ratio compares like with like.
+      const std::string env =
+          config.malloc_keep
+              ? "GLIBC_TUNABLES=glibc.malloc.mmap_threshold=67108864:glibc.malloc.trim_threshold="
+                "268435456 "
+              : "";
+      const std::string cmd = env + "ddsperf -i 8 -D 6 pong >/dev/null 2>&1 & sleep 0.5; " + env +
+                              "ddsperf -i 8 -D 4 ping 10Hz size " + std::to_string(bytes) +
+                              " 2>&1 | grep -oE 'mean [0-9.]+us' | tail -1; wait";
       double us = 0.0;
       if (FILE* p = popen(cmd.c_str(), "r")) {
         char buf[128] = {};
@@ -691,8 +775,10 @@ std::string formatLayoutReport(const LatencyBenchConfig& c, const LayoutReport& 
   }
   for (const auto& h : r.hops) {
     std::snprintf(line, sizeof line,
-                  "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us  p99 %9.1f us  %10.0f B/msg",
-                  name, h.topic.c_str(), h.into.c_str(), h.n, h.p50_us, h.p99_us, h.bytes);
+                  "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us (take+decode %7.1f)  p99 %9.1f "
+                  "us  %10.0f B/msg",
+                  name, h.topic.c_str(), h.into.c_str(), h.n, h.p50_us, h.take_decode_p50_us,
+                  h.p99_us, h.bytes);
     o << line;
     if (h.ddsperf_us > 0.0) {
       std::snprintf(line, sizeof line, "  ddsperf %8.1f us (x%.1f)", h.ddsperf_us,
@@ -715,7 +801,9 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                  {"queries", c.queries},
                  {"image", std::to_string(c.width_px) + "x" + std::to_string(c.height_px)},
                  {"patch_grid", std::to_string(c.patch_rows) + "x" + std::to_string(c.patch_cols)},
-                 {"release", c.release}};
+                 {"release", c.release},
+                 {"shared_memory", c.shared_memory},
+                 {"malloc_keep", c.malloc_keep}};
   if (c.delay_ms > 0.0) j["config"]["test_delay"] = {{"stage", c.delay_stage}, {"ms", c.delay_ms}};
   if (!c.drop_frames.empty()) j["config"]["test_drop_frames"] = c.drop_frames;
   if (c.recorded) {
@@ -743,7 +831,8 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                            {"p50_us", h.p50_us},
                            {"p99_us", h.p99_us},
                            {"bytes", h.bytes},
-                           {"ddsperf_us", h.ddsperf_us}});
+                           {"ddsperf_us", h.ddsperf_us},
+                           {"take_decode_p50_us", h.take_decode_p50_us}});
     }
     if (r.timeline.frame > 0) {
       nlohmann::json spans = nlohmann::json::array();

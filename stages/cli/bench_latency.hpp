@@ -51,6 +51,14 @@ struct LatencyBenchConfig {
   std::string release = "input";  ///< input (stages released by their inputs) | timer (phases)
   double lead_ms = 50.0;          ///< timer release: frames this long before integrate's tick
   bool ddsperf = false;           ///< also ddsperf ping/pong at each hop's payload size
+  /// The DDS layouts over Cyclone's shared-memory (iceoryx) transport: <SharedMemory> enabled in
+  /// a copy of the Cyclone config, every bridge on the QoS iceoryx accepts
+  /// (BridgeOptions::shared_memory_qos). Needs a running RouDi (`iox-roudi -c
+  /// deploy/iceoryx/roudi.toml`, package iceoryx); bench/dataflow/shm_latency.sh runs one.
+  bool shared_memory = false;
+  /// Every process of the run (and ddsperf, through GLIBC_TUNABLES) keeps freed memory and big
+  /// blocks on the heap (realtime.hpp `malloc_keep`): no mmap / page faults per large sample.
+  bool malloc_keep = false;
   /// TEST ONLY: a stage ("integrate", "update", "query", "select") that sleeps this long before
   /// every tick (stage key test_delay_ms), so a known delay can be seen in the figures.
   std::string delay_stage;
@@ -100,7 +108,8 @@ struct HopFigure {
   std::string into;  ///< The receiving process.
   int n = 0;
   double p50_us = 0.0, p99_us = 0.0, bytes = 0.0;
-  double ddsperf_us = 0.0;  ///< ddsperf's one-way mean at that size (0: not run).
+  double ddsperf_us = 0.0;          ///< ddsperf's one-way mean at that size (0: not run).
+  double take_decode_p50_us = 0.0;  ///< The receiver's take + decode (HopSummary), median.
 };
 
 /// Where one frame's time went (in-process layout only: the stages' tick traces): for the frame

@@ -8,6 +8,7 @@
 
 #include "bench_latency.hpp"
 #include "command_registry.hpp"
+#include "divnav/host/realtime.hpp"
 #include "divnav/io/timeline_chart.hpp"
 
 namespace {
@@ -83,6 +84,12 @@ int runBench(BenchOptions& o) {
     c.recorded =
         std::make_shared<const std::vector<divnav::cli::RecordedFrame>>(std::move(*frames));
   }
+  if (c.malloc_keep) {
+    divnav::host::RealtimeOptions rt;
+    rt.malloc_keep = true;
+    for (const auto& line : divnav::host::applyRealtime(rt).lines)
+      std::printf("# %s\n", line.c_str());
+  }
   c.progress = c.progress && isatty(STDERR_FILENO) != 0;  // a progress line on a terminal only
   if (divnav::Status s = c.validate(); !s) {
     spdlog::error("bench latency: {}", s.message());
@@ -100,9 +107,10 @@ int runBench(BenchOptions& o) {
   }
   std::printf(
       "# bench latency: map %dx%d, dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at "
-      "%.2f Hz (period %.0f ms), release %s\n",
+      "%.2f Hz (period %.0f ms), release %s%s%s\n",
       c.map_size, c.map_size, c.feature_dim, c.width_px, c.height_px, c.patch_rows, c.patch_cols,
-      c.queries, c.frames, c.rate_hz, c.periodMs(), c.release.c_str());
+      c.queries, c.frames, c.rate_hz, c.periodMs(), c.release.c_str(),
+      c.shared_memory ? ", shared memory" : "", c.malloc_keep ? ", malloc_keep" : "");
   std::fflush(stdout);
   std::vector<divnav::cli::LayoutReport> reports;
   for (const auto& [l, name] : layouts) {
@@ -175,6 +183,13 @@ void setupBench(CLI::App& app) {
                   "frames from an MCAP recording (divnav record, demo --record) instead of the "
                   "synthetic stream; image, patch grid and feature dimension are the recording's");
   cmd->add_flag("--ddsperf", c.ddsperf, "also run ddsperf at each hop's payload size");
+  cmd->add_flag("--shm", c.shared_memory,
+                "DDS layouts over Cyclone's iceoryx shared memory (needs a running iox-roudi -c "
+                "deploy/iceoryx/roudi.toml; the bridges use the QoS iceoryx accepts: no "
+                "deadline, keep-last 16)");
+  cmd->add_flag("--malloc-keep", c.malloc_keep,
+                "every process keeps big blocks and freed memory on the heap (rt.malloc_keep; "
+                "ddsperf through GLIBC_TUNABLES)");
   cmd->add_flag("!--no-progress", c.progress, "no progress line on stderr");
   cmd->add_option("--json", opt->json_path, "write the report as JSON");
   cmd->add_option("--gantt", opt->gantt_path,

@@ -25,6 +25,17 @@ using dataflow::TopicKind;
 dds::QosBuilder qosFor(TopicKind kind, const BridgeOptions& o) {
   dds::QosBuilder q;
   q.livelinessAutomatic(o.liveliness_lease_ms);
+  if (o.shared_memory_qos) {
+    // Cyclone 0.10.2 takes the iceoryx path only for KEEP_LAST, no deadline, and volatile or
+    // transient-local within iceoryx's history (BridgeOptions::shared_memory_qos). The reader's
+    // depth is also its iceoryx queue: a burst of tiles (keyed state) needs more than one.
+    const std::int32_t depth = kind == TopicKind::kSensor ? 1 : BridgeOptions::kShmDepth;
+    q.reliable(o.max_blocking_ms).keepLast(depth).transientLocal(depth);
+    if (kind != TopicKind::kSensor && kind != TopicKind::kStream && kind != TopicKind::kEvent) {
+      q.autodispose(false);
+    }
+    return q;
+  }
   switch (kind) {
     case TopicKind::kSensor:
       q.reliable(o.max_blocking_ms).keepLast(1).transientLocal(1).deadline(o.sensor_deadline_ms);
@@ -291,7 +302,9 @@ class ReaderBridge final : public TopicBridge {
     if (!t) return t.status();
     dds_topic_ = std::move(*t);
     dds::QosBuilder qos = qosFor(local.kind(), options);
-    dds_qset_ignorelocal(const_cast<dds_qos_t*>(qos.get()), DDS_IGNORELOCAL_PROCESS);
+    if (!options.shared_memory_qos) {
+      dds_qset_ignorelocal(const_cast<dds_qos_t*>(qos.get()), DDS_IGNORELOCAL_PROCESS);
+    }
     auto r = dds::Reader<Idl>::create(p, dds_topic_, qos.get());
     if (!r) return r.status();
     reader_ = std::move(*r);
@@ -343,6 +356,7 @@ class ReaderBridge final : public TopicBridge {
         }
       }
       blocked_ = false;
+      const std::int64_t t_take = dataflow::monotonicNowNs();
       Expected<bool> got = reader_.takeNext(in_, info);
       if (!got) {
         spdlog::error("[bridge {}] take failed: {}", topic_, got.status().toString());
@@ -351,6 +365,7 @@ class ReaderBridge final : public TopicBridge {
       if (!*got) return false;
       pending_bytes_ += payloadBytes(in_.get());
       Expected<bool> done = codec_.decode(in_.get(), *pending_);
+      pending_local_ns_ += dataflow::monotonicNowNs() - t_take;
       if (!done) {
         const auto n = stats_.rejected.fetch_add(1, std::memory_order_relaxed) + 1;
         if (health_ != nullptr) health_->addRejected(1);
@@ -360,6 +375,7 @@ class ReaderBridge final : public TopicBridge {
         }
         pending_ = dataflow::Loan<Msg>();
         pending_bytes_ = 0;
+        pending_local_ns_ = 0;
         continue;
       }
       if (*done) {
@@ -368,8 +384,10 @@ class ReaderBridge final : public TopicBridge {
           // local publish: comparable across hosts whose clocks are synchronised.
           hop_ns_.push_back(runtime::wallNowNs() - info.source_timestamp);
           bytes_.push_back(pending_bytes_);
+          local_ns_.push_back(pending_local_ns_);
         }
         pending_bytes_ = 0;
+        pending_local_ns_ = 0;
         local_->publish(std::move(pending_));
         stats_.received.fetch_add(1, std::memory_order_relaxed);
       }
@@ -468,6 +486,10 @@ HopSummary TopicBridge::hopSummary() const {
   double sum = 0.0;
   for (std::uint64_t b : bytes_) sum += static_cast<double>(b);
   out.mean_bytes = sum / static_cast<double>(bytes_.size());
+  std::vector<std::int64_t> local = local_ns_;
+  std::nth_element(local.begin(), local.begin() + static_cast<std::ptrdiff_t>(local.size() / 2),
+                   local.end());
+  out.take_decode_p50_us = static_cast<double>(local[local.size() / 2]) / 1e3;
   return out;
 }
 
@@ -483,10 +505,11 @@ void BridgeSet::logHopSummaries(const std::string& process) const {
     const auto& st = b->stats();
     spdlog::info(
         "[{}] hop divnav/{}: n={} p50_us={:.1f} p99_us={:.1f} max_us={:.1f} mean_bytes={:.0f} "
-        "rejected={} pool_exhausted={} deadline_missed={} writers_lost={}",
+        "take_decode_p50_us={:.1f} rejected={} pool_exhausted={} deadline_missed={} "
+        "writers_lost={}",
         process, b->topic(), h.count, h.p50_us, h.p99_us, h.max_us, h.mean_bytes,
-        st.rejected.load(), st.pool_exhausted.load(), st.deadline_missed.load(),
-        st.writers_lost.load());
+        h.take_decode_p50_us, st.rejected.load(), st.pool_exhausted.load(),
+        st.deadline_missed.load(), st.writers_lost.load());
   }
 }
 

@@ -123,7 +123,8 @@ Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& con
     int chunk = static_cast<int>(h->bridge_options_.chunk_cells);
     int blocking = static_cast<int>(h->bridge_options_.max_blocking_ms);
     for (Status s : {b.get("durable_depth", depth), b.get("chunk_cells", chunk),
-                     b.get("max_blocking_ms", blocking)}) {
+                     b.get("max_blocking_ms", blocking),
+                     b.get("shared_memory_qos", h->bridge_options_.shared_memory_qos)}) {
       if (!s) return s;
     }
     auto tf = b.child("test_send_fault");

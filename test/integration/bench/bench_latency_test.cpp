@@ -3,9 +3,11 @@
 // the one before it; a frame that is not sent whole shows up as lost; the DDS layouts report every
 // stage, process and hop. Generous bounds: the machine may be loaded (this is not a speed test).
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace {
 
@@ -164,6 +167,84 @@ TEST(BenchLatency, ALayoutFileRunsItsProcesses) {
   EXPECT_EQ(l.at("obs_to_combined").at("received"), 8) << l.dump(1);
   EXPECT_EQ(l.at("obs_to_candidates").at("received"), 8) << l.dump(1);
   EXPECT_GT(stage(l, "blend").at("ticks").get<int>(), 0);
+}
+
+/// --shm runs the DDS layouts over Cyclone's iceoryx transport: with a RouDi on the host (started
+/// here as a user would, with the shipped pools) every frame comes back, and Cyclone made an
+/// iceoryx subscriber for each bridged reader (its `shm` trace says so; it makes none for a QoS
+/// iceoryx cannot carry). Without a RouDi the bench refuses at once, saying how to start one.
+TEST(BenchLatency, SharedMemoryLayoutRunsOverIceoryx) {
+  const fs::path dir = fs::temp_directory_path() / ("divnav_bench_shm_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string no_roudi = std::string(DIVNAV_CLI) +
+                               " bench latency --layout per-stage --shm --frames 2 > " +
+                               (dir / "no_roudi.log").string() + " 2>&1";
+  const bool roudi_running = std::system("pgrep -x iox-roudi > /dev/null") == 0;
+  if (!roudi_running) {
+    EXPECT_NE(std::system(no_roudi.c_str()), 0);
+    std::stringstream text;
+    text << std::ifstream(dir / "no_roudi.log").rdbuf();
+    EXPECT_NE(text.str().find("iox-roudi -c deploy/iceoryx/roudi.toml"), std::string::npos)
+        << text.str();
+  }
+  pid_t roudi = -1;
+  if (!roudi_running) {
+    ASSERT_EQ(std::system("command -v iox-roudi > /dev/null"), 0)
+        << "iox-roudi missing: deploy/setup.sh installs the iceoryx package";
+    const std::string log = (dir / "roudi.log").string();
+    const std::string toml = std::string(DIVNAV_SOURCE_DIR) + "/deploy/iceoryx/roudi.toml";
+    roudi = fork();
+    ASSERT_GE(roudi, 0);
+    if (roudi == 0) {
+      std::freopen(log.c_str(), "w", stdout);
+      std::freopen(log.c_str(), "a", stderr);
+      execlp("iox-roudi", "iox-roudi", "-c", toml.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    bool ready = false;
+    for (int i = 0; i < 200 && !ready; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::stringstream text;
+      text << std::ifstream(log).rdbuf();
+      ready = text.str().find("RouDi is ready for clients") != std::string::npos;
+    }
+    ASSERT_TRUE(ready) << "RouDi did not start";
+  }
+  // Cyclone's shm trace of every process, one file per process id.
+  std::stringstream xml;
+  xml << std::ifstream(std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml").rdbuf();
+  std::string cfg = xml.str();
+  const std::string trace = "<Tracing><Category>shm</Category><OutputFile>" + dir.string() +
+                            "/cdds-${CYCLONEDDS_PID}.log</OutputFile></Tracing>";
+  cfg.insert(cfg.rfind("</Domain>"), trace);
+  std::ofstream(dir / "cyclone.xml") << cfg;
+  const json j = runBench("--layout per-stage --shm --frames 8 --dds-config " +
+                          (dir / "cyclone.xml").string());
+  if (roudi > 0) {  // after the bench exited: RouDi terminates the processes registered with it
+    kill(roudi, SIGINT);
+    waitpid(roudi, nullptr, 0);
+  }
+  ASSERT_EQ(j.at("layouts").size(), 1u);
+  const json& l = j.at("layouts")[0];
+  EXPECT_EQ(l.at("layout"), "per-stage (shm)");
+  EXPECT_TRUE(j.at("config").at("shared_memory").get<bool>());
+  EXPECT_EQ(l.at("obs_to_combined").at("received"), 8) << l.dump(1);
+  EXPECT_EQ(l.at("obs_to_candidates").at("received"), 8) << l.dump(1);
+  std::string traces;
+  for (const auto& f : fs::directory_iterator(dir)) {
+    if (f.path().filename().string().rfind("cdds-", 0) != 0) continue;
+    std::stringstream text;
+    text << std::ifstream(f.path()).rdbuf();
+    traces += text.str();
+  }
+  for (const char* topic : {"observation", "patch_embeddings", "cell_measurements", "map_tiles",
+                            "combined_map", "exploration_layers", "pose", "candidates"}) {
+    EXPECT_NE(traces.find(std::string("Reader's topic name will be DDS:Cyclone:divnav/") + topic),
+              std::string::npos)
+        << topic << " has no iceoryx subscriber";
+  }
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(dir, ec);
 }
 
 TEST(BenchLatency, BadOptionsAreRefusedNamingThem) {

@@ -274,6 +274,43 @@ TEST(Codecs, MapTileLayersQueryWindowsRoundTrip) {
   });
 }
 
+/// The grid-sized messages of a 1200 x 1200 map (the largest of the benchmark's sweep) fit the
+/// wire bounds (2048 x 2048 cells); a grid over the bound is refused, not truncated.
+TEST(Codecs, AMapOf1200CellsASideFitsTheWireAndALargerThanTheBoundIsRefused) {
+  LayersMsg l;
+  l.layers.size_x = 1200;
+  l.layers.size_y = 1200;
+  for (auto* v : {&l.layers.observed, &l.layers.explored, &l.layers.checked, &l.layers.occupied,
+                  &l.layers.navigable}) {
+    v->assign(1200 * 1200, 0);
+  }
+  l.layers.explored[1200 * 1200 - 1] = 1;
+  l.cell_size_m = 0.1;
+  const LayersMsg rl = roundTrip<LayersCodec>(l);
+  EXPECT_EQ(rl.layers.size_x, 1200);
+  EXPECT_EQ(rl.layers.explored, l.layers.explored);
+
+  MapWindowMsg w;
+  w.grid_size_x = w.grid_size_y = 1200;
+  w.window = CellWindow{0, 0, 1200, 1200};
+  w.layers = 1;
+  w.alpha = 0.9f;
+  w.full = true;
+  w.values.assign(1200 * 1200, 0.5f);
+  w.values.back() = 0.75f;
+  const MapWindowMsg rc = roundTrip<CombinedCodec>(w);
+  EXPECT_EQ(rc.values, w.values);
+
+  MapWindowMsg big = w;
+  big.grid_size_x = big.grid_size_y = 2049;
+  big.window = CellWindow{0, 0, 16, 16};
+  big.full = false;
+  big.values.assign(256, 0.5f);
+  const Status s = decodeChanged<CombinedCodec>(big, [](divnav_msg_CombinedMap&) {});
+  EXPECT_FALSE(s.isOk());
+  EXPECT_NE(s.message().find("exceed the bound"), std::string::npos) << s.toString();
+}
+
 TEST(Codecs, SmallMessagesRoundTrip) {
   CandidatesMsg c;
   c.items.push_back(

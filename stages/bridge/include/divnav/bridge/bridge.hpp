@@ -52,6 +52,17 @@ struct BridgeOptions {
   /// Automatic liveliness lease on every topic: a reader notices a dead writer process this long
   /// after its last sign of life (counted and logged).
   std::int64_t liveliness_lease_ms = 3000;
+  /// QoS that Cyclone 0.10.2's shared-memory (iceoryx) transport accepts, so that a process on a
+  /// config with <SharedMemory><Enable>true</Enable> moves samples through /dev/shm instead of
+  /// UDP (dds-notes.md sec. 5; docs/benchmarks.md "Shared memory"). What it gives up: no
+  /// deadline on the sensor topics (a stalled producer is noticed by liveliness only), KEEP_LAST
+  /// instead of KEEP_ALL on streams and events (a reader more than kShmDepth samples behind
+  /// loses the oldest instead of holding the writer back) and at most kShmDepth samples of
+  /// history for a late or restarted reader (durable streams keep durable_depth on UDP).
+  /// Readers do not ignore local writers (iceoryx needs that); a bridged topic never has a local
+  /// writer and a local reader in one process, so nothing is read back.
+  bool shared_memory_qos = false;
+  static constexpr std::int32_t kShmDepth = 16;  ///< iceoryx 2.0's publisher history bound.
   /// TEST ONLY (fault injection, `divnav faults`): delays or reorders what this process sends on
   /// one topic, at the application level, because this kernel has no netem. Off unless `topic`
   /// is set. The bridge logs a warning when it is on.
@@ -89,6 +100,9 @@ struct HopSummary {
   double p99_us = 0.0;
   double max_us = 0.0;
   double mean_bytes = 0.0;  ///< Payload bytes per message (sequence contents + fixed part).
+  /// Of the hop, the receiving side's own part: dds_take of the message's samples (the copy out
+  /// of Cyclone's serdata) plus the codec's decode and validation, median.
+  double take_decode_p50_us = 0.0;
 };
 
 /// One bridged topic (a writer or a reader).
@@ -126,9 +140,11 @@ class TopicBridge {
   std::string topic_;
   bool writer_;
   TopicBridgeStats stats_;
-  std::vector<std::int64_t> hop_ns_;  ///< Receive thread only (read after stop).
-  std::vector<std::uint64_t> bytes_;  ///< Same.
-  std::uint64_t pending_bytes_ = 0;   ///< Bytes of the chunks of the message being assembled.
+  std::vector<std::int64_t> hop_ns_;    ///< Receive thread only (read after stop).
+  std::vector<std::uint64_t> bytes_;    ///< Same.
+  std::vector<std::int64_t> local_ns_;  ///< Same: take + decode of each message.
+  std::uint64_t pending_bytes_ = 0;     ///< Bytes of the chunks of the message being assembled.
+  std::int64_t pending_local_ns_ = 0;   ///< Take + decode time of those chunks.
 };
 
 /// The bridges of one process.
