@@ -396,6 +396,36 @@ void stopChildren(std::vector<Child>& children) {
 /// The children's hop lines: "[proc] hop divnav/X: n=.. p50_us=.. p99_us=.. max_us=..
 /// mean_bytes=..". (A hand parser: std::regex trips gcc 12's maybe-uninitialized warning under
 /// the sanitizers.)
+/// The children's send lines: "[proc] sent divnav/X: n=.. ... queue_p50_us=.. write_p50_us=..".
+void collectSends(const std::string& text, std::map<std::string, bridge::SendSummary>& sends) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const std::string mark = "] sent divnav/";
+    const auto at = line.find(mark);
+    const auto colon = at == std::string::npos ? at : line.find(':', at + mark.size());
+    if (colon == std::string::npos) continue;
+    bridge::SendSummary ss;
+    std::istringstream fields(line.substr(colon + 1));
+    int found = 0;
+    for (std::string f; fields >> f;) {
+      const auto eq = f.find('=');
+      if (eq == std::string::npos) continue;
+      try {
+        if (f.compare(0, eq, "queue_p50_us") == 0) {
+          ss.queue_p50_us = std::stod(f.substr(eq + 1));
+          ++found;
+        } else if (f.compare(0, eq, "write_p50_us") == 0) {
+          ss.write_p50_us = std::stod(f.substr(eq + 1));
+          ++found;
+        }
+      } catch (const std::exception&) {
+        found = -10;
+      }
+    }
+    if (found == 2) sends[line.substr(at + mark.size(), colon - at - mark.size())] = ss;
+  }
+}
+
 void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
@@ -599,11 +629,25 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   }
   (*bridges)->stop(200);
   e.stopCollector();
-  for (auto& ch : children) collectHops(readTextFile(ch.log), r.hops);
+  std::map<std::string, bridge::SendSummary> sends;
+  for (auto& ch : children) {
+    const std::string log = readTextFile(ch.log);
+    collectHops(log, r.hops);
+    collectSends(log, sends);
+  }
   const bridge::HopSummary own = (*bridges)->find(topics::kCombined.name)->hopSummary();
   if (own.count > 0) {
     r.hops.push_back({topics::kCombined.name, "bench", static_cast<int>(own.count), own.p50_us,
                       own.p99_us, own.mean_bytes, 0.0, own.take_decode_p50_us});
+  }
+  for (const auto& b : (*bridges)->bridges()) {
+    if (b->isWriter()) sends[b->topic()] = b->sendSummary();
+  }
+  for (HopFigure& h : r.hops) {
+    if (auto it = sends.find(h.topic); it != sends.end()) {
+      h.send_queue_p50_us = it->second.queue_p50_us;
+      h.send_write_p50_us = it->second.write_p50_us;
+    }
   }
   finishLatencies(c, e, r);
   std::error_code ec;
@@ -775,10 +819,10 @@ std::string formatLayoutReport(const LatencyBenchConfig& c, const LayoutReport& 
   }
   for (const auto& h : r.hops) {
     std::snprintf(line, sizeof line,
-                  "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us (take+decode %7.1f)  p99 %9.1f "
-                  "us  %10.0f B/msg",
-                  name, h.topic.c_str(), h.into.c_str(), h.n, h.p50_us, h.take_decode_p50_us,
-                  h.p99_us, h.bytes);
+                  "%-11s hop %-20s into %-11s n %4d  p50 %9.1f us (queue %7.1f, write %7.1f, "
+                  "take+decode %7.1f)  p99 %9.1f us  %10.0f B/msg",
+                  name, h.topic.c_str(), h.into.c_str(), h.n, h.p50_us, h.send_queue_p50_us,
+                  h.send_write_p50_us, h.take_decode_p50_us, h.p99_us, h.bytes);
     o << line;
     if (h.ddsperf_us > 0.0) {
       std::snprintf(line, sizeof line, "  ddsperf %8.1f us (x%.1f)", h.ddsperf_us,
@@ -832,7 +876,9 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                            {"p99_us", h.p99_us},
                            {"bytes", h.bytes},
                            {"ddsperf_us", h.ddsperf_us},
-                           {"take_decode_p50_us", h.take_decode_p50_us}});
+                           {"take_decode_p50_us", h.take_decode_p50_us},
+                           {"send_queue_p50_us", h.send_queue_p50_us},
+                           {"send_write_p50_us", h.send_write_p50_us}});
     }
     if (r.timeline.frame > 0) {
       nlohmann::json spans = nlohmann::json::array();

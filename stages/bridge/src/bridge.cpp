@@ -130,7 +130,10 @@ class WriterBridge final : public TopicBridge {
       : TopicBridge(std::move(topic), true), codec_(std::move(codec)), health_(health) {
     // Every sample of a message carries the wall-clock time of its local publish as its DDS
     // source timestamp, so a reader on any host takes the hop from the shared clock.
-    write_ = [this](const Idl& s) { return writer_.writeTimestamped(s, source_wall_ns_); };
+    write_ = [this](const Idl& s) {
+      sent_bytes_ += payloadBytes(s);
+      return writer_.writeTimestamped(s, source_wall_ns_);
+    };
   }
 
   Status init(dataflow::LocalTopic<Msg>& local, const dds::Participant& p,
@@ -202,8 +205,14 @@ class WriterBridge final : public TopicBridge {
   void send(const Msg& m) {
     const std::int64_t t0 = dataflow::monotonicNowNs();
     source_wall_ns_ = runtime::wallNowNs() - (t0 - m.header.publish_ns);
+    sent_bytes_ = 0;
     const Status s = codec_.encode(m, write_);
     const std::int64_t took = dataflow::monotonicNowNs() - t0;
+    last_sent_bytes_ = sent_bytes_;
+    if (write_ns_.size() < kMaxSendTimes) {
+      queue_ns_.push_back(t0 - m.header.publish_ns);
+      write_ns_.push_back(took);
+    }
     // relaxed: a statistic; only the send thread writes it.
     if (took > stats_.max_write_ns.load(std::memory_order_relaxed)) {
       stats_.max_write_ns.store(took, std::memory_order_relaxed);
@@ -272,9 +281,11 @@ class WriterBridge final : public TopicBridge {
   Held back_;
   std::uint64_t shim_count_ = 0;
 
+  static constexpr std::size_t kMaxSendTimes = 100000;
   Codec codec_;
   runtime::StageHealth* health_;
   SampleWriter<Idl> write_;
+  std::uint64_t sent_bytes_ = 0;        ///< Payload bytes of the message being written.
   std::int64_t source_wall_ns_ = 0;     ///< The message being sent: its publish, CLOCK_REALTIME.
   dataflow::Subscription<Msg> queued_;  ///< Send thread only.
   std::uint64_t dropped_seen_ = 0;
@@ -493,12 +504,29 @@ HopSummary TopicBridge::hopSummary() const {
   return out;
 }
 
+SendSummary TopicBridge::sendSummary() const {
+  SendSummary out;
+  out.count = write_ns_.size();
+  if (write_ns_.empty()) return out;
+  auto median = [](std::vector<std::int64_t> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return static_cast<double>(v[v.size() / 2]) / 1e3;
+  };
+  out.queue_p50_us = median(queue_ns_);
+  out.write_p50_us = median(write_ns_);
+  return out;
+}
+
 void BridgeSet::logHopSummaries(const std::string& process) const {
   for (const auto& b : bridges_) {
     if (b->isWriter()) {
       const auto& st = b->stats();
-      spdlog::info("[{}] sent divnav/{}: n={} failed={} max_write_ms={:.1f}", process, b->topic(),
-                   st.written.load(), st.write_failed.load(), st.max_write_ns.load() * 1e-6);
+      const SendSummary ss = b->sendSummary();
+      spdlog::info(
+          "[{}] sent divnav/{}: n={} failed={} max_write_ms={:.1f} queue_p50_us={:.1f} "
+          "write_p50_us={:.1f}",
+          process, b->topic(), st.written.load(), st.write_failed.load(),
+          st.max_write_ns.load() * 1e-6, ss.queue_p50_us, ss.write_p50_us);
       continue;
     }
     const HopSummary h = b->hopSummary();
@@ -571,6 +599,10 @@ Status BridgeSet::start() {
     any_writer = any_writer || b->isWriter();
   }
   if (any_writer && !send_thread_.joinable()) {
+    writers_.clear();
+    for (const auto& b : bridges_) {
+      if (b->isWriter()) writers_.push_back(b.get());
+    }
     send_stop_.store(false);
     send_thread_ = std::thread([this] { runSend(); });
   }
@@ -634,9 +666,19 @@ void BridgeSet::runSend() {
   for (;;) {
     // The count before draining: a publish after this point wakes the next wait at once.
     const std::uint32_t seen = send_wake_.current();
-    for (const auto& b : bridges_) {
-      if (b->isWriter()) b->sendQueued();
+    // Small messages first (by the size of each topic's last message): a pose or a query set
+    // queued with a 2 MB frame does not wait for the frame's write. An insertion sort: stable
+    // (topics of one size keep their order), in place (std::stable_sort would allocate), and
+    // the dozen writers are nearly sorted from the last pass.
+    for (std::size_t i = 1; i < writers_.size(); ++i) {
+      TopicBridge* b = writers_[i];
+      std::size_t j = i;
+      for (; j > 0 && writers_[j - 1]->lastSentBytes() > b->lastSentBytes(); --j) {
+        writers_[j] = writers_[j - 1];
+      }
+      writers_[j] = b;
     }
+    for (TopicBridge* b : writers_) b->sendQueued();
     // acquire: pairs with stop()'s release; the final drain above ran after every publish
     // that happened before stop() (the stage threads are joined first).
     if (send_stop_.load(std::memory_order_acquire)) {

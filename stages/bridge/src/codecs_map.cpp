@@ -233,6 +233,31 @@ Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
 
 // ---- exploration layers -----------------------------------------------------------------------
 
+namespace {
+
+/// Packs a 0/1 layer 8 cells a byte (cell i is bit i % 8 of byte i / 8); false for another value.
+bool packBits(const std::vector<std::uint8_t>& cells, std::vector<std::uint8_t>& bits) {
+  bits.assign((cells.size() + 7) / 8, 0);
+  std::uint8_t any_other = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const std::uint8_t v = cells[i];
+    any_other |= static_cast<std::uint8_t>(v & ~1u);
+    bits[i >> 3] = static_cast<std::uint8_t>(bits[i >> 3] | ((v & 1u) << (i & 7)));
+  }
+  return any_other == 0;
+}
+
+/// The inverse of packBits for `n` cells (`bits` holds (n + 7) / 8 bytes).
+void unpackBits(std::span<const std::uint8_t> bits, std::uint64_t n,
+                std::vector<std::uint8_t>& cells) {
+  cells.resize(n);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    cells[i] = static_cast<std::uint8_t>((bits[i >> 3] >> (i & 7)) & 1u);
+  }
+}
+
+}  // namespace
+
 Status LayersCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   toHeader(m.header, s_.header);
   s_.grid.rows = static_cast<std::uint32_t>(std::max(0, m.layers.size_y));
@@ -240,27 +265,55 @@ Status LayersCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   s_.grid.cell_size_m = m.cell_size_m;
   s_.map_epoch = m.map_epoch;
   s_.query_id = m.query_id;
-  s_.packing = divnav_msg_PACK_BYTES;
-  dds::lend(s_.observed, m.layers.observed);
-  dds::lend(s_.explored, m.layers.explored);
-  dds::lend(s_.searched, m.layers.checked);
-  dds::lend(s_.navigable, m.layers.navigable);
-  dds::lend(s_.occupied, m.layers.occupied);
+  s_.packing = divnav_msg_PACK_BITS;
+  const std::vector<std::uint8_t>* layers[] = {&m.layers.observed, &m.layers.explored,
+                                               &m.layers.checked, &m.layers.navigable,
+                                               &m.layers.occupied};
+  for (int k = 0; k < 5; ++k) {
+    if (!packBits(*layers[k], bits_[k])) {
+      return err(ErrorCode::kOutOfRange, "exploration layers: value not 0/1");
+    }
+  }
+  dds::lend(s_.observed, bits_[0]);
+  dds::lend(s_.explored, bits_[1]);
+  dds::lend(s_.searched, bits_[2]);
+  dds::lend(s_.navigable, bits_[3]);
+  dds::lend(s_.occupied, bits_[4]);
   return write(s_);
 }
 
 Expected<bool> LayersCodec::decode(const Idl& s, Msg& out) {
   if (Status st = checkGrid(s.grid, true); !st) return st;
-  if (enumBits(s.packing) != divnav_msg_PACK_BYTES) {
-    return err(ErrorCode::kInvalidArgument, "exploration layers: only PACK_BYTES is supported");
+  const std::uint32_t packing = enumBits(s.packing);
+  if (packing != divnav_msg_PACK_BYTES && packing != divnav_msg_PACK_BITS) {
+    return err(ErrorCode::kInvalidArgument,
+               "exploration layers: unknown packing " + std::to_string(packing));
   }
+  const bool bits = packing == divnav_msg_PACK_BITS;
   const std::uint64_t n = static_cast<std::uint64_t>(s.grid.rows) * s.grid.cols;
+  const std::uint64_t bytes = bits ? (n + 7) / 8 : n;
   const dds_sequence_octet* seqs[] = {&s.observed, &s.explored, &s.searched, &s.navigable,
                                       &s.occupied};
   for (const dds_sequence_octet* q : seqs) {
-    if (q->_length != n) return sizeErr("exploration layers: a layer is not rows x cols bytes");
+    if (q->_length != bytes) {
+      return sizeErr(bits ? "exploration layers: a layer is not (rows x cols + 7) / 8 bytes"
+                          : "exploration layers: a layer is not rows x cols bytes");
+    }
+    if (bits) continue;
     for (std::uint8_t v : dds::view(*q)) {
       if (v > 1) return err(ErrorCode::kOutOfRange, "exploration layers: value not 0/1");
+    }
+  }
+  // Every check before anything is written: a refused sample leaves `out` unchanged.
+  std::vector<std::uint8_t>* targets[] = {&out.layers.observed, &out.layers.explored,
+                                          &out.layers.checked, &out.layers.navigable,
+                                          &out.layers.occupied};
+  if (bits) {
+    for (int k = 0; k < 5; ++k) {
+      const auto b = dds::view(*seqs[k]);
+      if (n % 8 != 0 && (b[n / 8] >> (n % 8)) != 0) {
+        return err(ErrorCode::kOutOfRange, "exploration layers: bits set past the last cell");
+      }
     }
   }
   fromHeader(s.header, out.header);
@@ -269,15 +322,14 @@ Expected<bool> LayersCodec::decode(const Idl& s, Msg& out) {
   out.query_id = s.query_id;
   out.layers.size_x = static_cast<int>(s.grid.cols);
   out.layers.size_y = static_cast<int>(s.grid.rows);
-  auto copy = [](const dds_sequence_octet& q, std::vector<std::uint8_t>& v) {
-    const auto b = dds::view(q);
-    v.assign(b.begin(), b.end());
-  };
-  copy(s.observed, out.layers.observed);
-  copy(s.explored, out.layers.explored);
-  copy(s.searched, out.layers.checked);
-  copy(s.navigable, out.layers.navigable);
-  copy(s.occupied, out.layers.occupied);
+  for (int k = 0; k < 5; ++k) {
+    const auto b = dds::view(*seqs[k]);
+    if (bits) {
+      unpackBits(b, n, *targets[k]);
+    } else {
+      targets[k]->assign(b.begin(), b.end());
+    }
+  }
   return true;
 }
 

@@ -274,6 +274,68 @@ TEST(Codecs, MapTileLayersQueryWindowsRoundTrip) {
   });
 }
 
+/// Layers go as bits (8 cells a byte); a one-byte-a-cell sample (an older recording) is still
+/// read; set bits past the last cell and values other than 0/1 are refused.
+TEST(Codecs, ExplorationLayersTravelAsBitsAndBadPackingsAreRefused) {
+  LayersMsg l;
+  l.layers.size_x = 5;
+  l.layers.size_y = 3;  // 15 cells: 2 bytes a layer, one padding bit
+  for (auto* v : {&l.layers.observed, &l.layers.explored, &l.layers.checked, &l.layers.occupied,
+                  &l.layers.navigable}) {
+    v->assign(15, 0);
+  }
+  l.layers.observed = {1, 0, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1};
+  l.layers.navigable[14] = 1;
+  l.cell_size_m = 0.1;
+  LayersCodec tx;
+  int samples = 0;
+  ASSERT_TRUE(tx.encode(l, [&](const divnav_msg_ExplorationLayers& s) {
+                  ++samples;
+                  EXPECT_EQ(s.packing, divnav_msg_PACK_BITS);
+                  EXPECT_EQ(s.observed._length, 2u);
+                  EXPECT_EQ(s.observed._buffer[0], 0b00001101);
+                  EXPECT_EQ(s.observed._buffer[1], 0b01111111);
+                  EXPECT_EQ(s.navigable._buffer[1], 0b01000000);
+                  return Status::ok();
+                }).isOk());
+  EXPECT_EQ(samples, 1);
+  const LayersMsg rl = roundTrip<LayersCodec>(l);
+  EXPECT_EQ(rl.layers.observed, l.layers.observed);
+  EXPECT_EQ(rl.layers.navigable, l.layers.navigable);
+
+  // One byte a cell, as before.
+  std::vector<std::uint8_t> bytes[5];
+  const Status as_bytes = decodeChanged<LayersCodec>(l, [&](divnav_msg_ExplorationLayers& s) {
+    s.packing = divnav_msg_PACK_BYTES;
+    const std::vector<std::uint8_t>* src[] = {&l.layers.observed, &l.layers.explored,
+                                              &l.layers.checked, &l.layers.navigable,
+                                              &l.layers.occupied};
+    dds_sequence_octet* dst[] = {&s.observed, &s.explored, &s.searched, &s.navigable, &s.occupied};
+    for (int k = 0; k < 5; ++k) {
+      bytes[k] = *src[k];
+      dds::lend(*dst[k], bytes[k]);
+    }
+  });
+  EXPECT_TRUE(as_bytes.isOk()) << as_bytes.toString();
+
+  std::uint8_t padded[2] = {0b00001101, 0b11111111};  // bit 15 is past the 15 cells
+  const Status past = decodeChanged<LayersCodec>(
+      l, [&](divnav_msg_ExplorationLayers& s) { dds::lend(s.observed, padded, 2); });
+  EXPECT_FALSE(past.isOk());
+  EXPECT_NE(past.message().find("past the last cell"), std::string::npos) << past.toString();
+  std::uint8_t shorter[1] = {0};
+  EXPECT_FALSE(decodeChanged<LayersCodec>(l, [&](divnav_msg_ExplorationLayers& s) {
+                 dds::lend(s.explored, shorter, 1);
+               }).isOk());
+  EXPECT_FALSE(decodeChanged<LayersCodec>(l, [](divnav_msg_ExplorationLayers& s) {
+                 s.packing = static_cast<divnav_msg_LayerPacking>(7);
+               }).isOk());
+  LayersMsg two = l;
+  two.layers.checked[3] = 2;
+  EXPECT_FALSE(
+      tx.encode(two, [](const divnav_msg_ExplorationLayers&) { return Status::ok(); }).isOk());
+}
+
 /// The grid-sized messages of a 1200 x 1200 map (the largest of the benchmark's sweep) fit the
 /// wire bounds (2048 x 2048 cells); a grid over the bound is refused, not truncated.
 TEST(Codecs, AMapOf1200CellsASideFitsTheWireAndALargerThanTheBoundIsRefused) {

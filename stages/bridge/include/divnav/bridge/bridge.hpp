@@ -105,6 +105,16 @@ struct HopSummary {
   double take_decode_p50_us = 0.0;
 };
 
+/// The sending side of a hop, per message (writer bridges): how long it waited in the process's
+/// send queue (its local publish -> the send thread starting its write: the writes of the
+/// process's other messages before it) and how long the write took (encode + dds_write:
+/// serialisation and the sendmsg calls of every fragment, or a reliable writer blocking).
+struct SendSummary {
+  std::size_t count = 0;
+  double queue_p50_us = 0.0;
+  double write_p50_us = 0.0;
+};
+
 /// One bridged topic (a writer or a reader).
 class TopicBridge {
  public:
@@ -134,6 +144,11 @@ class TopicBridge {
   virtual void releaseHeld() {}
   /// Receive side, after BridgeSet::stop(): hop latencies recorded so far (up to 100000).
   HopSummary hopSummary() const;
+  /// Writer side, after BridgeSet::stop(): send queue and write times so far (up to 100000).
+  SendSummary sendSummary() const;
+  /// Writer side: payload bytes of the last message written (the send thread orders its writes
+  /// by it: small messages first, so a pose does not wait behind a 2 MB frame).
+  std::uint64_t lastSentBytes() const noexcept { return last_sent_bytes_; }
 
  protected:
   TopicBridge(std::string topic, bool writer) : topic_(std::move(topic)), writer_(writer) {}
@@ -145,6 +160,9 @@ class TopicBridge {
   std::vector<std::int64_t> local_ns_;  ///< Same: take + decode of each message.
   std::uint64_t pending_bytes_ = 0;     ///< Bytes of the chunks of the message being assembled.
   std::int64_t pending_local_ns_ = 0;   ///< Take + decode time of those chunks.
+  std::vector<std::int64_t> queue_ns_;  ///< Writer: send thread only (read after stop).
+  std::vector<std::int64_t> write_ns_;  ///< Same.
+  std::uint64_t last_sent_bytes_ = 0;   ///< Same (read by the send thread itself).
 };
 
 /// The bridges of one process.
@@ -190,6 +208,7 @@ class BridgeSet {
   std::thread send_thread_;
   dds_entity_t waitset_ = 0;
   dds_entity_t guard_ = 0;
+  std::vector<TopicBridge*> writers_;  ///< The send thread's write order (runSend).
 };
 
 /// Topic names the registry can bridge (every dataflow message type; "divnav/" + name on DDS).

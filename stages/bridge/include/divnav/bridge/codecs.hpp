@@ -127,12 +127,17 @@ class MapTileCodec {
   Idl s_{};
 };
 
+/// Exploration layers go on the wire as PACK_BITS (8 cells a byte, least significant bit first:
+/// 8x fewer bytes than one byte a cell, 225 kB instead of 1.8 MB at 600 x 600); PACK_BYTES is
+/// accepted too (older recordings). Strict both ways: a value other than 0/1 is refused, and so
+/// are set bits past the last cell.
 class LayersCodec {
  public:
   DIVNAV_BRIDGE_CODEC_API(dataflow::LayersMsg, divnav_msg_ExplorationLayers);
 
  private:
   Idl s_{};
+  std::vector<std::uint8_t> bits_[5];  ///< The packed layers being sent (reused).
 };
 
 class QuerySetCodec {
