@@ -6,6 +6,7 @@
 #include <string>
 
 #include "codec_support.hpp"
+#include "divnav/bridge/bit_packing.hpp"
 #include "divnav/bridge/codecs.hpp"
 #include "divnav/dds/sequence.hpp"
 
@@ -233,31 +234,6 @@ Expected<bool> MapTileCodec::decode(const Idl& s, Msg& out) {
 
 // ---- exploration layers -----------------------------------------------------------------------
 
-namespace {
-
-/// Packs a 0/1 layer 8 cells a byte (cell i is bit i % 8 of byte i / 8); false for another value.
-bool packBits(const std::vector<std::uint8_t>& cells, std::vector<std::uint8_t>& bits) {
-  bits.assign((cells.size() + 7) / 8, 0);
-  std::uint8_t any_other = 0;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    const std::uint8_t v = cells[i];
-    any_other |= static_cast<std::uint8_t>(v & ~1u);
-    bits[i >> 3] = static_cast<std::uint8_t>(bits[i >> 3] | ((v & 1u) << (i & 7)));
-  }
-  return any_other == 0;
-}
-
-/// The inverse of packBits for `n` cells (`bits` holds (n + 7) / 8 bytes).
-void unpackBits(std::span<const std::uint8_t> bits, std::uint64_t n,
-                std::vector<std::uint8_t>& cells) {
-  cells.resize(n);
-  for (std::uint64_t i = 0; i < n; ++i) {
-    cells[i] = static_cast<std::uint8_t>((bits[i >> 3] >> (i & 7)) & 1u);
-  }
-}
-
-}  // namespace
-
 Status LayersCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   toHeader(m.header, s_.header);
   s_.grid.rows = static_cast<std::uint32_t>(std::max(0, m.layers.size_y));
@@ -269,7 +245,10 @@ Status LayersCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
   const std::vector<std::uint8_t>* layers[] = {&m.layers.observed, &m.layers.explored,
                                                &m.layers.checked, &m.layers.navigable,
                                                &m.layers.occupied};
+  const std::size_t n = static_cast<std::size_t>(s_.grid.rows) * s_.grid.cols;
   for (int k = 0; k < 5; ++k) {
+    if (layers[k]->size() != n) return sizeErr("exploration layers: a layer is not rows x cols");
+    bits_[k].resize(packedBytes(n));
     if (!packBits(*layers[k], bits_[k])) {
       return err(ErrorCode::kOutOfRange, "exploration layers: value not 0/1");
     }
@@ -325,7 +304,8 @@ Expected<bool> LayersCodec::decode(const Idl& s, Msg& out) {
   for (int k = 0; k < 5; ++k) {
     const auto b = dds::view(*seqs[k]);
     if (bits) {
-      unpackBits(b, n, *targets[k]);
+      targets[k]->resize(n);
+      unpackBits(b, *targets[k]);
     } else {
       targets[k]->assign(b.begin(), b.end());
     }

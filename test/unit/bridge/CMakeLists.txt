@@ -5,3 +5,6 @@ endif()
 divnav_test(test_bridge_codecs
   SOURCES codecs_test.cpp
   DEPS divnav_bridge)
+divnav_test(test_bridge_bit_packing
+  SOURCES bit_packing_test.cpp
+  DEPS divnav_bridge)
