@@ -335,7 +335,11 @@ Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string&
   {
     std::ofstream out(cfg);
     out << "name: " << name << "\ndds: {domain: " << domain << ", config: " << cyclone << "}\n";
-    if (c.shared_memory) out << "bridge: {shared_memory_qos: true}\n";
+    if (c.shared_memory || c.durable_depth > 0) {
+      out << "bridge: {shared_memory_qos: " << (c.shared_memory ? "true" : "false");
+      if (c.durable_depth > 0) out << ", durable_depth: " << c.durable_depth;
+      out << "}\n";
+    }
     if (c.malloc_keep) out << "rt: {malloc_keep: true}\n";
     out << "stages:\n";
     for (const auto& s : stages) out << "  - " << s << "\n";
@@ -594,6 +598,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   e.connect(bus, c.frames);
   bridge::BridgeOptions bridge_options;
   bridge_options.shared_memory_qos = c.shared_memory;
+  if (c.durable_depth > 0) bridge_options.durable_depth = c.durable_depth;
   auto bridges = bridge::BridgeSet::attach(bus, *participant, bridge_options, nullptr);
   if (!bridges) return fail(bridges.status());
   auto health = dds::HealthMonitor::create(*participant);
@@ -704,6 +709,8 @@ Status LatencyBenchConfig::validate() const {
   }
   if (release != "input" && release != "timer") return bad("release must be input or timer");
   if (!(delay_ms >= 0.0)) return bad("the test delay must be >= 0");
+  if (durable_depth < 0 || durable_depth > 100000)
+    return bad("durable depth must be in [1, 100000]");
   if (delay_ms > 0.0 && std::find(std::begin(kCoreStageTypes), std::end(kCoreStageTypes),
                                   delay_stage) == std::end(kCoreStageTypes)) {
     return bad("the delayed stage must be integrate, update, query or select");
@@ -847,7 +854,8 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                  {"patch_grid", std::to_string(c.patch_rows) + "x" + std::to_string(c.patch_cols)},
                  {"release", c.release},
                  {"shared_memory", c.shared_memory},
-                 {"malloc_keep", c.malloc_keep}};
+                 {"malloc_keep", c.malloc_keep},
+                 {"durable_depth", c.durable_depth > 0 ? c.durable_depth : 256}};
   if (c.delay_ms > 0.0) j["config"]["test_delay"] = {{"stage", c.delay_stage}, {"ms", c.delay_ms}};
   if (!c.drop_frames.empty()) j["config"]["test_drop_frames"] = c.drop_frames;
   if (c.recorded) {

@@ -59,6 +59,10 @@ struct LatencyBenchConfig {
   /// Every process of the run (and ddsperf, through GLIBC_TUNABLES) keeps freed memory and big
   /// blocks on the heap (realtime.hpp `malloc_keep`): no mmap / page faults per large sample.
   bool malloc_keep = false;
+  /// The processes' bridge.durable_depth (0: the product's default, 256). Cyclone keeps that many
+  /// cell-measurement chunks per writer for a restarted update process; until the history is
+  /// full every write lands on fresh pages (docs/benchmarks.md).
+  int durable_depth = 0;
   /// TEST ONLY: a stage ("integrate", "update", "query", "select") that sleeps this long before
   /// every tick (stage key test_delay_ms), so a known delay can be seen in the figures.
   std::string delay_stage;

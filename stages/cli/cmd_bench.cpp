@@ -187,6 +187,9 @@ void setupBench(CLI::App& app) {
                 "DDS layouts over Cyclone's iceoryx shared memory (needs a running iox-roudi -c "
                 "deploy/iceoryx/roudi.toml; the bridges use the QoS iceoryx accepts: no "
                 "deadline, keep-last 16)");
+  cmd->add_option("--durable-depth", c.durable_depth,
+                  "cell-measurement chunks each writer keeps for a restarted reader "
+                  "(bridge.durable_depth; default 256)");
   cmd->add_flag("--malloc-keep", c.malloc_keep,
                 "every process keeps big blocks and freed memory on the heap (rt.malloc_keep; "
                 "ddsperf through GLIBC_TUNABLES)");
