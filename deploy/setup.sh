@@ -22,8 +22,9 @@ packages=(
   # test tools (network isolation for DDS tests; Node.js for the interop tests against
   # Foxglove's ROS 2 CDR and MCAP implementations, test/node)
   iproute2 util-linux nftables nodejs
-  # `divnav bench latency --shm`: iox-roudi for Cyclone's shared-memory transport
-  iceoryx
+  # `divnav bench latency --shm`: iox-roudi for Cyclone's shared-memory transport; the sweep's
+  # plots (bench/dataflow/sweep.py)
+  iceoryx python3-matplotlib
 )
 
 missing=()

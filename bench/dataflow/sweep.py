@@ -1,11 +1,12 @@
 #!/usr/bin/python3
 """Latency sweep over `divnav bench latency`: map size and feature dimension (and optionally
 queries), every layout; writes a Markdown table and, when matplotlib is installed
-(apt install python3-matplotlib; run with /usr/bin/python3), PNG plots of obs -> S_comb p50/p99 against map size and against
+(apt install python3-matplotlib; run with /usr/bin/python3), PNG plots of obs -> S_comb p50/p90 against map size and against
 feature dimension, one line per layout.
 
     bench/dataflow/sweep.py [--build build-release] [--frames 40] [--out docs/images]
         [--sizes 300,600,1200] [--dims 256,512,768,1024] [--layouts in-process,all-in-one,per-stage]
+        [--bench-args '--malloc-keep']
 
 Each point is one `divnav bench latency` run (W1 image and patch grid, 3 queries, 1.6 Hz); the
 JSON of every run is kept in OUT/sweep_json/.
@@ -22,6 +23,7 @@ def run_point(args, size, dim, queries, json_path):
            "--frames", str(args.frames), "--rate", str(args.rate), "--map-size", str(size),
            "--feature-dim", str(dim), "--queries", str(queries), "--image", args.image,
            "--patch-grid", args.patch_grid, "--layout", args.layouts, "--json", json_path]
+    cmd += args.bench_args.split()
     print("+", " ".join(cmd), flush=True)
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(json_path) as f:
@@ -39,6 +41,8 @@ def main():
     p.add_argument("--dims", default="256,512,768,1024")
     p.add_argument("--queries", default="3", help="comma list (each with map 600, dim 768)")
     p.add_argument("--layouts", default="in-process,all-in-one,per-stage")
+    p.add_argument("--bench-args", default="",
+                   help="more options for every run, e.g. '--malloc-keep'")
     p.add_argument("--out", default="docs/images")
     p.add_argument("--replot", action="store_true",
                    help="use the JSON of an earlier sweep in OUT/sweep_json instead of running")
@@ -61,8 +65,9 @@ def main():
             report = run_point(args, size, dim, q, path)
         for layout in report["layouts"]:
             rows.append((axis, value, layout["layout"], layout))
-    table = ["| sweep | value | layout | obs -> S_comb p50 / p99 (ms) | obs -> candidates p50 / p99 "
-             "(ms) | lost | CPU per frame (ms) | peak RSS (MiB) |", "|---|---|---|---|---|---|---|---|"]
+    # p90, not p99: with a few dozen frames the p99 is the slowest frame, the first (cold) one.
+    table = ["| sweep | value | layout | obs -> S_comb p50 / p90 / max (ms) | obs -> candidates p50 / "
+             "p90 (ms) | lost | CPU per frame (ms) | peak RSS (MiB) |", "|---|---|---|---|---|---|---|---|"]
     for axis, value, layout, l in rows:
         c, k = l["obs_to_combined"], l["obs_to_candidates"]
         cpu = sum(p["cpu_ms_per_frame"] for p in l["processes"])
@@ -71,8 +76,9 @@ def main():
             table.append(f"| {axis} | {value} | {layout} | nothing back | nothing back | "
                          f"{c['lost']} of {c['sent']} | {cpu:.1f} | {rss:.0f} |")
             continue
-        table.append(f"| {axis} | {value} | {layout} | {c['p50_ms']:.1f} / {c['p99_ms']:.1f} | "
-                     f"{k['p50_ms']:.1f} / {k['p99_ms']:.1f} | {c['lost']} | {cpu:.1f} | {rss:.0f} |")
+        table.append(f"| {axis} | {value} | {layout} | {c['p50_ms']:.1f} / {c['p90_ms']:.1f} / "
+                     f"{c['max_ms']:.0f} | {k['p50_ms']:.1f} / {k['p90_ms']:.1f} | {c['lost']} | "
+                     f"{cpu:.1f} | {rss:.0f} |")
     md = os.path.join(args.out, "latency_sweep.md")
     with open(md, "w") as f:
         f.write("\n".join(table) + "\n")
@@ -96,8 +102,8 @@ def main():
             xs = [v for v, _ in pts]
             ax.plot(xs, [l["obs_to_combined"]["p50_ms"] for _, l in pts], marker="o",
                     label=f"{layout} p50")
-            ax.plot(xs, [l["obs_to_combined"]["p99_ms"] for _, l in pts], marker="x",
-                    linestyle="--", label=f"{layout} p99")
+            ax.plot(xs, [l["obs_to_combined"]["p90_ms"] for _, l in pts], marker="x",
+                    linestyle="--", label=f"{layout} p90")
         ax.set_xlabel(axis)
         ax.set_ylabel("obs -> S_comb (ms)")
         ax.grid(True, alpha=0.3)
