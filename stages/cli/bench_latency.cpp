@@ -39,6 +39,7 @@
 #include "divnav/host/launcher.hpp"
 #include "health_json.hpp"
 #include "proc_stats.hpp"
+#include "run_tool.hpp"
 #include "synthetic_stream.hpp"
 #include "text_file.hpp"
 
@@ -310,22 +311,6 @@ struct Child {
   std::string log;
 };
 
-/// Starts `args` (args[0] the executable) with stdout and stderr into `log`.
-Expected<pid_t> spawnLogged(const std::string& log, std::vector<std::string> args) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, args[0].c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return Status(ErrorCode::kIo, "cannot start " + args[0] + ": " + std::strerror(rc));
-  return pid;
-}
-
 Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string& cyclone,
                              const std::string& name, const std::vector<std::string>& stages,
                              const LatencyBenchConfig& c) {
@@ -345,7 +330,7 @@ Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string&
     for (const auto& s : stages) out << "  - " << s << "\n";
   }
   child.log = (dir / (name + ".log")).string();
-  auto pid = spawnLogged(child.log, {host::thisExecutable(), "process", "--config", cfg});
+  auto pid = spawnTool({host::thisExecutable(), "process", "--config", cfg}, child.log);
   if (!pid) return Status(ErrorCode::kIo, "process for " + name + ": " + pid.status().message());
   child.pid = *pid;
   return child;

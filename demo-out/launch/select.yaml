@@ -1,0 +1,15 @@
+name: select
+dds:
+  domain: 184
+  config: /work/main/deploy/cyclone/loopback.xml
+stages:
+  - type: select
+    period_ms: 250
+    release: input
+    max_wait_ms: 5000
+    map:
+      preset: sim
+      size_x: 600
+      size_y: 600
+      cell_size_m: 0.10000000000000001
+      feature_dim: 768
