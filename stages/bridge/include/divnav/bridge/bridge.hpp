@@ -5,7 +5,8 @@
 ///   - a local producer exists: the bridge subscribes to it like any local reader, and one send
 ///     thread per process writes each message to DDS topic "divnav/<name>". A reliable write may
 ///     block (flow control), so it never runs on the producing stage's thread: publishing stays a
-///     pointer hand-over and a stage's tick never waits for the network;
+///     pointer hand-over and a stage's tick never waits for the network. It writes the topics
+///     whose last message was smallest first (a pose does not wait behind a 2 MB frame);
 ///   - local subscribers but no local producer: a DDS reader (ignore-local) is created and the
 ///     bridge becomes the topic's producer; one receive thread per process (a waitset over all
 ///     readers) validates each sample, converts it into a pooled message and publishes it.
