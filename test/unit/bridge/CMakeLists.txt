@@ -8,3 +8,6 @@ divnav_test(test_bridge_codecs
 divnav_test(test_bridge_bit_packing
   SOURCES bit_packing_test.cpp
   DEPS divnav_bridge)
+divnav_test(test_bridge_qos
+  SOURCES qos_test.cpp
+  DEPS divnav_bridge)
