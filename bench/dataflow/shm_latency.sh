@@ -2,7 +2,8 @@
 # `divnav bench latency` over Cyclone's shared-memory transport (iceoryx) next to UDP loopback,
 # at the W1 sizes: starts an iceoryx RouDi with deploy/iceoryx/roudi.toml, runs the per-stage
 # and all-in-one layouts with --shm, stops RouDi after the bench has exited (RouDi terminates the
-# processes still registered with it when it stops), then runs the same layouts over UDP.
+# processes still registered with it when it stops), then runs the same layouts over UDP with
+# the history depth the shared-memory QoS has (16).
 # Usage: bench/dataflow/shm_latency.sh BUILD_DIR [extra bench options, e.g. --frames 30]
 # Writes out/bench/latency_shm.json and out/bench/latency_udp.json.
 set -euo pipefail
@@ -30,5 +31,5 @@ done
 kill -INT $roudi
 wait $roudi || true
 trap - EXIT
-"$divnav" bench latency --layout per-stage,all-in-one --ddsperf "${w1[@]}" "$@" \
+"$divnav" bench latency --layout per-stage,all-in-one --durable-depth 16 "${w1[@]}" "$@" \
   --json out/bench/latency_udp.json
