@@ -37,6 +37,7 @@
 #include "divnav/dds/participant.hpp"
 #include "divnav/graph/stage_registry.hpp"
 #include "divnav/host/launcher.hpp"
+#include "divnav/host/realtime.hpp"
 #include "health_json.hpp"
 #include "proc_stats.hpp"
 #include "run_tool.hpp"
@@ -382,80 +383,78 @@ void stopChildren(std::vector<Child>& children) {
   }
 }
 
-/// The children's hop lines: "[proc] hop divnav/X: n=.. p50_us=.. p99_us=.. max_us=..
-/// mean_bytes=..". (A hand parser: std::regex trips gcc 12's maybe-uninitialized warning under
-/// the sanitizers.)
-/// The children's send lines: "[proc] sent divnav/X: n=.. ... queue_p50_us=.. write_p50_us=..".
-void collectSends(const std::string& text, std::map<std::string, bridge::SendSummary>& sends) {
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    const std::string mark = "] sent divnav/";
-    const auto at = line.find(mark);
-    const auto colon = at == std::string::npos ? at : line.find(':', at + mark.size());
-    if (colon == std::string::npos) continue;
-    bridge::SendSummary ss;
-    std::istringstream fields(line.substr(colon + 1));
-    int found = 0;
-    for (std::string f; fields >> f;) {
-      const auto eq = f.find('=');
-      if (eq == std::string::npos) continue;
-      try {
-        if (f.compare(0, eq, "queue_p50_us") == 0) {
-          ss.queue_p50_us = std::stod(f.substr(eq + 1));
-          ++found;
-        } else if (f.compare(0, eq, "write_p50_us") == 0) {
-          ss.write_p50_us = std::stod(f.substr(eq + 1));
-          ++found;
-        }
-      } catch (const std::exception&) {
-        found = -10;
-      }
+/// One "[proc] <what> divnav/X: key=value ..." line of a child's log (bridge.cpp
+/// logHopSummaries): the process, the topic and the raw fields. (A hand parser: std::regex trips
+/// gcc 12's maybe-uninitialized warning under the sanitizers.)
+struct TopicLogLine {
+  std::string process;
+  std::string topic;
+  std::map<std::string, std::string> fields;
+  /// The field `key` as a number into `out`; false if it is missing or not a number.
+  bool number(const std::string& key, double& out) const {
+    const auto it = fields.find(key);
+    if (it == fields.end()) return false;
+    try {
+      out = std::stod(it->second);
+      return true;
+    } catch (const std::exception&) {
+      return false;
     }
-    if (found == 2) sends[line.substr(at + mark.size(), colon - at - mark.size())] = ss;
   }
-}
+};
 
-void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
+/// The lines of `text` of kind `what` ("hop", "sent").
+std::vector<TopicLogLine> topicLogLines(const std::string& text, const std::string& what) {
+  std::vector<TopicLogLine> out;
+  const std::string mark = "] " + what + " divnav/";
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
-    const std::string mark = "] hop divnav/";
     const auto at = line.find(mark);
     if (at == std::string::npos) continue;
     const auto open = line.rfind('[', at);
     const auto colon = line.find(':', at + mark.size());
     if (open == std::string::npos || colon == std::string::npos) continue;
-    HopFigure h;
-    h.into = line.substr(open + 1, at - open - 1);
-    h.topic = line.substr(at + mark.size(), colon - at - mark.size());
+    TopicLogLine l;
+    l.process = line.substr(open + 1, at - open - 1);
+    l.topic = line.substr(at + mark.size(), colon - at - mark.size());
     std::istringstream fields(line.substr(colon + 1));
-    bool complete = true;
-    int found = 0;
     for (std::string f; fields >> f;) {
       const auto eq = f.find('=');
-      if (eq == std::string::npos) continue;
-      const std::string key = f.substr(0, eq);
-      const std::string value = f.substr(eq + 1);
-      try {
-        if (key == "n") {
-          h.n = std::stoi(value);
-        } else if (key == "p50_us") {
-          h.p50_us = std::stod(value);
-        } else if (key == "p99_us") {
-          h.p99_us = std::stod(value);
-        } else if (key == "mean_bytes") {
-          h.bytes = std::stod(value);
-        } else if (key == "take_decode_p50_us") {
-          h.take_decode_p50_us = std::stod(value);
-          continue;  // optional (older logs)
-        } else {
-          continue;
-        }
-        ++found;
-      } catch (const std::exception&) {
-        complete = false;
-      }
+      if (eq != std::string::npos) l.fields[f.substr(0, eq)] = f.substr(eq + 1);
     }
-    if (complete && found == 4 && h.n > 0) hops.push_back(h);
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+/// The children's send lines: "[proc] sent divnav/X: n=.. ... queue_p50_us=.. write_p50_us=..".
+void collectSends(const std::string& text, std::map<std::string, bridge::SendSummary>& sends) {
+  for (const TopicLogLine& l : topicLogLines(text, "sent")) {
+    bridge::SendSummary ss;
+    if (l.number("queue_p50_us", ss.queue_p50_us) && l.number("write_p50_us", ss.write_p50_us)) {
+      sends[l.topic] = ss;
+    }
+  }
+}
+
+/// The children's hop lines: "[proc] hop divnav/X: n=.. p50_us=.. p99_us=.. max_us=..
+/// mean_bytes=.. take_decode_p50_us=..", the last optional (older logs).
+void collectHops(const std::string& text, std::vector<HopFigure>& hops) {
+  for (const TopicLogLine& l : topicLogLines(text, "hop")) {
+    HopFigure h;
+    h.into = l.process;
+    h.topic = l.topic;
+    double n = 0.0;
+    if (!(l.number("n", n) && l.number("p50_us", h.p50_us) && l.number("p99_us", h.p99_us) &&
+          l.number("mean_bytes", h.bytes))) {
+      continue;
+    }
+    h.n = static_cast<int>(n);
+    if (l.fields.count("take_decode_p50_us") &&
+        !l.number("take_decode_p50_us", h.take_decode_p50_us)) {
+      continue;
+    }
+    if (h.n > 0) hops.push_back(h);
   }
 }
 
@@ -694,8 +693,9 @@ Status LatencyBenchConfig::validate() const {
   }
   if (release != "input" && release != "timer") return bad("release must be input or timer");
   if (!(delay_ms >= 0.0)) return bad("the test delay must be >= 0");
-  if (durable_depth < 0 || durable_depth > 100000)
-    return bad("durable depth must be in [1, 100000]");
+  if (durable_depth < 0 || durable_depth > 100000) {
+    return bad("durable depth must be 0 (the default) or in [1, 100000]");
+  }
   if (delay_ms > 0.0 && std::find(std::begin(kCoreStageTypes), std::end(kCoreStageTypes),
                                   delay_stage) == std::end(kCoreStageTypes)) {
     return bad("the delayed stage must be integrate, update, query or select");
@@ -752,11 +752,12 @@ void measureDdsperf(const LatencyBenchConfig& config, std::vector<HopFigure>& ho
       // ping/pong on one host; the mean round trip over 4 s, halved (one way).
       // With malloc_keep the stage processes keep big blocks on the heap: ddsperf gets the
       // same allocator settings (GLIBC_TUNABLES), so the ratio compares like with like.
-      const std::string env =
-          config.malloc_keep
-              ? "GLIBC_TUNABLES=glibc.malloc.mmap_threshold=67108864:glibc.malloc.trim_threshold="
-                "268435456 "
-              : "";
+      const std::string env = config.malloc_keep
+                                  ? "GLIBC_TUNABLES=glibc.malloc.mmap_threshold=" +
+                                        std::to_string(host::kMallocKeepMmapThresholdBytes) +
+                                        ":glibc.malloc.trim_threshold=" +
+                                        std::to_string(host::kMallocKeepTrimThresholdBytes) + " "
+                                  : "";
       const std::string cmd = env + "ddsperf -i 8 -D 6 pong >/dev/null 2>&1 & sleep 0.5; " + env +
                               "ddsperf -i 8 -D 4 ping 10Hz size " + std::to_string(bytes) +
                               " 2>&1 | grep -oE 'mean [0-9.]+us' | tail -1; wait";
@@ -840,7 +841,8 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                  {"release", c.release},
                  {"shared_memory", c.shared_memory},
                  {"malloc_keep", c.malloc_keep},
-                 {"durable_depth", c.durable_depth > 0 ? c.durable_depth : 256}};
+                 {"durable_depth",
+                  c.durable_depth > 0 ? c.durable_depth : bridge::BridgeOptions{}.durable_depth}};
   if (c.delay_ms > 0.0) j["config"]["test_delay"] = {{"stage", c.delay_stage}, {"ms", c.delay_ms}};
   if (!c.drop_frames.empty()) j["config"]["test_drop_frames"] = c.drop_frames;
   if (c.recorded) {

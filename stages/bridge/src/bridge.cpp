@@ -481,6 +481,17 @@ const std::map<std::string, Entry>& registry() {
 
 }  // namespace
 
+namespace {
+
+/// The median of non-empty `ns` (nanoseconds), in microseconds.
+double medianUs(std::vector<std::int64_t> ns) {
+  const auto mid = ns.begin() + static_cast<std::ptrdiff_t>(ns.size() / 2);
+  std::nth_element(ns.begin(), mid, ns.end());
+  return static_cast<double>(*mid) / 1e3;
+}
+
+}  // namespace
+
 HopSummary TopicBridge::hopSummary() const {
   HopSummary out;
   out.count = hop_ns_.size();
@@ -497,10 +508,7 @@ HopSummary TopicBridge::hopSummary() const {
   double sum = 0.0;
   for (std::uint64_t b : bytes_) sum += static_cast<double>(b);
   out.mean_bytes = sum / static_cast<double>(bytes_.size());
-  std::vector<std::int64_t> local = local_ns_;
-  std::nth_element(local.begin(), local.begin() + static_cast<std::ptrdiff_t>(local.size() / 2),
-                   local.end());
-  out.take_decode_p50_us = static_cast<double>(local[local.size() / 2]) / 1e3;
+  out.take_decode_p50_us = medianUs(local_ns_);
   return out;
 }
 
@@ -508,12 +516,8 @@ SendSummary TopicBridge::sendSummary() const {
   SendSummary out;
   out.count = write_ns_.size();
   if (write_ns_.empty()) return out;
-  auto median = [](std::vector<std::int64_t> v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return static_cast<double>(v[v.size() / 2]) / 1e3;
-  };
-  out.queue_p50_us = median(queue_ns_);
-  out.write_p50_us = median(write_ns_);
+  out.queue_p50_us = medianUs(queue_ns_);
+  out.write_p50_us = medianUs(write_ns_);
   return out;
 }
 

@@ -246,18 +246,16 @@ Status LayersCodec::encode(const Msg& m, const SampleWriter<Idl>& write) {
                                                &m.layers.checked, &m.layers.navigable,
                                                &m.layers.occupied};
   const std::size_t n = static_cast<std::size_t>(s_.grid.rows) * s_.grid.cols;
+  dds_sequence_octet* seqs[] = {&s_.observed, &s_.explored, &s_.searched, &s_.navigable,
+                                &s_.occupied};
   for (int k = 0; k < 5; ++k) {
     if (layers[k]->size() != n) return sizeErr("exploration layers: a layer is not rows x cols");
     bits_[k].resize(packedBytes(n));
     if (!packBits(*layers[k], bits_[k])) {
       return err(ErrorCode::kOutOfRange, "exploration layers: value not 0/1");
     }
+    dds::lend(*seqs[k], bits_[k]);
   }
-  dds::lend(s_.observed, bits_[0]);
-  dds::lend(s_.explored, bits_[1]);
-  dds::lend(s_.searched, bits_[2]);
-  dds::lend(s_.navigable, bits_[3]);
-  dds::lend(s_.occupied, bits_[4]);
   return write(s_);
 }
 
@@ -270,31 +268,29 @@ Expected<bool> LayersCodec::decode(const Idl& s, Msg& out) {
   }
   const bool bits = packing == divnav_msg_PACK_BITS;
   const std::uint64_t n = static_cast<std::uint64_t>(s.grid.rows) * s.grid.cols;
-  const std::uint64_t bytes = bits ? (n + 7) / 8 : n;
+  const std::uint64_t bytes = bits ? packedBytes(n) : n;
   const dds_sequence_octet* seqs[] = {&s.observed, &s.explored, &s.searched, &s.navigable,
                                       &s.occupied};
+  // Every check before anything is written: a refused sample leaves `out` unchanged.
   for (const dds_sequence_octet* q : seqs) {
     if (q->_length != bytes) {
       return sizeErr(bits ? "exploration layers: a layer is not (rows x cols + 7) / 8 bytes"
                           : "exploration layers: a layer is not rows x cols bytes");
     }
-    if (bits) continue;
-    for (std::uint8_t v : dds::view(*q)) {
-      if (v > 1) return err(ErrorCode::kOutOfRange, "exploration layers: value not 0/1");
-    }
-  }
-  // Every check before anything is written: a refused sample leaves `out` unchanged.
-  std::vector<std::uint8_t>* targets[] = {&out.layers.observed, &out.layers.explored,
-                                          &out.layers.checked, &out.layers.navigable,
-                                          &out.layers.occupied};
-  if (bits) {
-    for (int k = 0; k < 5; ++k) {
-      const auto b = dds::view(*seqs[k]);
+    const auto b = dds::view(*q);
+    if (bits) {
       if (n % 8 != 0 && (b[n / 8] >> (n % 8)) != 0) {
         return err(ErrorCode::kOutOfRange, "exploration layers: bits set past the last cell");
       }
+      continue;
+    }
+    for (std::uint8_t v : b) {
+      if (v > 1) return err(ErrorCode::kOutOfRange, "exploration layers: value not 0/1");
     }
   }
+  std::vector<std::uint8_t>* targets[] = {&out.layers.observed, &out.layers.explored,
+                                          &out.layers.checked, &out.layers.navigable,
+                                          &out.layers.occupied};
   fromHeader(s.header, out.header);
   out.cell_size_m = s.grid.cell_size_m;
   out.map_epoch = s.map_epoch;

@@ -55,8 +55,8 @@ RealtimeReport applyRealtime(const RealtimeOptions& o) {
   };
   if (o.malloc_keep) {
     // Big sample buffers stay on the heap and freed memory is kept (no mmap/munmap per sample).
-    const bool ok =
-        mallopt(M_MMAP_THRESHOLD, 64 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 256 << 20) == 1;
+    const bool ok = mallopt(M_MMAP_THRESHOLD, kMallocKeepMmapThresholdBytes) == 1 &&
+                    mallopt(M_TRIM_THRESHOLD, kMallocKeepTrimThresholdBytes) == 1;
     if (!ok) errno = EINVAL;
     note(ok, "malloc_keep");
   }

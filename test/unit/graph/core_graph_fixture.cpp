@@ -115,6 +115,13 @@ void Graph::publishFrame(int k, std::uint64_t seq) {
   patches.publish(std::move(p));
 }
 
+void Graph::runFrames(int first, int last) {
+  for (int k = first; k < last; ++k) {
+    publishFrame(k);
+    step();
+  }
+}
+
 void Graph::step() {
   exec.step();
   while (auto m = combined.take()) {

@@ -57,6 +57,8 @@ struct Graph {
   void publishFrame(int k, std::uint64_t seq);
   void publishFrame(int k) { publishFrame(k, static_cast<std::uint64_t>(k) + 1); }
   void step();
+  /// publishFrame(k) and step() for k in [first, last).
+  void runFrames(int first, int last);
 
   runtime::SimulatedClock clock{0};
   Bus bus;

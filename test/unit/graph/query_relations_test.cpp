@@ -66,11 +66,7 @@ TEST(QueryRelations, NegativeContainmentMultipliesSCombAndTheEvidenceSaysWhereIt
   const RelationOperatorConfig rc = relationConfig();
   Graph g(2, "", Blending::kInQuery, rc);
   publishRelationQuery(g, true);
-  constexpr int kFrames = 8;
-  for (int k = 0; k < kFrames; ++k) {
-    g.publishFrame(k);
-    g.step();
-  }
+  g.runFrames(0, 8);
   const SimilarityEngine& e = g.query->engine();
   ASSERT_EQ(e.queryCount(), 2);
   ASSERT_EQ(e.blendedCount(), 1);
@@ -115,10 +111,7 @@ TEST(QueryRelations, NegativeContainmentMultipliesSCombAndTheEvidenceSaysWhereIt
 TEST(QueryRelations, WithoutApplyRelationsTheQueryIsDivNavAsPublished) {
   Graph g(2, "", Blending::kInQuery, relationConfig());
   publishRelationQuery(g, false);
-  for (int k = 0; k < 8; ++k) {
-    g.publishFrame(k);
-    g.step();
-  }
+  g.runFrames(0, 8);
   const SimilarityEngine& e = g.query->engine();
   ASSERT_EQ(e.queryCount(), 1);
   EXPECT_EQ(g.s_comb, e.similarity(0));  // S_comb = S_a, untouched
@@ -128,10 +121,7 @@ TEST(QueryRelations, WithoutApplyRelationsTheQueryIsDivNavAsPublished) {
 TEST(QueryRelations, AQuerySetThatIsNotUnderstoodStopsTheOutputWithoutARejection) {
   Graph g(2, "", Blending::kInQuery, relationConfig());
   publishRelationQuery(g, true);
-  for (int k = 0; k < 3; ++k) {
-    g.publishFrame(k);
-    g.step();
-  }
+  g.runFrames(0, 3);
   {
     Loan<QuerySetMsg> q = g.qset.loan();
     QuerySetMsg& m = must(q);

@@ -22,6 +22,11 @@
 
 namespace divnav::host {
 
+/// What `malloc_keep` sets (mallopt): blocks below this come from the heap, not from mmap...
+inline constexpr int kMallocKeepMmapThresholdBytes = 64 << 20;
+/// ... and freed memory at the top of the heap is returned to the system only above this.
+inline constexpr int kMallocKeepTrimThresholdBytes = 256 << 20;
+
 struct RealtimeOptions {
   bool mlockall = false;
   int priority = 0;
