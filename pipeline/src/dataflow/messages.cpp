@@ -156,7 +156,8 @@ Status MapWindowMsg::validate() const {
     if (!std::isfinite(e.level) || !std::isfinite(e.peak)) {
       return {ErrorCode::kNonFinite, "map window: non-finite evidence"};
     }
-    if (e.texts.size() > 32 || e.peak_cell < -1 || e.peak_cell >= cells) {
+    if (e.texts.size() > SatisfactionEvidence::kMaxPeaks || e.peak_cell < -1 ||
+        e.peak_cell >= cells) {
       return {ErrorCode::kOutOfRange, "map window: evidence peak outside the grid"};
     }
     for (const TextPeak& t : e.texts) {

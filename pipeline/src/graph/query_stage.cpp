@@ -39,7 +39,7 @@ Expected<std::unique_ptr<QueryStage>> QueryStage::create(std::string name,
   if (Status s = stage->scratch_.reserve(g.size_x, g.size_y); !s) return s;
   stage->constrained_.assign(static_cast<std::size_t>(g.cellCount()), 0.0f);
   stage->satisfied_.assign(stage->constrained_.size(), 0.0f);
-  stage->evidence_.texts.reserve(32);
+  stage->evidence_.texts.reserve(dataflow::SatisfactionEvidence::kMaxPeaks);
   return stage;
 }
 
@@ -299,7 +299,8 @@ void QueryStage::applyRelations() {
     for (const int layer : {r.layer_a, r.layer_b}) {
       const bool seen = std::any_of(evidence_.texts.begin(), evidence_.texts.end(),
                                     [&](const dataflow::TextPeak& t) { return t.layer == layer; });
-      if (layer >= 0 && !seen && evidence_.texts.size() < 32) {
+      if (layer >= 0 && !seen &&
+          evidence_.texts.size() < dataflow::SatisfactionEvidence::kMaxPeaks) {
         evidence_.texts.push_back(peakOf(engine_.similarity(layer).data(), layer));
       }
     }

@@ -347,6 +347,9 @@ Status takeWindow(const Sample& s, int layers, const char* what, MapWindowMsg& o
   return Status::ok();
 }
 
+static_assert(divnav_msg_kMaxEvidencePeaks == SatisfactionEvidence::kMaxPeaks,
+              "the wire's evidence bound is the message's");
+
 /// The evidence of a CombinedMap sample, checked whether valid or not (a remote writer's values):
 /// finite, cells inside the grid or -1, layers below 64 (MapWindowMsg::validate()).
 Status takeEvidence(const divnav_msg_CombinedMap& s, SatisfactionEvidence& out) {

@@ -4,6 +4,7 @@
 /// (blend -> select, mission). Windows keep per-frame traffic to the changed area; a periodic
 /// full-map window lets a late or restarted reader catch up.
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -36,11 +37,14 @@ struct TextPeak {
 /// Where a place satisfies the instruction, S_sat there comes up to `level`; `level - peak`
 /// large means no place seen so far has all of it at once.
 struct SatisfactionEvidence {
+  /// Peaks one evidence carries at most (the wire's kMaxEvidencePeaks).
+  static constexpr std::size_t kMaxPeaks = 32;
   bool valid = false;  ///< Computed: the instruction states at least one constraint.
   float level = 0.0f;
   float peak = 0.0f;  ///< max_c S_sat(c).
   int peak_cell = -1;
-  std::vector<TextPeak> texts;  ///< The stated texts' peaks, then the relation texts' (<= 32).
+  std::vector<TextPeak>
+      texts;  ///< The stated texts' peaks, then the relation texts' (<= kMaxPeaks).
 };
 
 struct MapWindowMsg {
@@ -58,7 +62,7 @@ struct MapWindowMsg {
   /// S_comb windows of a query that states a constraint: the evidence (else valid = false).
   SatisfactionEvidence evidence;
 
-  /// Window inside the grid, values sized, finite (the evidence too, at most 32 peaks).
+  /// Window inside the grid, values sized, finite (the evidence too, at most kMaxPeaks peaks).
   Status validate() const;
 };
 
