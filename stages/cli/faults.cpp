@@ -1332,6 +1332,12 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
   if (!r.failed.empty() && r.failed.front().starts_with(kNotUp)) return;  // nothing to judge
   const double detect_bound_ms = 1000.0 * scale;
   const double recover_bound_ms = 3.0 * o.period_ms * scale;
+  // A killed process's recovery also holds its restart, which takes wall-clock time whatever the
+  // period: spawn, DDS participant, discovery of its peers, the durable history's replay
+  // (0.6-1.0 s measured on the idle 2-core machine). The suite's short 250 ms period must not
+  // turn that into a tighter bound than the real 625 ms one.
+  constexpr double kRestartAllowanceMs = 1000.0;
+  const double restart_bound_ms = (kRestartAllowanceMs + 3.0 * o.period_ms) * scale;
   auto need = [&](bool ok, const std::string& what) {
     if (!ok) r.failed.push_back(what);
   };
@@ -1370,7 +1376,7 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
       // A memory limit kills the stage only when it next needs memory: its detection counts
       // from the OOM kill (the wait before it is a note).
       detectWithin(detect_bound_ms);
-      recoverWithin(recover_bound_ms);
+      recoverWithin(restart_bound_ms);
       lostAtMostOrEqual(outage_frames, "were in flight");
       break;
     case Kind::kStop:
