@@ -258,6 +258,13 @@ void finishLatencies(const LatencyBenchConfig& c, Endpoint& e, LayoutReport& r) 
   // included: the harness does not excuse its own faults) is a gap in what came back.
   r.to_combined = latencyStats(e.combined_ns, c.frames);
   r.to_candidates = latencyStats(e.candidates_ns, c.frames);
+  r.per_frame_combined_ms.assign(static_cast<std::size_t>(c.frames), -1.0);
+  for (std::size_t seq = 1; seq <= r.per_frame_combined_ms.size(); ++seq) {
+    if (e.combined_at_ns[seq] > 0) {
+      r.per_frame_combined_ms[seq - 1] =
+          static_cast<double>(e.combined_at_ns[seq] - e.stamp_ns[seq]) / 1e6;
+    }
+  }
 }
 
 Expected<LayoutReport> runInProcess(const LatencyBenchConfig& c) {
@@ -321,11 +328,10 @@ Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string&
   {
     std::ofstream out(cfg);
     out << "name: " << name << "\ndds: {domain: " << domain << ", config: " << cyclone << "}\n";
-    if (c.shared_memory || c.durable_depth > 0) {
-      out << "bridge: {shared_memory_qos: " << (c.shared_memory ? "true" : "false");
-      if (c.durable_depth > 0) out << ", durable_depth: " << c.durable_depth;
-      out << "}\n";
-    }
+    out << "bridge: {shared_memory_qos: " << (c.shared_memory ? "true" : "false")
+        << ", send_thread_per_topic: " << (c.one_send_thread ? "false" : "true");
+    if (c.durable_depth > 0) out << ", durable_depth: " << c.durable_depth;
+    out << "}\n";
     if (c.malloc_keep) out << "rt: {malloc_keep: true}\n";
     out << "stages:\n";
     for (const auto& s : stages) out << "  - " << s << "\n";
@@ -582,6 +588,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   e.connect(bus, c.frames);
   bridge::BridgeOptions bridge_options;
   bridge_options.shared_memory_qos = c.shared_memory;
+  bridge_options.send_thread_per_topic = !c.one_send_thread;
   if (c.durable_depth > 0) bridge_options.durable_depth = c.durable_depth;
   auto bridges = bridge::BridgeSet::attach(bus, *participant, bridge_options, nullptr);
   if (!bridges) return fail(bridges.status());
@@ -840,6 +847,7 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                  {"patch_grid", std::to_string(c.patch_rows) + "x" + std::to_string(c.patch_cols)},
                  {"release", c.release},
                  {"shared_memory", c.shared_memory},
+                 {"send_thread_per_topic", !c.one_send_thread},
                  {"malloc_keep", c.malloc_keep},
                  {"durable_depth",
                   c.durable_depth > 0 ? c.durable_depth : bridge::BridgeOptions{}.durable_depth}};
@@ -854,6 +862,7 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
     l["layout"] = r.name;
     l["obs_to_combined"] = statsJson(r.to_combined);
     l["obs_to_candidates"] = statsJson(r.to_candidates);
+    l["per_frame_obs_to_combined_ms"] = r.per_frame_combined_ms;
     l["processes"] = nlohmann::json::array();
     for (const auto& p : r.processes) {
       l["processes"].push_back({{"name", p.name},

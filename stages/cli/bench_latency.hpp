@@ -63,6 +63,9 @@ struct LatencyBenchConfig {
   /// cell-measurement chunks per writer for a restarted update process; until the history is
   /// full every write lands on fresh pages (docs/benchmarks.md).
   int durable_depth = 0;
+  /// Every process writes all its topics on one send thread (bridge.send_thread_per_topic:
+  /// false) instead of one thread per topic.
+  bool one_send_thread = false;
   /// TEST ONLY: a stage ("integrate", "update", "query", "select") that sleeps this long before
   /// every tick (stage key test_delay_ms), so a known delay can be seen in the figures.
   std::string delay_stage;
@@ -144,6 +147,10 @@ struct LayoutReport {
   std::vector<runtime::HealthRow> stages;
   std::vector<HopFigure> hops;
   FrameTimeline timeline;
+  /// Per frame in source order (0-based, as --test-drop-frame): obs -> S_comb, ms (-1: never came
+  /// back), so a tail can be traced to the frames it comes from (JSON
+  /// `per_frame_obs_to_combined_ms`).
+  std::vector<double> per_frame_combined_ms;
 };
 
 /// Runs one layout (`file`: the layout file of kFile). A layout file's processes run as they are

@@ -107,10 +107,11 @@ int runBench(BenchOptions& o) {
   }
   std::printf(
       "# bench latency: map %dx%d, dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at "
-      "%.2f Hz (period %.0f ms), release %s%s%s\n",
+      "%.2f Hz (period %.0f ms), release %s%s%s%s\n",
       c.map_size, c.map_size, c.feature_dim, c.width_px, c.height_px, c.patch_rows, c.patch_cols,
       c.queries, c.frames, c.rate_hz, c.periodMs(), c.release.c_str(),
-      c.shared_memory ? ", shared memory" : "", c.malloc_keep ? ", malloc_keep" : "");
+      c.shared_memory ? ", shared memory" : "", c.malloc_keep ? ", malloc_keep" : "",
+      c.one_send_thread ? ", one send thread per process" : "");
   std::fflush(stdout);
   std::vector<divnav::cli::LayoutReport> reports;
   for (const auto& [l, name] : layouts) {
@@ -190,6 +191,9 @@ void setupBench(CLI::App& app) {
   cmd->add_option("--durable-depth", c.durable_depth,
                   "cell-measurement chunks each writer keeps for a restarted reader "
                   "(bridge.durable_depth; default 256)");
+  cmd->add_flag("--one-send-thread", c.one_send_thread,
+                "each process writes all its topics on one send thread (bridge."
+                "send_thread_per_topic: false; default one thread per topic)");
   cmd->add_flag("--malloc-keep", c.malloc_keep,
                 "every process keeps big blocks and freed memory on the heap (rt.malloc_keep; "
                 "ddsperf through GLIBC_TUNABLES)");

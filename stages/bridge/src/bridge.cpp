@@ -585,8 +585,15 @@ Expected<std::unique_ptr<BridgeSet>> BridgeSet::attach(dataflow::Bus& bus,
       return Status(ErrorCode::kInvalidArgument,
                     "topic '" + name + "' has a message type the bridge does not know");
     }
-    auto b = it->second.make(*topic, participant, options, health, &set->send_wake_);
+    // A topic's send lane: its own, or the process's one.
+    if (set->lanes_.empty() ||
+        (options.send_thread_per_topic && !set->lanes_.back()->writers.empty())) {
+      set->lanes_.push_back(std::make_unique<SendLane>());
+    }
+    SendLane& lane = *set->lanes_.back();
+    auto b = it->second.make(*topic, participant, options, health, &lane.wake);
     if (!b) return b.status();
+    if ((*b)->isWriter()) lane.writers.push_back(b->get());
     spdlog::info("[bridge] {} divnav/{} ({})", (*b)->isWriter() ? "writes" : "reads", name,
                  dataflow::toString(topic->kind()));
     set->bridges_.push_back(std::move(*b));
@@ -597,18 +604,13 @@ Expected<std::unique_ptr<BridgeSet>> BridgeSet::attach(dataflow::Bus& bus,
 BridgeSet::~BridgeSet() { stop(0); }
 
 Status BridgeSet::start() {
-  bool any_reader = false, any_writer = false;
-  for (const auto& b : bridges_) {
-    any_reader = any_reader || !b->isWriter();
-    any_writer = any_writer || b->isWriter();
-  }
-  if (any_writer && !send_thread_.joinable()) {
-    writers_.clear();
-    for (const auto& b : bridges_) {
-      if (b->isWriter()) writers_.push_back(b.get());
-    }
-    send_stop_.store(false);
-    send_thread_ = std::thread([this] { runSend(); });
+  bool any_reader = false;
+  for (const auto& b : bridges_) any_reader = any_reader || !b->isWriter();
+  send_stop_.store(false);
+  for (const auto& lane : lanes_) {
+    if (lane->writers.empty() || lane->thread.joinable()) continue;
+    SendLane* l = lane.get();
+    lane->thread = std::thread([this, l] { runSend(*l); });
   }
   if (!any_reader || thread_.joinable()) return Status::ok();
   const dds_entity_t ws = dds_create_waitset(participant_->handle());
@@ -666,44 +668,42 @@ void BridgeSet::run() {
   }
 }
 
-void BridgeSet::runSend() {
+void BridgeSet::runSend(SendLane& lane) {
+  std::vector<TopicBridge*>& writers = lane.writers;
   for (;;) {
     // The count before draining: a publish after this point wakes the next wait at once.
-    const std::uint32_t seen = send_wake_.current();
+    const std::uint32_t seen = lane.wake.current();
     // Small messages first (by the size of each topic's last message): a pose or a query set
     // queued with a 2 MB frame does not wait for the frame's write. An insertion sort: stable
     // (topics of one size keep their order), in place (std::stable_sort would allocate), and
-    // the dozen writers are nearly sorted from the last pass.
-    for (std::size_t i = 1; i < writers_.size(); ++i) {
-      TopicBridge* b = writers_[i];
+    // the dozen writers are nearly sorted from the last pass. (A lane of its own: one writer.)
+    for (std::size_t i = 1; i < writers.size(); ++i) {
+      TopicBridge* b = writers[i];
       std::size_t j = i;
-      for (; j > 0 && writers_[j - 1]->lastSentBytes() > b->lastSentBytes(); --j) {
-        writers_[j] = writers_[j - 1];
+      for (; j > 0 && writers[j - 1]->lastSentBytes() > b->lastSentBytes(); --j) {
+        writers[j] = writers[j - 1];
       }
-      writers_[j] = b;
+      writers[j] = b;
     }
-    for (TopicBridge* b : writers_) b->sendQueued();
+    for (TopicBridge* b : writers) b->sendQueued();
     // acquire: pairs with stop()'s release; the final drain above ran after every publish
     // that happened before stop() (the stage threads are joined first).
     if (send_stop_.load(std::memory_order_acquire)) {
-      for (const auto& b : bridges_) {
-        if (b->isWriter()) b->releaseHeld();
-      }
+      for (TopicBridge* b : writers) b->releaseHeld();
       break;
     }
     std::int64_t until = dataflow::monotonicNowNs() + 200'000'000;
-    for (const auto& b : bridges_) {
-      if (b->isWriter()) until = std::min(until, b->nextDueNs());
-    }
-    (void)send_wake_.waitChangedUntilNs(seen, until, &send_stop_);
+    for (TopicBridge* b : writers) until = std::min(until, b->nextDueNs());
+    (void)lane.wake.waitChangedUntilNs(seen, until, &send_stop_);
   }
 }
 
 void BridgeSet::stop(std::int64_t flush_timeout_ms) {
-  if (send_thread_.joinable()) {
-    send_stop_.store(true, std::memory_order_release);
-    send_wake_.notify();
-    send_thread_.join();
+  send_stop_.store(true, std::memory_order_release);
+  for (const auto& lane : lanes_) {
+    if (!lane->thread.joinable()) continue;
+    lane->wake.notify();
+    lane->thread.join();
   }
   if (thread_.joinable()) {
     stop_.store(true, std::memory_order_release);
@@ -730,6 +730,12 @@ const TopicBridge* BridgeSet::find(const std::string& topic) const noexcept {
     if (b->topic() == topic) return b.get();
   }
   return nullptr;
+}
+
+std::size_t BridgeSet::sendThreads() const noexcept {
+  std::size_t n = 0;
+  for (const auto& lane : lanes_) n += lane->thread.joinable() ? 1 : 0;
+  return n;
 }
 
 std::uint64_t BridgeSet::totalRejected() const noexcept {

@@ -107,6 +107,17 @@ TEST(BenchLatency, AnInjectedDelayShowsUpWhereItIsAndADroppedFrameAsLost) {
   EXPECT_EQ(s.at("obs_to_combined").at("lost"), 1);
   EXPECT_EQ(s.at("obs_to_candidates").at("lost"), 1);
   EXPECT_EQ(slow.at("config").at("test_drop_frames"), json::array({5}));
+  // The per-frame series (0-based like --test-drop-frame): the dropped frame is -1, every
+  // other one came back.
+  const json& series = s.at("per_frame_obs_to_combined_ms");
+  ASSERT_EQ(series.size(), 16u);
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (i == 5) {
+      EXPECT_EQ(series[i].get<double>(), -1.0);
+    } else {
+      EXPECT_GT(series[i].get<double>(), 0.0) << i;
+    }
+  }
   // The delay is select's: its tick takes it, and the candidates (after select) come that much
   // later; S_comb (before select) does not.
   const double select_tick = stage(s, "select").at("tick_p50_ms").get<double>();

@@ -1,5 +1,6 @@
-// The bridge's test-only send fault shim (BridgeOptions::test_send_fault), as `divnav faults`
-// uses it: a bus topic bridged to DDS, read back by a plain DDS reader with the bridge's QoS.
+// The bridge's send side: its test-only send fault shim (BridgeOptions::test_send_fault), as
+// `divnav faults` uses it, and its send threads (one per topic or one per process): a bus topic
+// bridged to DDS, read back by a plain DDS reader with the bridge's QoS.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -7,6 +8,7 @@
 #include "dds_test_support.hpp"
 #include "divnav/bridge/bridge.hpp"
 #include "divnav/dataflow/action_msg.hpp"
+#include "divnav/dataflow/pose_msg.hpp"
 #include "divnav/dataflow/topics.hpp"
 #include "divnav/dds/msg_types.hpp"
 #include "divnav/dds/reader.hpp"
@@ -20,7 +22,8 @@ namespace topics = dataflow::topics;
 
 /// Publishes action ids 1..n on the bus with `fault` on the action topic; returns the ids in the
 /// order a DDS reader got them (up to 10 s).
-std::vector<std::uint64_t> sendThrough(const BridgeOptions::SendFault& fault, int n) {
+std::vector<std::uint64_t> sendThrough(const BridgeOptions::SendFault& fault, int n,
+                                       bool send_thread_per_topic = true) {
   auto domain = dds::testing::joinTestDomain();
   EXPECT_TRUE(domain) << domain.status().toString();
   if (!domain) return {};
@@ -37,6 +40,7 @@ std::vector<std::uint64_t> sendThrough(const BridgeOptions::SendFault& fault, in
   EXPECT_TRUE(pub.status().isOk());
   BridgeOptions options;
   options.test_send_fault = fault;
+  options.send_thread_per_topic = send_thread_per_topic;
   auto bridges = BridgeSet::attach(bus, p, options, nullptr);
   EXPECT_TRUE(bridges) << bridges.status().toString();
   if (!bridges || !reader || !pub) return {};
@@ -82,6 +86,47 @@ TEST(BridgeSendFault, DelayKeepsEveryMessageAndItsOrder) {
   f.topic = "action";
   f.delay_ms = 150;
   EXPECT_EQ(sendThrough(f, 5), (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
+}
+
+TEST(BridgeSendFault, DelayKeepsTheOrderOnTheProcesssOneSendThreadToo) {
+  BridgeOptions::SendFault f;
+  f.topic = "action";
+  f.delay_ms = 150;
+  EXPECT_EQ(sendThrough(f, 5, false), (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(sendThrough({}, 5, false), (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
+}
+
+/// Send threads BridgeSet::start() runs for a bus that writes action and pose (`write`) or
+/// only reads pose.
+std::size_t sendThreadsFor(bool per_topic, bool write) {
+  auto domain = dds::testing::joinTestDomain();
+  EXPECT_TRUE(domain) << domain.status().toString();
+  if (!domain) return 0;
+  Bus bus;
+  auto action = bus.advertise<ActionMsg>(topics::kAction.name, topics::kAction.kind, "test");
+  EXPECT_TRUE(action.status().isOk());
+  dataflow::Publisher<dataflow::PoseMsg> pose_pub;
+  dataflow::Subscription<dataflow::PoseMsg> pose_sub;
+  EXPECT_TRUE((write ? bus.advertise(pose_pub, topics::kPose, "test")
+                     : bus.subscribe(pose_sub, topics::kPose, dataflow::Delivery::kLatest))
+                  .isOk());
+  BridgeOptions options;
+  options.send_thread_per_topic = per_topic;
+  auto bridges = BridgeSet::attach(bus, domain->participant, options, nullptr);
+  EXPECT_TRUE(bridges) << bridges.status().toString();
+  if (!bridges) return 0;
+  bus.freeze();
+  EXPECT_TRUE((*bridges)->start().isOk());
+  const std::size_t n = (*bridges)->sendThreads();
+  (*bridges)->stop(0);
+  EXPECT_EQ((*bridges)->sendThreads(), 0U);
+  return n;
+}
+
+TEST(BridgeSendThreads, OnePerWrittenTopicOrOneForTheProcess) {
+  EXPECT_EQ(sendThreadsFor(true, true), 2U);   // action, pose
+  EXPECT_EQ(sendThreadsFor(false, true), 1U);  // both on one
+  EXPECT_EQ(sendThreadsFor(true, false), 1U);  // action; pose is read
 }
 
 TEST(BridgeSendFault, AnotherTopicsFaultLeavesThisOneAlone) {

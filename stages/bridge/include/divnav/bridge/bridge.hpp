@@ -2,11 +2,13 @@
 /// @file bridge.hpp
 /// Carries a process's in-process topics (dataflow::Bus) over Cyclone DDS. After every stage of
 /// the process has connect()ed, attach() looks at each topic of the bus:
-///   - a local producer exists: the bridge subscribes to it like any local reader, and one send
-///     thread per process writes each message to DDS topic "divnav/<name>". A reliable write may
-///     block (flow control), so it never runs on the producing stage's thread: publishing stays a
-///     pointer hand-over and a stage's tick never waits for the network. It writes the topics
-///     whose last message was smallest first (a pose does not wait behind a 2 MB frame);
+///   - a local producer exists: the bridge subscribes to it like any local reader, and a send
+///     thread writes each message to DDS topic "divnav/<name>". A reliable write may block (flow
+///     control), so it never runs on the producing stage's thread: publishing stays a pointer
+///     hand-over and a stage's tick never waits for the network. By default every written topic
+///     has a send thread of its own (BridgeOptions::send_thread_per_topic), so a topic's message
+///     never waits behind another topic's write; with one send thread per process it writes the
+///     topics whose last message was smallest first (a pose does not wait behind a 2 MB frame);
 ///   - local subscribers but no local producer: a DDS reader (ignore-local) is created and the
 ///     bridge becomes the topic's producer; one receive thread per process (a waitset over all
 ///     readers) validates each sample, converts it into a pooled message and publishes it.
@@ -63,6 +65,10 @@ struct BridgeOptions {
   /// Readers do not ignore local writers (iceoryx needs that); a bridged topic never has a local
   /// writer and a local reader in one process, so nothing is read back.
   bool shared_memory_qos = false;
+  /// One send thread per written topic (true) or one per process writing every topic in turn,
+  /// smallest last message first (false). Per topic, a message waits only for the writes of its
+  /// own topic's earlier messages (docs/benchmarks.md "Send threads").
+  bool send_thread_per_topic = true;
   static constexpr std::int32_t kShmDepth = 16;  ///< iceoryx 2.0's publisher history bound.
   /// TEST ONLY (fault injection, `divnav faults`): delays or reorders what this process sends on
   /// one topic, at the application level, because this kernel has no netem. Off unless `topic`
@@ -180,14 +186,16 @@ class BridgeSet {
   BridgeSet(const BridgeSet&) = delete;
   BridgeSet& operator=(const BridgeSet&) = delete;
 
-  /// Starts the receive thread (if any topic is read) and the send thread (if any is written).
+  /// Starts the receive thread (if any topic is read) and the send threads (if any is written).
   /// After bus.freeze().
   Status start();
-  /// Stops the receive thread; the send thread writes what is still queued and stops; then waits
+  /// Stops the receive thread; the send threads write what is still queued and stop; then wait
   /// up to timeout_ms for the writers' last samples to be acknowledged.
   void stop(std::int64_t flush_timeout_ms = 500);
 
   const std::vector<std::unique_ptr<TopicBridge>>& bridges() const noexcept { return bridges_; }
+  /// Send threads running (one per written topic, or one for all; 0 before start()).
+  std::size_t sendThreads() const noexcept;
   std::uint64_t totalRejected() const noexcept;
   /// One log line per received topic with its hop latency (call after stop()).
   void logHopSummaries(const std::string& process) const;
@@ -195,21 +203,26 @@ class BridgeSet {
   const TopicBridge* find(const std::string& topic) const noexcept;
 
  private:
+  /// A send thread and the writers it serves (one, or every writer of the process).
+  struct SendLane {
+    /// Notified by every local publish of the lane's topics; the lane's thread sleeps on it.
+    runtime::WakeSignal wake;
+    std::thread thread;
+    std::vector<TopicBridge*> writers;  ///< The lane's write order (runSend).
+  };
+
   BridgeSet() = default;
   void run();
-  void runSend();
+  void runSend(SendLane& lane);
 
   const dds::Participant* participant_ = nullptr;
   std::vector<std::unique_ptr<TopicBridge>> bridges_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
-  /// Notified by every local publish of a bridged topic; the send thread sleeps on it.
-  runtime::WakeSignal send_wake_;
+  std::vector<std::unique_ptr<SendLane>> lanes_;  ///< Stable addresses: the mailboxes hold &wake.
   std::atomic<bool> send_stop_{false};
-  std::thread send_thread_;
   dds_entity_t waitset_ = 0;
   dds_entity_t guard_ = 0;
-  std::vector<TopicBridge*> writers_;  ///< The send thread's write order (runSend).
 };
 
 /// Topic names the registry can bridge (every dataflow message type; "divnav/" + name on DDS).
