@@ -86,10 +86,8 @@ struct Endpoint {
   runtime::WakeSignal wake;
   std::thread collector;
   std::atomic<bool> stop{false};
-  std::vector<std::int64_t> combined_ns;  // written by the collector thread only
-  std::vector<std::int64_t> candidates_ns;
   std::vector<std::int64_t> combined_at_ns,
-      candidates_at_ns;                ///< Per source seq: arrival (0: none)
+      candidates_at_ns;  ///< Per source seq: first arrival (0: none); the collector writes them
   std::vector<std::int64_t> stamp_ns;  ///< Per source seq: the frame's stamp (the feeder's)
   std::vector<std::uint8_t> seen_combined, seen_candidates;
   std::atomic<std::uint64_t> last_seq{0};
@@ -114,17 +112,13 @@ struct Endpoint {
     combined_at_ns.assign(static_cast<std::size_t>(frames) + 2, 0);
     candidates_at_ns.assign(static_cast<std::size_t>(frames) + 2, 0);
     stamp_ns.assign(static_cast<std::size_t>(frames) + 2, 0);
-    combined_ns.reserve(static_cast<std::size_t>(frames));
-    candidates_ns.reserve(static_cast<std::size_t>(frames));
   }
 
-  static bool note(std::uint64_t seq, std::int64_t stamp, std::vector<std::uint8_t>& seen,
-                   std::vector<std::int64_t>& out, std::vector<std::int64_t>& at) {
+  static bool note(std::uint64_t seq, std::vector<std::uint8_t>& seen,
+                   std::vector<std::int64_t>& at) {
     if (seq == 0 || seq >= seen.size() || seen[seq]) return false;  // the first of each frame
     seen[seq] = 1;
-    const std::int64_t now = monotonicNowNs();
-    out.push_back(now - stamp);
-    at[seq] = now;
+    at[seq] = monotonicNowNs();
     return true;
   }
 
@@ -134,14 +128,12 @@ struct Endpoint {
       while (!stop.load(std::memory_order_acquire)) {
         const std::uint32_t seen_count = wake.current();
         while (auto m = combined_in.take()) {
-          if (note(m->header.source_seq, m->header.source_stamp_ns, seen_combined, combined_ns,
-                   combined_at_ns)) {
+          if (note(m->header.source_seq, seen_combined, combined_at_ns)) {
             combined_back.fetch_add(1, std::memory_order_relaxed);
           }
         }
         while (auto m = candidates_in.take()) {
-          note(m->header.source_seq, m->header.source_stamp_ns, seen_candidates, candidates_ns,
-               candidates_at_ns);
+          note(m->header.source_seq, seen_candidates, candidates_at_ns);
           last_seq.store(m->header.source_seq, std::memory_order_release);
         }
         (void)wake.waitChangedUntilNs(seen_count, monotonicNowNs() + 100'000'000, &stop);
@@ -256,8 +248,19 @@ FrameTimeline frameTimeline(const Endpoint& e, const std::vector<std::unique_ptr
 void finishLatencies(const LatencyBenchConfig& c, Endpoint& e, LayoutReport& r) {
   // Every observation sent counts: a frame the graph did not carry through (a test drop
   // included: the harness does not excuse its own faults) is a gap in what came back.
-  r.to_combined = latencyStats(e.combined_ns, c.frames);
-  r.to_candidates = latencyStats(e.candidates_ns, c.frames);
+  // The warm-up frames run through the graph like the others and are left out of the figures
+  // (their series stays in per_frame_combined_ms).
+  auto measured = [&](const std::vector<std::int64_t>& at) {
+    std::vector<std::int64_t> lat;
+    lat.reserve(static_cast<std::size_t>(c.frames));
+    for (std::size_t seq = static_cast<std::size_t>(c.warmup_frames) + 1;
+         seq <= static_cast<std::size_t>(c.frames); ++seq) {
+      if (at[seq] > 0) lat.push_back(at[seq] - e.stamp_ns[seq]);
+    }
+    return lat;
+  };
+  r.to_combined = latencyStats(measured(e.combined_at_ns), c.frames - c.warmup_frames);
+  r.to_candidates = latencyStats(measured(e.candidates_at_ns), c.frames - c.warmup_frames);
   r.per_frame_combined_ms.assign(static_cast<std::size_t>(c.frames), -1.0);
   for (std::size_t seq = 1; seq <= r.per_frame_combined_ms.size(); ++seq) {
     if (e.combined_at_ns[seq] > 0) {
@@ -707,6 +710,9 @@ Status LatencyBenchConfig::validate() const {
                                   delay_stage) == std::end(kCoreStageTypes)) {
     return bad("the delayed stage must be integrate, update, query or select");
   }
+  if (warmup_frames < 0 || warmup_frames >= frames) {
+    return bad("warmup frames must be in [0, frames)");
+  }
   for (int k : drop_frames) {
     if (k < 0 || k >= frames) return bad("a dropped frame must be in [0, frames)");
   }
@@ -838,6 +844,7 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                                  const std::vector<LayoutReport>& reports) {
   nlohmann::json j;
   j["config"] = {{"frames", c.frames},
+                 {"warmup_frames", c.warmup_frames},
                  {"rate_hz", c.rate_hz},
                  {"period_ms", c.periodMs()},
                  {"map_size", c.map_size},

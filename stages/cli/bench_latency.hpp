@@ -66,6 +66,10 @@ struct LatencyBenchConfig {
   /// Every process writes all its topics on one send thread (bridge.send_thread_per_topic:
   /// false) instead of one thread per topic.
   bool one_send_thread = false;
+  /// The first frames (cold pages, a growing map and durable history, discovery) run through
+  /// the graph but are left out of the obs -> S_comb / candidates figures (Apex
+  /// performance_test's --ignore). 0: every frame counts.
+  int warmup_frames = 0;
   /// TEST ONLY: a stage ("integrate", "update", "query", "select") that sleeps this long before
   /// every tick (stage key test_delay_ms), so a known delay can be seen in the figures.
   std::string delay_stage;

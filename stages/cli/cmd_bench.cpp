@@ -107,11 +107,14 @@ int runBench(BenchOptions& o) {
   }
   std::printf(
       "# bench latency: map %dx%d, dim %d, image %dx%d, patches %dx%d, %d queries, %d frames at "
-      "%.2f Hz (period %.0f ms), release %s%s%s%s\n",
+      "%.2f Hz (period %.0f ms), release %s%s%s%s%s\n",
       c.map_size, c.map_size, c.feature_dim, c.width_px, c.height_px, c.patch_rows, c.patch_cols,
       c.queries, c.frames, c.rate_hz, c.periodMs(), c.release.c_str(),
       c.shared_memory ? ", shared memory" : "", c.malloc_keep ? ", malloc_keep" : "",
-      c.one_send_thread ? ", one send thread per process" : "");
+      c.one_send_thread ? ", one send thread per process" : "",
+      c.warmup_frames > 0
+          ? (", figures after " + std::to_string(c.warmup_frames) + " warm-up frames").c_str()
+          : "");
   std::fflush(stdout);
   std::vector<divnav::cli::LayoutReport> reports;
   for (const auto& [l, name] : layouts) {
@@ -191,6 +194,9 @@ void setupBench(CLI::App& app) {
   cmd->add_option("--durable-depth", c.durable_depth,
                   "cell-measurement chunks each writer keeps for a restarted reader "
                   "(bridge.durable_depth; default 256)");
+  cmd->add_option("--warmup", c.warmup_frames,
+                  "the first N of the frames run but are left out of the end-to-end figures "
+                  "(default 0: every frame counts)");
   cmd->add_flag("--one-send-thread", c.one_send_thread,
                 "each process writes all its topics on one send thread (bridge."
                 "send_thread_per_topic: false; default one thread per topic)");

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -88,6 +89,30 @@ TEST(BenchLatency, ReplaysTheFramesOfARecording) {
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
   std::error_code ec;
   if (!HasFailure()) fs::remove_all(dir, ec);
+}
+
+TEST(BenchLatency, WarmupFramesRunButAreLeftOutOfTheFigures) {
+  // Frame 2 dropped inside the warm-up: not lost in the figures; frame 6 after it: lost.
+  const json j = runBench(
+      "--layout in-process --frames 12 --warmup 4 --test-drop-frame 2 --test-drop-frame 6");
+  ASSERT_EQ(j.at("layouts").size(), 1u);
+  const json& l = j.at("layouts")[0];
+  EXPECT_EQ(j.at("config").at("warmup_frames"), 4);
+  EXPECT_EQ(l.at("obs_to_combined").at("sent"), 8);
+  EXPECT_EQ(l.at("obs_to_combined").at("received"), 7) << l.dump(1);
+  EXPECT_EQ(l.at("obs_to_combined").at("lost"), 1);
+  EXPECT_EQ(l.at("per_frame_obs_to_combined_ms").size(), 12u);
+  EXPECT_EQ(l.at("per_frame_obs_to_combined_ms")[2].get<double>(), -1.0);
+  // The figures are the measured frames' own: their max is the series' max after the warm-up.
+  double max_after = 0.0;
+  for (std::size_t i = 4; i < 12; ++i) {
+    max_after = std::max(max_after, l.at("per_frame_obs_to_combined_ms")[i].get<double>());
+  }
+  EXPECT_NEAR(l.at("obs_to_combined").at("max_ms").get<double>(), max_after, 1e-6);
+  const std::string bad = std::string(DIVNAV_CLI) +
+                          " bench latency --layout in-process --frames 4 --warmup 4 > /dev/null "
+                          "2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
 }
 
 TEST(BenchLatency, AnInjectedDelayShowsUpWhereItIsAndADroppedFrameAsLost) {
