@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # `divnav bench latency` over Cyclone's shared-memory transport (iceoryx) next to UDP loopback,
 # at the W1 sizes: starts an iceoryx RouDi with deploy/iceoryx/roudi.toml, runs the per-stage
-# and all-in-one layouts with --shm, stops RouDi after the bench has exited (RouDi terminates the
+# and all-in-one layouts with --shm and per-stage with only the sensor topics on it
+# (--shm-sensors-only), stops RouDi after the bench has exited (RouDi terminates the
 # processes still registered with it when it stops), then runs the same layouts over UDP with
 # the history depth the shared-memory QoS has (16).
 # Usage: bench/dataflow/shm_latency.sh BUILD_DIR [extra bench options, e.g. --frames 30]
-# Writes out/bench/latency_shm.json and out/bench/latency_udp.json.
+# Writes out/bench/latency_shm.json, latency_shm_sensors.json and latency_udp.json.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:?usage: $0 BUILD_DIR [bench options]}
@@ -28,6 +29,8 @@ for _ in $(seq 100); do
 done
 "$divnav" bench latency --layout per-stage,all-in-one --shm "${w1[@]}" "$@" \
   --json out/bench/latency_shm.json
+"$divnav" bench latency --layout per-stage --shm --shm-sensors-only "${w1[@]}" "$@" \
+  --json out/bench/latency_shm_sensors.json
 kill -INT $roudi
 wait $roudi || true
 trap - EXIT

@@ -332,6 +332,7 @@ Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string&
     std::ofstream out(cfg);
     out << "name: " << name << "\ndds: {domain: " << domain << ", config: " << cyclone << "}\n";
     out << "bridge: {shared_memory_qos: " << (c.shared_memory ? "true" : "false")
+        << ", shared_memory_sensors_only: " << (c.shm_sensors_only ? "true" : "false")
         << ", send_thread_per_topic: " << (c.one_send_thread ? "false" : "true");
     if (c.durable_depth > 0) out << ", durable_depth: " << c.durable_depth;
     out << "}\n";
@@ -591,6 +592,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   e.connect(bus, c.frames);
   bridge::BridgeOptions bridge_options;
   bridge_options.shared_memory_qos = c.shared_memory;
+  bridge_options.shared_memory_sensors_only = c.shm_sensors_only;
   bridge_options.send_thread_per_topic = !c.one_send_thread;
   if (c.durable_depth > 0) bridge_options.durable_depth = c.durable_depth;
   auto bridges = bridge::BridgeSet::attach(bus, *participant, bridge_options, nullptr);
@@ -614,7 +616,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   LayoutReport r;
   r.layout = layout;
   r.name = layout == BenchLayout::kFile ? file : benchLayoutName(layout);
-  if (c.shared_memory) r.name += " (shm)";
+  if (c.shared_memory) r.name += c.shm_sensors_only ? " (shm sensors)" : " (shm)";
   for (std::size_t i = 0; i < children.size(); ++i) {
     const ProcSample u = procSample(children[i].pid);
     const double cpu_ms = (u.cpu_s - before[i].cpu_s) * 1e3 / c.frames;
@@ -710,6 +712,7 @@ Status LatencyBenchConfig::validate() const {
                                   delay_stage) == std::end(kCoreStageTypes)) {
     return bad("the delayed stage must be integrate, update, query or select");
   }
+  if (shm_sensors_only && !shared_memory) return bad("--shm-sensors-only needs --shm");
   if (warmup_frames < 0 || warmup_frames >= frames) {
     return bad("warmup frames must be in [0, frames)");
   }
@@ -854,6 +857,7 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                  {"patch_grid", std::to_string(c.patch_rows) + "x" + std::to_string(c.patch_cols)},
                  {"release", c.release},
                  {"shared_memory", c.shared_memory},
+                 {"shared_memory_sensors_only", c.shm_sensors_only},
                  {"send_thread_per_topic", !c.one_send_thread},
                  {"malloc_keep", c.malloc_keep},
                  {"durable_depth",

@@ -56,6 +56,9 @@ struct LatencyBenchConfig {
   /// (BridgeOptions::shared_memory_qos). Needs a running RouDi (`iox-roudi -c
   /// deploy/iceoryx/roudi.toml`, package iceoryx); bench/dataflow/shm_latency.sh runs one.
   bool shared_memory = false;
+  /// With shared_memory: only the sensor topics over iceoryx, the rest over UDP
+  /// (BridgeOptions::shared_memory_sensors_only).
+  bool shm_sensors_only = false;
   /// Every process of the run (and ddsperf, through GLIBC_TUNABLES) keeps freed memory and big
   /// blocks on the heap (realtime.hpp `malloc_keep`): no mmap / page faults per large sample.
   bool malloc_keep = false;

@@ -110,7 +110,9 @@ int runBench(BenchOptions& o) {
       "%.2f Hz (period %.0f ms), release %s%s%s%s%s\n",
       c.map_size, c.map_size, c.feature_dim, c.width_px, c.height_px, c.patch_rows, c.patch_cols,
       c.queries, c.frames, c.rate_hz, c.periodMs(), c.release.c_str(),
-      c.shared_memory ? ", shared memory" : "", c.malloc_keep ? ", malloc_keep" : "",
+      c.shared_memory ? (c.shm_sensors_only ? ", shared memory (sensor topics)" : ", shared memory")
+                      : "",
+      c.malloc_keep ? ", malloc_keep" : "",
       c.one_send_thread ? ", one send thread per process" : "",
       c.warmup_frames > 0
           ? (", figures after " + std::to_string(c.warmup_frames) + " warm-up frames").c_str()
@@ -191,6 +193,9 @@ void setupBench(CLI::App& app) {
                 "DDS layouts over Cyclone's iceoryx shared memory (needs a running iox-roudi -c "
                 "deploy/iceoryx/roudi.toml; the bridges use the QoS iceoryx accepts: no "
                 "deadline, keep-last 16)");
+  cmd->add_flag("--shm-sensors-only", c.shm_sensors_only,
+                "with --shm: only the sensor topics (observation, patches, pose) over iceoryx, "
+                "every other topic over UDP with its own QoS");
   cmd->add_option("--durable-depth", c.durable_depth,
                   "cell-measurement chunks each writer keeps for a restarted reader "
                   "(bridge.durable_depth; default 256)");

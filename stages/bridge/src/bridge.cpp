@@ -25,7 +25,7 @@ using dataflow::TopicKind;
 dds::QosBuilder qosFor(TopicKind kind, const BridgeOptions& o) {
   dds::QosBuilder q;
   q.livelinessAutomatic(o.liveliness_lease_ms);
-  if (o.shared_memory_qos) {
+  if (o.sharedMemoryFor(kind)) {
     // Cyclone 0.10.2 takes the iceoryx path only for KEEP_LAST, no deadline, and volatile or
     // transient-local within iceoryx's history (BridgeOptions::shared_memory_qos). The reader's
     // depth is also its iceoryx queue: a burst of tiles (keyed state) needs more than one.
@@ -313,7 +313,7 @@ class ReaderBridge final : public TopicBridge {
     if (!t) return t.status();
     dds_topic_ = std::move(*t);
     dds::QosBuilder qos = qosFor(local.kind(), options);
-    if (!options.shared_memory_qos) {
+    if (!options.sharedMemoryFor(local.kind())) {
       dds_qset_ignorelocal(const_cast<dds_qos_t*>(qos.get()), DDS_IGNORELOCAL_PROCESS);
     }
     auto r = dds::Reader<Idl>::create(p, dds_topic_, qos.get());

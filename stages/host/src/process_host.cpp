@@ -122,10 +122,12 @@ Expected<std::unique_ptr<ProcessHost>> ProcessHost::create(const YAML::Node& con
     int depth = h->bridge_options_.durable_depth;
     int chunk = static_cast<int>(h->bridge_options_.chunk_cells);
     int blocking = static_cast<int>(h->bridge_options_.max_blocking_ms);
-    for (Status s : {b.get("durable_depth", depth), b.get("chunk_cells", chunk),
-                     b.get("max_blocking_ms", blocking),
-                     b.get("shared_memory_qos", h->bridge_options_.shared_memory_qos),
-                     b.get("send_thread_per_topic", h->bridge_options_.send_thread_per_topic)}) {
+    for (Status s :
+         {b.get("durable_depth", depth), b.get("chunk_cells", chunk),
+          b.get("max_blocking_ms", blocking),
+          b.get("shared_memory_qos", h->bridge_options_.shared_memory_qos),
+          b.get("shared_memory_sensors_only", h->bridge_options_.shared_memory_sensors_only),
+          b.get("send_thread_per_topic", h->bridge_options_.send_thread_per_topic)}) {
       if (!s) return s;
     }
     auto tf = b.child("test_send_fault");

@@ -246,16 +246,35 @@ TEST(BenchLatency, SharedMemoryLayoutRunsOverIceoryx) {
     }
     ASSERT_TRUE(ready) << "RouDi did not start";
   }
-  // Cyclone's shm trace of every process, one file per process id.
+  // Cyclone's shm trace of every process, one file per process id, a folder per run.
   std::stringstream xml;
   xml << std::ifstream(std::string(DIVNAV_SOURCE_DIR) + "/deploy/cyclone/loopback.xml").rdbuf();
-  std::string cfg = xml.str();
-  const std::string trace = "<Tracing><Category>shm</Category><OutputFile>" + dir.string() +
-                            "/cdds-${CYCLONEDDS_PID}.log</OutputFile></Tracing>";
-  cfg.insert(cfg.rfind("</Domain>"), trace);
-  std::ofstream(dir / "cyclone.xml") << cfg;
-  const json j = runBench("--layout per-stage --shm --frames 8 --dds-config " +
-                          (dir / "cyclone.xml").string());
+  auto runTraced = [&](const std::string& name, const std::string& args) {
+    const fs::path traces = dir / name;
+    fs::create_directories(traces);
+    std::string cfg = xml.str();
+    const std::string trace = "<Tracing><Category>shm</Category><OutputFile>" + traces.string() +
+                              "/cdds-${CYCLONEDDS_PID}.log</OutputFile></Tracing>";
+    cfg.insert(cfg.rfind("</Domain>"), trace);
+    std::ofstream(traces / "cyclone.xml") << cfg;
+    return runBench(args + " --dds-config " + (traces / "cyclone.xml").string());
+  };
+  auto tracesOf = [&](const std::string& name) {
+    std::string all;
+    for (const auto& f : fs::directory_iterator(dir / name)) {
+      if (f.path().filename().string().rfind("cdds-", 0) != 0) continue;
+      std::stringstream text;
+      text << std::ifstream(f.path()).rdbuf();
+      all += text.str();
+    }
+    return all;
+  };
+  auto hasIceoryxReader = [](const std::string& traces, const std::string& topic) {
+    return traces.find("Reader's topic name will be DDS:Cyclone:divnav/" + topic) !=
+           std::string::npos;
+  };
+  const json j = runTraced("all", "--layout per-stage --shm --frames 8");
+  const json sj = runTraced("sensors", "--layout per-stage --shm --shm-sensors-only --frames 8");
   if (roudi > 0) {  // after the bench exited: RouDi terminates the processes registered with it
     kill(roudi, SIGINT);
     waitpid(roudi, nullptr, 0);
@@ -266,18 +285,24 @@ TEST(BenchLatency, SharedMemoryLayoutRunsOverIceoryx) {
   EXPECT_TRUE(j.at("config").at("shared_memory").get<bool>());
   EXPECT_EQ(l.at("obs_to_combined").at("received"), 8) << l.dump(1);
   EXPECT_EQ(l.at("obs_to_candidates").at("received"), 8) << l.dump(1);
-  std::string traces;
-  for (const auto& f : fs::directory_iterator(dir)) {
-    if (f.path().filename().string().rfind("cdds-", 0) != 0) continue;
-    std::stringstream text;
-    text << std::ifstream(f.path()).rdbuf();
-    traces += text.str();
-  }
+  const std::string traces = tracesOf("all");
   for (const char* topic : {"observation", "patch_embeddings", "cell_measurements", "map_tiles",
                             "combined_map", "exploration_layers", "pose", "candidates"}) {
-    EXPECT_NE(traces.find(std::string("Reader's topic name will be DDS:Cyclone:divnav/") + topic),
-              std::string::npos)
-        << topic << " has no iceoryx subscriber";
+    EXPECT_TRUE(hasIceoryxReader(traces, topic)) << topic << " has no iceoryx subscriber";
+  }
+  // Sensors only: the frames over iceoryx, every other topic not (UDP, its own QoS).
+  ASSERT_EQ(sj.at("layouts").size(), 1u);
+  const json& sl = sj.at("layouts")[0];
+  EXPECT_EQ(sl.at("layout"), "per-stage (shm sensors)");
+  EXPECT_TRUE(sj.at("config").at("shared_memory_sensors_only").get<bool>());
+  EXPECT_EQ(sl.at("obs_to_candidates").at("received"), 8) << sl.dump(1);
+  const std::string sensor_traces = tracesOf("sensors");
+  for (const char* topic : {"observation", "patch_embeddings", "pose"}) {
+    EXPECT_TRUE(hasIceoryxReader(sensor_traces, topic)) << topic << " has no iceoryx subscriber";
+  }
+  for (const char* topic :
+       {"cell_measurements", "map_tiles", "combined_map", "exploration_layers", "candidates"}) {
+    EXPECT_FALSE(hasIceoryxReader(sensor_traces, topic)) << topic << " went over iceoryx";
   }
   std::error_code ec;
   if (!HasFailure()) fs::remove_all(dir, ec);
@@ -295,6 +320,10 @@ TEST(BenchLatency, BadOptionsAreRefusedNamingThem) {
                               " bench latency --layout /nonexistent/layout.yaml --frames 2 "
                               "> /dev/null 2>&1";
   EXPECT_NE(std::system(no_file.c_str()), 0);
+  const std::string sensors_without_shm =
+      std::string(DIVNAV_CLI) +
+      " bench latency --layout per-stage --shm-sensors-only > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(sensors_without_shm.c_str())), 2);
 }
 
 }  // namespace

@@ -53,6 +53,31 @@ TEST(BridgeQos, SharedMemoryQosIsWhatIceoryxAccepts) {
   }
 }
 
+TEST(BridgeQos, SharedMemoryForSensorsOnlyLeavesTheOtherTopicsTheirOwnQos) {
+  BridgeOptions shm;
+  shm.shared_memory_qos = true;
+  shm.shared_memory_sensors_only = true;
+  const BridgeOptions udp;
+  const Read sensor = read(TopicKind::kSensor, shm);
+  EXPECT_TRUE(shm.sharedMemoryFor(TopicKind::kSensor));
+  EXPECT_EQ(sensor.deadline, DDS_INFINITY);
+  EXPECT_EQ(sensor.depth, 1);
+  for (TopicKind kind : kKinds) {
+    if (kind == TopicKind::kSensor) continue;
+    EXPECT_FALSE(shm.sharedMemoryFor(kind)) << static_cast<int>(kind);
+    const Read a = read(kind, shm), b = read(kind, udp);
+    EXPECT_EQ(a.history, b.history) << static_cast<int>(kind);
+    EXPECT_EQ(a.depth, b.depth) << static_cast<int>(kind);
+    EXPECT_EQ(a.durable_depth, b.durable_depth) << static_cast<int>(kind);
+    EXPECT_EQ(a.deadline, b.deadline) << static_cast<int>(kind);
+  }
+  // Without shared_memory_qos the flag alone changes nothing.
+  BridgeOptions flag_only;
+  flag_only.shared_memory_sensors_only = true;
+  EXPECT_FALSE(flag_only.sharedMemoryFor(TopicKind::kSensor));
+  EXPECT_EQ(read(TopicKind::kSensor, flag_only).deadline, DDS_MSECS(flag_only.sensor_deadline_ms));
+}
+
 TEST(BridgeQos, TheDefaultsKeepTheDeadlineKeepAllAndTheDurableDepth) {
   const BridgeOptions o;
   EXPECT_EQ(read(TopicKind::kSensor, o).deadline, DDS_MSECS(o.sensor_deadline_ms));

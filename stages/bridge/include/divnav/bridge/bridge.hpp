@@ -65,6 +65,16 @@ struct BridgeOptions {
   /// Readers do not ignore local writers (iceoryx needs that); a bridged topic never has a local
   /// writer and a local reader in one process, so nothing is read back.
   bool shared_memory_qos = false;
+  /// With shared_memory_qos: only the sensor topics (observation, patch embeddings, pose,
+  /// detections: the multi-MB frames) take the iceoryx QoS; every other topic keeps its own QoS
+  /// (KEEP_ALL streams, the durable depth, readers ignoring local), which iceoryx refuses, so it
+  /// travels over UDP. The sensor topics still lose their deadline.
+  bool shared_memory_sensors_only = false;
+  /// Whether a topic of `kind` takes the iceoryx QoS under these options.
+  bool sharedMemoryFor(dataflow::TopicKind kind) const noexcept {
+    return shared_memory_qos &&
+           (!shared_memory_sensors_only || kind == dataflow::TopicKind::kSensor);
+  }
   /// One send thread per written topic (true) or one per process writing every topic in turn,
   /// smallest last message first (false). Per topic, a message waits only for the writes of its
   /// own topic's earlier messages (docs/benchmarks.md "Send threads").

@@ -14,7 +14,9 @@
 ///     domain: 0                     # default: $DIVNAV_DDS_DOMAIN, else Cyclone's default
 ///     config: deploy/cyclone/loopback.xml   # default: $DIVNAV_DDS_CONFIG, else CYCLONEDDS_URI
 ///   bridge: {durable_depth: 256, chunk_cells: 1024, max_blocking_ms: 1000,
-///            shared_memory_qos: false}   # true: QoS iceoryx accepts (BridgeOptions)
+///            shared_memory_qos: false,   # true: QoS iceoryx accepts (BridgeOptions)
+///            shared_memory_sensors_only: false,   # with it: only the sensor topics
+///            send_thread_per_topic: true}         # false: one send thread per process
 ///     # TEST ONLY, fault injection: test_send_fault: {topic: cell_measurements, delay_ms: 500,
 ///     #   reorder_every: 4} (BridgeOptions::test_send_fault)
 ///   rt: {mlockall: true, priority: 10, cpus: [1], malloc_keep: true}   # realtime.hpp
