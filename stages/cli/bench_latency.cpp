@@ -322,6 +322,16 @@ struct Child {
   std::string log;
 };
 
+/// The bridge options of every process of a DDS layout, the harness's own included.
+bridge::BridgeOptions benchBridgeOptions(const LatencyBenchConfig& c) {
+  bridge::BridgeOptions o;
+  o.shared_memory_qos = c.shared_memory;
+  o.shared_memory_sensors_only = c.shm_sensors_only;
+  o.send_thread_per_topic = !c.one_send_thread;
+  if (c.durable_depth > 0) o.durable_depth = c.durable_depth;
+  return o;
+}
+
 Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string& cyclone,
                              const std::string& name, const std::vector<std::string>& stages,
                              const LatencyBenchConfig& c) {
@@ -331,11 +341,11 @@ Expected<Child> spawnProcess(const fs::path& dir, int domain, const std::string&
   {
     std::ofstream out(cfg);
     out << "name: " << name << "\ndds: {domain: " << domain << ", config: " << cyclone << "}\n";
-    out << "bridge: {shared_memory_qos: " << (c.shared_memory ? "true" : "false")
-        << ", shared_memory_sensors_only: " << (c.shm_sensors_only ? "true" : "false")
-        << ", send_thread_per_topic: " << (c.one_send_thread ? "false" : "true");
-    if (c.durable_depth > 0) out << ", durable_depth: " << c.durable_depth;
-    out << "}\n";
+    const bridge::BridgeOptions b = benchBridgeOptions(c);
+    out << std::boolalpha << "bridge: {shared_memory_qos: " << b.shared_memory_qos
+        << ", shared_memory_sensors_only: " << b.shared_memory_sensors_only
+        << ", send_thread_per_topic: " << b.send_thread_per_topic
+        << ", durable_depth: " << b.durable_depth << "}\n";
     if (c.malloc_keep) out << "rt: {malloc_keep: true}\n";
     out << "stages:\n";
     for (const auto& s : stages) out << "  - " << s << "\n";
@@ -590,12 +600,7 @@ Expected<LayoutReport> runDds(const LatencyBenchConfig& c, BenchLayout layout,
   Bus bus;
   Endpoint e;
   e.connect(bus, c.frames);
-  bridge::BridgeOptions bridge_options;
-  bridge_options.shared_memory_qos = c.shared_memory;
-  bridge_options.shared_memory_sensors_only = c.shm_sensors_only;
-  bridge_options.send_thread_per_topic = !c.one_send_thread;
-  if (c.durable_depth > 0) bridge_options.durable_depth = c.durable_depth;
-  auto bridges = bridge::BridgeSet::attach(bus, *participant, bridge_options, nullptr);
+  auto bridges = bridge::BridgeSet::attach(bus, *participant, benchBridgeOptions(c), nullptr);
   if (!bridges) return fail(bridges.status());
   auto health = dds::HealthMonitor::create(*participant);
   if (!health) return fail(health.status());
@@ -860,8 +865,7 @@ nlohmann::json benchReportToJson(const LatencyBenchConfig& c,
                  {"shared_memory_sensors_only", c.shm_sensors_only},
                  {"send_thread_per_topic", !c.one_send_thread},
                  {"malloc_keep", c.malloc_keep},
-                 {"durable_depth",
-                  c.durable_depth > 0 ? c.durable_depth : bridge::BridgeOptions{}.durable_depth}};
+                 {"durable_depth", benchBridgeOptions(c).durable_depth}};
   if (c.delay_ms > 0.0) j["config"]["test_delay"] = {{"stage", c.delay_stage}, {"ms", c.delay_ms}};
   if (!c.drop_frames.empty()) j["config"]["test_drop_frames"] = c.drop_frames;
   if (c.recorded) {

@@ -124,8 +124,8 @@ struct HopFigure {
   double p50_us = 0.0, p99_us = 0.0, bytes = 0.0;
   double ddsperf_us = 0.0;          ///< ddsperf's one-way mean at that size (0: not run).
   double take_decode_p50_us = 0.0;  ///< The receiver's take + decode (HopSummary), median.
-  /// The sender's part (SendSummary of the topic's writer), medians: waiting in its process's
-  /// send queue, and encode + dds_write. 0 when the writer's figures were not found.
+  /// The sender's part (SendSummary of the topic's writer), medians: waiting in its send
+  /// thread's queue, and encode + dds_write. 0 when the writer's figures were not found.
   double send_queue_p50_us = 0.0;
   double send_write_p50_us = 0.0;
 };

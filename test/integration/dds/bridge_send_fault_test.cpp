@@ -88,7 +88,7 @@ TEST(BridgeSendFault, DelayKeepsEveryMessageAndItsOrder) {
   EXPECT_EQ(sendThrough(f, 5), (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
 }
 
-TEST(BridgeSendFault, DelayKeepsTheOrderOnTheProcesssOneSendThreadToo) {
+TEST(BridgeSendFault, DelayKeepsTheOrderOnOneSendThreadPerProcessToo) {
   BridgeOptions::SendFault f;
   f.topic = "action";
   f.delay_ms = 150;

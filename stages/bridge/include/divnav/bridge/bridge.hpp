@@ -122,10 +122,11 @@ struct HopSummary {
   double take_decode_p50_us = 0.0;
 };
 
-/// The sending side of a hop, per message (writer bridges): how long it waited in the process's
-/// send queue (its local publish -> the send thread starting its write: the writes of the
-/// process's other messages before it) and how long the write took (encode + dds_write:
-/// serialisation and the sendmsg calls of every fragment, or a reliable writer blocking).
+/// The sending side of a hop, per message (writer bridges): how long it waited in its send
+/// thread's queue (its local publish -> the thread starting its write: the writes before it on
+/// that thread, i.e. its own topic's earlier messages, or with one send thread per process every
+/// topic's) and how long the write took (encode + dds_write: serialisation and the sendmsg calls
+/// of every fragment, or a reliable writer blocking).
 struct SendSummary {
   std::size_t count = 0;
   double queue_p50_us = 0.0;
@@ -163,8 +164,9 @@ class TopicBridge {
   HopSummary hopSummary() const;
   /// Writer side, after BridgeSet::stop(): send queue and write times so far (up to 100000).
   SendSummary sendSummary() const;
-  /// Writer side: payload bytes of the last message written (the send thread orders its writes
-  /// by it: small messages first, so a pose does not wait behind a 2 MB frame).
+  /// Writer side: payload bytes of the last message written (a send thread serving several
+  /// topics orders its writes by it: small messages first, so a pose does not wait behind a 2 MB
+  /// frame).
   std::uint64_t lastSentBytes() const noexcept { return last_sent_bytes_; }
 
  protected:
@@ -177,7 +179,7 @@ class TopicBridge {
   std::vector<std::int64_t> local_ns_;  ///< Same: take + decode of each message.
   std::uint64_t pending_bytes_ = 0;     ///< Bytes of the chunks of the message being assembled.
   std::int64_t pending_local_ns_ = 0;   ///< Take + decode time of those chunks.
-  std::vector<std::int64_t> queue_ns_;  ///< Writer: send thread only (read after stop).
+  std::vector<std::int64_t> queue_ns_;  ///< Writer: its send thread only (read after stop).
   std::vector<std::int64_t> write_ns_;  ///< Same.
   std::uint64_t last_sent_bytes_ = 0;   ///< Same (read by the send thread itself).
 };
