@@ -1223,8 +1223,16 @@ FaultScenarioResult runOne(const RunContext& ctx, Reference* reference_out) {
 
   // ---- figures
   r.frames_sent = sent;
-  for (std::uint64_t s = 1; s <= seq; ++s) r.frames_back += driver.backAt(s) > 0;
+  std::string lost_seqs;
+  for (std::uint64_t s = 1; s <= seq; ++s) {
+    if (driver.backAt(s) > 0) {
+      ++r.frames_back;
+    } else {
+      lost_seqs += (lost_seqs.empty() ? "" : ",") + std::to_string(s);
+    }
+  }
   r.periods_lost = r.frames_sent - r.frames_back;
+  if (!lost_seqs.empty()) r.notes.push_back("frames without candidates: " + lost_seqs);
   oom_watch_stop.store(true);
   if (oom_watch.joinable()) oom_watch.join();
   if (sc.kind == Kind::kMemory && t_oom.load() > 0 && t_fault > 0) {
@@ -1434,9 +1442,10 @@ void judge(FaultScenarioResult& r, const Scenario& sc, const FaultRunOptions& o,
       break;
     }
     case Kind::kReorder:
-      // Sent back to back, the older frame replaces the newer one in the integrate process's
-      // keep-last-1 sensor reader (newest arrival wins): one frame is lost and no counter sees
-      // it (docs/faults.md); the rest of the stream goes on.
+      // Sent back to back: the older frame replaces the newer one in the integrate process's
+      // keep-last-1 sensor reader (newest arrival wins, no counter sees it), or both are
+      // integrated and the older one is fused late (stale); either way one frame is lost
+      // (docs/faults.md) and the rest of the stream goes on.
       need(r.frames_back >= r.frames_sent - 1, "more than the late frame was lost");
       break;
     case Kind::kRate:

@@ -48,6 +48,12 @@ void Stage::lost(std::string_view what, std::uint64_t count) {
   }
 }
 
+void Stage::gaveUp(std::string_view what, std::string_view why) {
+  health_.addLost(1);
+  const std::uint64_t n = ++lost_logged_;
+  if (shouldLog(n)) spdlog::warn("[{}] gave up {}: {} (#{})", name_, what, why, n);
+}
+
 bool Stage::noteInputAge(const MsgHeader& input, std::int64_t now_ns, std::string_view what) {
   if (input.source_stamp_ns == 0) return true;
   // From another host: its monotonic stamp means nothing here; the shared clock does.

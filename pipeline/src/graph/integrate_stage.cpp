@@ -2,7 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "divnav/dataflow/topics.hpp"
 
@@ -50,12 +52,63 @@ Status IntegrateStage::checkJump(const Eigen::Vector3d& p, std::int64_t stamp_ns
                                          std::to_string(allowed(last_stamp_ns_)) + " m)");
 }
 
+namespace {
+
+constexpr const char* kNoSlot = "its partner did not come while newer halves filled every slot";
+
+std::string tooOld(std::uint64_t newest) {
+  return "its partner did not come; frame " + std::to_string(newest) + " is integrated already";
+}
+
+}  // namespace
+
+template <typename Msg>
+void IntegrateStage::hold(MessageRef<Msg> half, std::array<MessageRef<Msg>, kPairSlots>& held,
+                          const char* what) {
+  const std::uint64_t seq = half->header.source_seq;
+  if (seq + kPairSlots < newest_integrated_seq_) {
+    gaveUp(std::string(what) + " " + std::to_string(seq), tooOld(newest_integrated_seq_));
+    return;
+  }
+  MessageRef<Msg>* slot = nullptr;
+  for (MessageRef<Msg>& h : held) {
+    if (h && h->header.source_seq == seq) {  // a copy of one held: the newer copy
+      slot = &h;
+      break;
+    }
+    if (!h && slot == nullptr) slot = &h;
+  }
+  if (slot == nullptr) {  // every slot taken: the oldest half gives way
+    slot = &held.front();
+    for (MessageRef<Msg>& h : held) {
+      if (h->header.source_seq < (*slot)->header.source_seq) slot = &h;
+    }
+    if ((*slot)->header.source_seq > seq) {
+      gaveUp(std::string(what) + " " + std::to_string(seq), kNoSlot);
+      return;
+    }
+    gaveUp(std::string(what) + " " + std::to_string((*slot)->header.source_seq), kNoSlot);
+  }
+  *slot = std::move(half);
+}
+
+template <typename Msg>
+void IntegrateStage::dropTooOld(std::array<MessageRef<Msg>, kPairSlots>& held, const char* what) {
+  for (MessageRef<Msg>& h : held) {
+    if (h && h->header.source_seq + kPairSlots < newest_integrated_seq_) {
+      gaveUp(std::string(what) + " " + std::to_string(h->header.source_seq),
+             tooOld(newest_integrated_seq_));
+      h.reset();
+    }
+  }
+}
+
 void IntegrateStage::tick(const TickContext& ctx) {
   if (auto o = observations_.take()) {
     if (Status s = o->validate(); !s) {
       reject("observation " + std::to_string(o->header.source_seq), s);
     } else {
-      held_observation_ = std::move(o);
+      hold(std::move(o), held_observations_, "observation");
     }
   }
   if (auto p = patches_.take()) {
@@ -67,29 +120,40 @@ void IntegrateStage::tick(const TickContext& ctx) {
           Status(ErrorCode::kSizeMismatch, "dim " + std::to_string(p->dim) + " but the map has " +
                                                std::to_string(config_.map.feature_dim)));
     } else {
-      held_patches_ = std::move(p);
+      hold(std::move(p), held_patches_, "patch embeddings");
     }
   }
-  if (!held_observation_ || !held_patches_) return;
-  const std::uint64_t so = held_observation_->header.source_seq;
-  const std::uint64_t sp = held_patches_->header.source_seq;
-  if (so != sp) {
-    // Keep the newer one and wait for its partner; the older can never be paired any more.
-    if (so < sp) {
-      held_observation_.reset();
-    } else {
-      held_patches_.reset();
+  // Every complete pair, oldest first: two frames that came out of order leave in order.
+  for (;;) {
+    MessageRef<ObservationMsg>* obs = nullptr;
+    MessageRef<PatchEmbeddingsMsg>* patches = nullptr;
+    for (MessageRef<ObservationMsg>& o : held_observations_) {
+      if (!o || (obs != nullptr && (*obs)->header.source_seq < o->header.source_seq)) continue;
+      for (MessageRef<PatchEmbeddingsMsg>& p : held_patches_) {
+        if (p && p->header.source_seq == o->header.source_seq) {
+          obs = &o;
+          patches = &p;
+        }
+      }
     }
-    return;
+    if (obs == nullptr) break;
+    integratePair(**obs, **patches, ctx);
+    newest_integrated_seq_ = std::max(newest_integrated_seq_, (*obs)->header.source_seq);
+    obs->reset();
+    patches->reset();
   }
-  const ObservationMsg& obs = *held_observation_;
+  dropTooOld(held_observations_, "observation");
+  dropTooOld(held_patches_, "patch embeddings");
+}
+
+void IntegrateStage::integratePair(const ObservationMsg& obs, const PatchEmbeddingsMsg& patches,
+                                   const TickContext& ctx) {
+  const std::uint64_t so = obs.header.source_seq;
   (void)noteInputAge(obs.header, ctx.now_ns, "observation");
-  FrameInput frame{obs.depthView(), obs.intrinsics, obs.T_W_C, held_patches_->view()};
+  FrameInput frame{obs.depthView(), obs.intrinsics, obs.T_W_C, patches.view()};
   const Eigen::Vector3d position = obs.T_W_C.block<3, 1>(0, 3);
   if (Status s = checkJump(position, obs.header.source_stamp_ns); !s) {
     reject("frame " + std::to_string(so), s);
-    held_observation_.reset();
-    held_patches_.reset();
     return;
   }
   Loan<CellMeasurementsMsg> msg = out_.loan();
@@ -102,15 +166,13 @@ void IntegrateStage::tick(const TickContext& ctx) {
     msg->grid_size_x = config_.map.grid.size_x;
     msg->grid_size_y = config_.map.grid.size_y;
     msg->cell_size_m = config_.map.grid.cell_size_m;
-    health().setLastSourceSeq(so);
+    health().setLastSourceSeq(std::max(so, newest_integrated_seq_));  // a late frame: not back
     ++frames_;
     have_position_ = true;
     last_position_ = position;
     last_stamp_ns_ = obs.header.source_stamp_ns;
     out_.publish(std::move(msg));
   }
-  held_observation_.reset();
-  held_patches_.reset();
 }
 
 }  // namespace divnav::graph

@@ -91,6 +91,9 @@ class Stage {
   /// Counts inputs lost before this stage took them (a full queue, an exhausted pool) and logs
   /// (rate limited like reject()).
   void lost(std::string_view what, std::uint64_t count);
+  /// Counts (as lost) an input this stage took and accepted but can never use, and logs why
+  /// (rate limited like reject()): the half of a frame whose partner never came.
+  void gaveUp(std::string_view what, std::string_view why);
   /// Records the age of an input the stage acts on: now_ns (the tick's clock time) minus the
   /// source frame's stamp; for a frame from another host (header.source_host), CLOCK_REALTIME
   /// now minus its shared-clock stamp (runtime/host_clock.hpp). Returns false (counted as stale,
