@@ -279,6 +279,34 @@ TEST(UpdateStage, AFrameThatComesAfterANewerOneIsFusedLateNotDropped) {
   EXPECT_EQ(h.stage->framesFused(), 6u);
 }
 
+TEST(UpdateStage, ASourceThatRestartsItsNumberingIsFusedNotSkippedAsAReplay) {
+  auto stream = measurementStream(8);
+  for (std::size_t k = 0; k < stream.size(); ++k) {
+    stream[k].header.source_stamp_ns = static_cast<std::int64_t>(k + 1) * 625'000'000;
+  }
+  UpdateHarness h("");
+  for (int k = 0; k < 5; ++k) h.feed(stream[k]);
+  // A replay (an old frame, its old stamp) is skipped.
+  h.feed(stream[2]);
+  EXPECT_EQ(h.stage->replayedSkipped(), 1u);
+  // The source restarts and numbers its next frames from 1 again, stamped later.
+  for (int k = 5; k < 8; ++k) {
+    CellMeasurementsMsg m = stream[k];
+    m.header.source_seq = static_cast<std::uint64_t>(k) - 4;
+    h.feed(m);
+  }
+  EXPECT_EQ(h.stage->sourceRestarts(), 1u);
+  EXPECT_EQ(h.stage->framesFused(), 8u);
+  EXPECT_EQ(h.stage->replayedSkipped(), 1u);
+  EXPECT_EQ(h.stage->lastSourceSeq(), 3u);
+  // A copy of a frame of the new numbering is skipped as before.
+  CellMeasurementsMsg copy = stream[7];
+  copy.header.source_seq = 3;
+  h.feed(copy);
+  EXPECT_EQ(h.stage->replayedSkipped(), 2u);
+  EXPECT_EQ(h.stage->framesFused(), 8u);
+}
+
 // Issue 10, defect 4: the mission found no goal left and resets the search within the query, as
 // OneMap does; the count rides on the frames (header.search_epoch: mission action -> sim ->
 // frame), so C is reset before the first frame with a larger count of the current query, once.

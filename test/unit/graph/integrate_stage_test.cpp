@@ -33,19 +33,25 @@ struct PairingRig {
   ~PairingRig() { exec.stop(); }
 
   /// Frame `seq` of the walking camera (frame index seq - 1, as the graph tests number them).
-  void observation(std::uint64_t seq) {
+  /// `frame_index` (default seq - 1) chooses the camera pose; the stamp is frame_index + 1
+  /// periods, so a source that numbers from 1 again still stamps later.
+  void observation(std::uint64_t seq, int frame_index = -1) {
+    const int k = frame_index >= 0 ? frame_index : static_cast<int>(seq) - 1;
     Loan<ObservationMsg> o = obs.loan();
-    testing::fillObservation(testing::frame(static_cast<int>(seq) - 1), seq, must(o));
+    testing::fillObservation(testing::frame(k), seq, must(o));
+    o->header.source_stamp_ns = static_cast<std::int64_t>(k + 1) * 625'000'000;
     obs.publish(std::move(o));
   }
-  void embeddings(std::uint64_t seq) {
+  void embeddings(std::uint64_t seq, int frame_index = -1) {
+    const int k = frame_index >= 0 ? frame_index : static_cast<int>(seq) - 1;
     Loan<PatchEmbeddingsMsg> p = patches.loan();
-    testing::fillPatches(testing::frame(static_cast<int>(seq) - 1), seq, must(p));
+    testing::fillPatches(testing::frame(k), seq, must(p));
+    p->header.source_stamp_ns = static_cast<std::int64_t>(k + 1) * 625'000'000;
     patches.publish(std::move(p));
   }
-  void frame(std::uint64_t seq) {
-    observation(seq);
-    embeddings(seq);
+  void frame(std::uint64_t seq, int frame_index = -1) {
+    observation(seq, frame_index);
+    embeddings(seq, frame_index);
   }
   /// One tick; the source_seq of every frame it published, in order.
   std::vector<std::uint64_t> tick() {
@@ -151,6 +157,24 @@ TEST(IntegratePairing, WhenEverySlotIsTakenTheOldestHalfGivesWay) {
     r.embeddings(s);
     EXPECT_EQ(r.tick(), Seqs{s});
   }
+}
+
+TEST(IntegratePairing, ASourceThatRestartsItsNumberingIsIntegratedNotGivenUp) {
+  PairingRig r;
+  for (std::uint64_t s = 1; s <= 8; ++s) {
+    r.frame(s);
+    ASSERT_EQ(r.tick(), Seqs{s});
+  }
+  // The source restarts and counts from 1 again, stamping later than frame 8.
+  for (std::uint64_t s = 1; s <= 6; ++s) {
+    r.frame(s, static_cast<int>(s) + 8);
+    EXPECT_EQ(r.tick(), Seqs{s});
+  }
+  EXPECT_EQ(r.lost(), 0u);
+  // Whereas a frame far behind in number and older in time is given up (both halves).
+  r.frame(2, 1);
+  EXPECT_TRUE(r.tick().empty());
+  EXPECT_EQ(r.lost(), 2u);
 }
 
 TEST(IntegratePairing, ACopyOfAHeldHalfReplacesIt) {

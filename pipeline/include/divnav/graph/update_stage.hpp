@@ -59,6 +59,9 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t lastSourceSeq() const noexcept { return last_source_seq_; }
   std::uint64_t framesFused() const noexcept { return frames_fused_; }
   std::uint64_t replayedSkipped() const noexcept { return replayed_skipped_; }
+  /// Times a frame at or before the newest one in number came with a newer stamp (the source
+  /// restarted its numbering): its frames are taken as new.
+  std::uint64_t sourceRestarts() const noexcept { return source_restarts_; }
   /// Frames that arrived after a newer one (reordered on the way) and were fused then.
   std::uint64_t lateFused() const noexcept { return late_fused_; }
   /// Commits everything published so far and waits for it (stop() does; tests). Ticks never wait.
@@ -92,6 +95,7 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t map_epoch_ = 0;
   std::uint64_t frames_fused_ = 0;
   std::uint64_t replayed_skipped_ = 0;
+  std::uint64_t source_restarts_ = 0;
   /// Bit i: frame last_source_seq_ - i is in the map (i < 64). All set after a reload (what the
   /// checkpoint holds is not known frame by frame: everything up to its position counts as in).
   std::uint64_t fused_window_ = ~std::uint64_t{0};
