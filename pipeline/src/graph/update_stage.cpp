@@ -127,12 +127,13 @@ void UpdateStage::tick(const TickContext& ctx) {
     // or a duplicate), unless it is a recent one that never came (reordered on the way): that
     // one is fused now, late, and counted stale.
     bool late = false;
-    if (seq != 0 && seq <= last_source_seq_ && m->header.source_stamp_ns != 0 &&
+    if (seq != 0 && seq < last_source_seq_ && m->header.source_stamp_ns != 0 &&
         last_header_.source_stamp_ns != 0 &&
         m->header.source_stamp_ns > last_header_.source_stamp_ns) {
-      // At or before the newest frame in number but newer in time: not a replay (a replayed or
+      // Before the newest frame in number but newer in time: not a replay (a replayed or
       // reordered frame is older) but a source that restarted its numbering (a restarted ingest
-      // process counts from 1 again). Its frames are new.
+      // process counts from 1 again). Its frames are new. (A copy of the newest frame sent again
+      // with a new stamp has the same number: skipped below, as a copy.)
       ++source_restarts_;
       spdlog::warn("[{}] frame {} is newer than frame {}: the source restarted its numbering (#{})",
                    name(), seq, last_source_seq_, source_restarts_);

@@ -289,6 +289,12 @@ TEST(UpdateStage, ASourceThatRestartsItsNumberingIsFusedNotSkippedAsAReplay) {
   // A replay (an old frame, its old stamp) is skipped.
   h.feed(stream[2]);
   EXPECT_EQ(h.stage->replayedSkipped(), 1u);
+  // So is the newest frame sent again with a new stamp (the wire-duplicate fault scenario).
+  CellMeasurementsMsg again = stream[4];
+  again.header.source_stamp_ns += 5'000'000;
+  h.feed(again);
+  EXPECT_EQ(h.stage->replayedSkipped(), 2u);
+  EXPECT_EQ(h.stage->sourceRestarts(), 0u);
   // The source restarts and numbers its next frames from 1 again, stamped later.
   for (int k = 5; k < 8; ++k) {
     CellMeasurementsMsg m = stream[k];
@@ -297,13 +303,13 @@ TEST(UpdateStage, ASourceThatRestartsItsNumberingIsFusedNotSkippedAsAReplay) {
   }
   EXPECT_EQ(h.stage->sourceRestarts(), 1u);
   EXPECT_EQ(h.stage->framesFused(), 8u);
-  EXPECT_EQ(h.stage->replayedSkipped(), 1u);
+  EXPECT_EQ(h.stage->replayedSkipped(), 2u);
   EXPECT_EQ(h.stage->lastSourceSeq(), 3u);
   // A copy of a frame of the new numbering is skipped as before.
   CellMeasurementsMsg copy = stream[7];
   copy.header.source_seq = 3;
   h.feed(copy);
-  EXPECT_EQ(h.stage->replayedSkipped(), 2u);
+  EXPECT_EQ(h.stage->replayedSkipped(), 3u);
   EXPECT_EQ(h.stage->framesFused(), 8u);
 }
 
