@@ -66,8 +66,8 @@ template <typename Msg>
 void IntegrateStage::hold(MessageRef<Msg> half, std::array<MessageRef<Msg>, kPairSlots>& held,
                           const char* what) {
   const std::uint64_t seq = half->header.source_seq;
-  if (seq + kPairSlots < newest_integrated_seq_ && half->header.source_stamp_ns != 0 &&
-      last_stamp_ns_ != 0 && half->header.source_stamp_ns > last_stamp_ns_) {
+  if (tooOldToPair(seq) && half->header.source_stamp_ns != 0 && last_stamp_ns_ != 0 &&
+      half->header.source_stamp_ns > last_stamp_ns_) {
     // Far behind in number but newer in time: the source restarted its numbering (a restarted
     // ingest process counts from 1 again). What is held belongs to the old numbering.
     spdlog::warn("[{}] {} {} is newer than frame {}: the source restarted its numbering", name(),
@@ -76,7 +76,7 @@ void IntegrateStage::hold(MessageRef<Msg> half, std::array<MessageRef<Msg>, kPai
     for (MessageRef<PatchEmbeddingsMsg>& h : held_patches_) h.reset();
     newest_integrated_seq_ = 0;
   }
-  if (seq + kPairSlots < newest_integrated_seq_) {
+  if (tooOldToPair(seq)) {
     gaveUp(std::string(what) + " " + std::to_string(seq), tooOld(newest_integrated_seq_));
     return;
   }
@@ -105,7 +105,7 @@ void IntegrateStage::hold(MessageRef<Msg> half, std::array<MessageRef<Msg>, kPai
 template <typename Msg>
 void IntegrateStage::dropTooOld(std::array<MessageRef<Msg>, kPairSlots>& held, const char* what) {
   for (MessageRef<Msg>& h : held) {
-    if (h && h->header.source_seq + kPairSlots < newest_integrated_seq_) {
+    if (h && tooOldToPair(h->header.source_seq)) {
       gaveUp(std::string(what) + " " + std::to_string(h->header.source_seq),
              tooOld(newest_integrated_seq_));
       h.reset();
@@ -177,10 +177,10 @@ void IntegrateStage::integratePair(const ObservationMsg& obs, const PatchEmbeddi
     msg->grid_size_y = config_.map.grid.size_y;
     msg->cell_size_m = config_.map.grid.cell_size_m;
     health().setLastSourceSeq(std::max(so, newest_integrated_seq_));  // a late frame: not back
-    last_stamp_ns_ = std::max(last_stamp_ns_, obs.header.source_stamp_ns);
     ++frames_;
     have_position_ = true;
     last_position_ = position;
+    last_stamp_ns_ = obs.header.source_stamp_ns;
     out_.publish(std::move(msg));
   }
 }

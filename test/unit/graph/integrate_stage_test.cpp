@@ -36,19 +36,23 @@ struct PairingRig {
   /// `frame_index` (default seq - 1) chooses the camera pose; the stamp is frame_index + 1
   /// periods, so a source that numbers from 1 again still stamps later.
   void observation(std::uint64_t seq, int frame_index = -1) {
-    const int k = frame_index >= 0 ? frame_index : static_cast<int>(seq) - 1;
+    const int k = indexOf(seq, frame_index);
     Loan<ObservationMsg> o = obs.loan();
     testing::fillObservation(testing::frame(k), seq, must(o));
-    o->header.source_stamp_ns = static_cast<std::int64_t>(k + 1) * 625'000'000;
+    o->header.source_stamp_ns = stampNs(k);
     obs.publish(std::move(o));
   }
   void embeddings(std::uint64_t seq, int frame_index = -1) {
-    const int k = frame_index >= 0 ? frame_index : static_cast<int>(seq) - 1;
+    const int k = indexOf(seq, frame_index);
     Loan<PatchEmbeddingsMsg> p = patches.loan();
     testing::fillPatches(testing::frame(k), seq, must(p));
-    p->header.source_stamp_ns = static_cast<std::int64_t>(k + 1) * 625'000'000;
+    p->header.source_stamp_ns = stampNs(k);
     patches.publish(std::move(p));
   }
+  static int indexOf(std::uint64_t seq, int frame_index) {
+    return frame_index >= 0 ? frame_index : static_cast<int>(seq) - 1;
+  }
+  static std::int64_t stampNs(int k) { return static_cast<std::int64_t>(k + 1) * 625'000'000; }
   void frame(std::uint64_t seq, int frame_index = -1) {
     observation(seq, frame_index);
     embeddings(seq, frame_index);

@@ -70,6 +70,10 @@ class IntegrateStage final : public dataflow::Stage {
   template <typename Msg>
   void hold(dataflow::MessageRef<Msg> half, std::array<dataflow::MessageRef<Msg>, kPairSlots>& held,
             const char* what);
+  /// More than kPairSlots frames older than the newest frame integrated.
+  bool tooOldToPair(std::uint64_t seq) const noexcept {
+    return seq + kPairSlots < newest_integrated_seq_;
+  }
   /// Gives up (counted lost) the halves too old to pair (see kPairSlots).
   template <typename Msg>
   void dropTooOld(std::array<dataflow::MessageRef<Msg>, kPairSlots>& held, const char* what);

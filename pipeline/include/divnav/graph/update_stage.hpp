@@ -59,7 +59,7 @@ class UpdateStage final : public dataflow::Stage {
   std::uint64_t lastSourceSeq() const noexcept { return last_source_seq_; }
   std::uint64_t framesFused() const noexcept { return frames_fused_; }
   std::uint64_t replayedSkipped() const noexcept { return replayed_skipped_; }
-  /// Times a frame at or before the newest one in number came with a newer stamp (the source
+  /// Times a frame before the newest one in number came with a newer stamp (the source
   /// restarted its numbering): its frames are taken as new.
   std::uint64_t sourceRestarts() const noexcept { return source_restarts_; }
   /// Frames that arrived after a newer one (reordered on the way) and were fused then.
